@@ -1,0 +1,13 @@
+"""sb3-options: the option-critic architecture with fixed and flexible deliberation cost for Stable-Baselines3."""
+
+from sb3_options.common.callbacks import DeliberationCostCallback
+from sb3_options.common.deliberation import FlexibleDeliberationCost
+from sb3_options.envs import FourRoomsEnv, register_envs
+from sb3_options.option_critic import OptionCritic
+
+# FourRooms-v0 is available as soon as the package is imported, as gymnasium's own environments are.
+register_envs()
+
+__version__ = "0.1.0"
+
+__all__ = ["DeliberationCostCallback", "FlexibleDeliberationCost", "FourRoomsEnv", "OptionCritic", "__version__"]

@@ -1,0 +1,167 @@
+"""Rollout buffers that also store, per step and per env, the option in force and its termination."""
+
+from collections.abc import Generator
+from typing import NamedTuple
+
+import numpy as np
+import torch as th
+from stable_baselines3.common.buffers import DictRolloutBuffer, RolloutBuffer
+from stable_baselines3.common.type_aliases import TensorDict
+from stable_baselines3.common.vec_env import VecNormalize
+
+
+class OptionRolloutBufferSamples(NamedTuple):
+    observations: th.Tensor
+    actions: th.Tensor
+    old_values: th.Tensor
+    old_log_prob: th.Tensor
+    advantages: th.Tensor
+    returns: th.Tensor
+    options: th.Tensor
+    previous_options: th.Tensor
+    termination_etas: th.Tensor
+    termination_masks: th.Tensor
+
+
+class DictOptionRolloutBufferSamples(NamedTuple):
+    observations: TensorDict
+    actions: th.Tensor
+    old_values: th.Tensor
+    old_log_prob: th.Tensor
+    advantages: th.Tensor
+    returns: th.Tensor
+    options: th.Tensor
+    previous_options: th.Tensor
+    termination_etas: th.Tensor
+    termination_masks: th.Tensor
+
+
+# Per-step fields added to SB3's rollout buffer, all of shape (n_steps, n_envs).
+_OPTION_FIELDS = {
+    "options": np.int64,  # option w_t active at s_t, the one that chose a_t
+    "previous_options": np.int64,  # option w_{t-1}, whose termination is evaluated at s_t
+    "terminations": np.float32,  # whether w_{t-1} terminated at s_t (the Bernoulli draw)
+    "etas": np.float32,  # deliberation cost in force for the transition t (for logging)
+    "termination_etas": np.float32,  # deliberation cost of the transition t-1, used at s_t
+}
+
+
+class _OptionFields:
+    """
+    The option-specific part of the rollout buffers, placed before SB3's buffer class in the MRO.
+
+    The termination loss of the option ``w_{t-1}`` is evaluated at ``s_t``, which is the observation stored at
+    step ``t``: storing ``w_{t-1}`` and its ``eta`` next to it avoids keeping a second copy of the observations
+    (``s_{t+1}``). It is masked where ``s_t`` starts an episode, since ``w_{t-1}`` then belongs to another episode.
+    """
+
+    _samples_type: type
+    buffer_size: int
+    n_envs: int
+    pos: int
+    full: bool
+    generator_ready: bool
+    episode_starts: np.ndarray
+    options: np.ndarray
+    previous_options: np.ndarray
+    terminations: np.ndarray
+    etas: np.ndarray
+    termination_etas: np.ndarray
+    termination_masks: np.ndarray
+
+    def reset(self) -> None:
+        for name, dtype in _OPTION_FIELDS.items():
+            setattr(self, name, np.zeros((self.buffer_size, self.n_envs), dtype=dtype))
+        super().reset()  # type: ignore[misc]
+
+    def add(
+        self,
+        obs: np.ndarray | dict[str, np.ndarray],
+        action: np.ndarray,
+        reward: np.ndarray,
+        episode_start: np.ndarray,
+        value: th.Tensor,
+        log_prob: th.Tensor,
+        option: np.ndarray,
+        previous_option: np.ndarray,
+        termination: np.ndarray,
+        eta: np.ndarray,
+        termination_eta: np.ndarray,
+    ) -> None:
+        """
+        :param obs: Observation ``s_t``
+        :param action: Action ``a_t``
+        :param reward: Reward ``r_t``
+        :param episode_start: Whether ``s_t`` starts an episode
+        :param value: ``Q_Omega(s_t, w_t)``
+        :param log_prob: ``log pi_{w_t}(a_t | s_t)``
+        :param option: ``w_t``
+        :param previous_option: ``w_{t-1}``
+        :param termination: Whether ``w_{t-1}`` terminated at ``s_t``
+        :param eta: Deliberation cost of transition ``t``
+        :param termination_eta: Deliberation cost of transition ``t-1``
+        """
+        self.options[self.pos] = np.asarray(option).reshape(self.n_envs)
+        self.previous_options[self.pos] = np.asarray(previous_option).reshape(self.n_envs)
+        self.terminations[self.pos] = np.asarray(termination).reshape(self.n_envs)
+        self.etas[self.pos] = np.asarray(eta).reshape(self.n_envs)
+        self.termination_etas[self.pos] = np.asarray(termination_eta).reshape(self.n_envs)
+        super().add(obs, action, reward, episode_start, value, log_prob)  # type: ignore[misc]
+
+    def get(self, batch_size: int | None = None) -> Generator:
+        """
+        :param batch_size: Minibatch size (the whole buffer when ``None``)
+        :return: A generator of shuffled minibatches
+        """
+        assert self.full, "The rollout buffer must be full before sampling from it"
+        if not self.generator_ready:
+            self.termination_masks = 1.0 - self.episode_starts
+            for name in (*_OPTION_FIELDS, "termination_masks"):
+                setattr(self, name, self.swap_and_flatten(getattr(self, name)))  # type: ignore[attr-defined]
+        yield from super().get(batch_size)  # type: ignore[misc]
+
+    def _get_samples(self, batch_inds: np.ndarray, env: VecNormalize | None = None):  # type: ignore[no-untyped-def]
+        base = super()._get_samples(batch_inds, env)  # type: ignore[misc]
+        to_torch = self.to_torch  # type: ignore[attr-defined]
+        return self._samples_type(
+            *base,
+            to_torch(self.options[batch_inds].flatten()),
+            to_torch(self.previous_options[batch_inds].flatten()),
+            to_torch(self.termination_etas[batch_inds].flatten()),
+            to_torch(self.termination_masks[batch_inds].flatten().astype(np.float32)),
+        )
+
+
+class OptionRolloutBuffer(_OptionFields, RolloutBuffer):
+    """
+    :class:`~stable_baselines3.common.buffers.RolloutBuffer` for option-critic: the stored ``values`` are the
+    option values ``Q_Omega(s_t, w_t)`` of the option in force, so SB3's GAE(lambda) computation gives returns
+    and advantages that follow the actual trajectory of options (and bootstrap through their terminations).
+    Each step also stores the option, the previous option, its termination draw and the deliberation cost.
+
+    :param buffer_size: Max number of element in the buffer
+    :param observation_space: Observation space
+    :param action_space: Action space
+    :param device: PyTorch device
+    :param gae_lambda: Factor for trade-off of bias vs variance for Generalized Advantage Estimator
+    :param gamma: Discount factor
+    :param n_envs: Number of parallel environments
+    """
+
+    _samples_type = OptionRolloutBufferSamples
+
+
+class DictOptionRolloutBuffer(_OptionFields, DictRolloutBuffer):
+    """
+    :class:`OptionRolloutBuffer` for ``Dict`` observation spaces.
+
+    :param buffer_size: Max number of element in the buffer
+    :param observation_space: Observation space
+    :param action_space: Action space
+    :param device: PyTorch device
+    :param gae_lambda: Factor for trade-off of bias vs variance for Generalized Advantage Estimator
+    :param gamma: Discount factor
+    :param n_envs: Number of parallel environments
+    """
+
+    _samples_type = DictOptionRolloutBufferSamples

@@ -1,0 +1,84 @@
+"""DeliberationCostCallback: attaches the flexible deliberation cost to an OptionCritic and logs it."""
+
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
+
+from sb3_options.common.deliberation import FlexibleDeliberationCost
+
+
+class DeliberationCostCallback(BaseCallback):
+    """
+    Replace the fixed ``deliberation_cost`` of an :class:`~sb3_options.OptionCritic` with the flexible deliberation
+    cost of the paper: per env, ``eta = scale / (1 + kappa)`` where ``kappa`` tracks how long the agent stays with
+    an option (see :class:`~sb3_options.common.deliberation.FlexibleDeliberationCost` for the counting rules and why
+    ``"duration"`` is the default).
+
+    It owns the ``kappa`` / ``eta`` state for the duration of ``learn``: the algorithm asks it for the ``eta`` of each
+    transition. The state is stored on the model (``model.deliberation``), so it is saved with it; when a run is
+    resumed with a callback of the same configuration and the same number of envs, ``kappa`` continues from the
+    saved values, otherwise it starts from 0. Logs ``deliberation/eta`` (mean over the rollout) and
+    ``deliberation/kappa`` (mean over envs). Name it under ``callback:`` in an RL Zoo hyperparameter file.
+
+    :param kappa_rule: ``"duration"`` (default), ``"reselect"`` or ``"literal"``
+    :param schedule: ``"inverse"`` (default, ``1 / (1 + kappa)``), ``"inverse_sqrt"`` or ``"exponential"``
+    :param scale: Multiplier of ``eta``, in reward units
+    :param decay: Rate of the ``"exponential"`` schedule
+    :param smoothing: Moving-average coefficient of ``kappa`` in [0, 1); 0 disables smoothing
+    :param verbose: Verbosity level: 0 for no output, 1 for info messages
+    """
+
+    def __init__(
+        self,
+        kappa_rule: str = "duration",
+        schedule: str = "inverse",
+        scale: float = 1.0,
+        decay: float = 1.0,
+        smoothing: float = 0.0,
+        verbose: int = 0,
+    ):
+        super().__init__(verbose)
+        # Build once here so that bad parameters fail at construction, not when training starts.
+        self.cost_kwargs = FlexibleDeliberationCost(
+            1, kappa_rule=kappa_rule, schedule=schedule, scale=scale, decay=decay, smoothing=smoothing
+        ).config()
+        del self.cost_kwargs["n_envs"]
+        self.cost: FlexibleDeliberationCost | None = None
+
+    def _init_callback(self) -> None:
+        from sb3_options.option_critic.option_critic import OptionCritic
+
+        if not isinstance(self.model, OptionCritic):
+            raise TypeError(f"DeliberationCostCallback needs an OptionCritic model, got {type(self.model).__name__}")
+        wanted = {"n_envs": self.model.n_envs, **self.cost_kwargs}
+        saved = self.model.deliberation
+        if saved is not None and saved.config() == wanted:
+            self.cost = saved
+            if self.verbose >= 1:
+                print(f"Resuming the flexible deliberation cost (mean kappa {saved.kappa.mean():.2f})")
+        else:
+            self.cost = FlexibleDeliberationCost(**wanted)
+            self.model.deliberation = self.cost
+        self.model._use_flexible_cost = True
+
+    @property
+    def eta(self) -> np.ndarray:
+        """Current deliberation cost of each env."""
+        assert self.cost is not None, "The callback is not attached to a model yet"
+        return self.cost.eta
+
+    @property
+    def kappa(self) -> np.ndarray:
+        """Current counter of each env (before smoothing)."""
+        assert self.cost is not None, "The callback is not attached to a model yet"
+        return self.cost.kappa
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:
+        assert self.cost is not None
+        self.logger.record("deliberation/eta", float(np.mean(self.model.rollout_buffer.etas)))
+        self.logger.record("deliberation/kappa", float(np.mean(self.cost.kappa)))
+
+    def _on_training_end(self) -> None:
+        self.model._use_flexible_cost = False

@@ -1,0 +1,88 @@
+"""Running statistics of option use: durations, switches per episode, termination probability, usage."""
+
+from collections import deque
+
+import numpy as np
+
+
+class OptionStatistics:
+    """
+    Per-env bookkeeping of how options are used during training.
+
+    A *segment* is a maximal run of steps of one env with the same option (re-choosing the option that just
+    terminated continues the segment); a *switch* is a change of option inside an episode, the quantity of the
+    paper's Figure 5.
+
+    :param n_envs: Number of environments
+    :param num_options: Number of options
+    :param window_size: Number of finished segments and episodes averaged over
+    """
+
+    def __init__(self, n_envs: int, num_options: int, window_size: int = 100):
+        self.n_envs = n_envs
+        self.num_options = num_options
+        self.segment_lengths: deque[int] = deque(maxlen=10 * window_size)
+        self.episode_switches: deque[int] = deque(maxlen=window_size)
+        self._current_length = np.zeros(n_envs, dtype=np.int64)
+        self._current_switches = np.zeros(n_envs, dtype=np.int64)
+        self._previous_options = np.zeros(n_envs, dtype=np.int64)
+        self.reset_counters()
+
+    def reset_counters(self) -> None:
+        """Restart the per-log-interval counters (usage, termination probability and rate)."""
+        self.usage = np.zeros(self.num_options, dtype=np.int64)
+        self._termination_prob_sum = 0.0
+        self._termination_count = 0
+        self._termination_samples = 0
+
+    def on_options(
+        self, options: np.ndarray, terminations: np.ndarray, episode_starts: np.ndarray, termination_probs: np.ndarray
+    ) -> None:
+        """
+        Record the options chosen for the current step.
+
+        :param options: Option of each env at ``s_t``
+        :param terminations: Whether the previous option terminated at ``s_t``
+        :param episode_starts: Whether ``s_t`` starts an episode
+        :param termination_probs: ``beta`` of the previous option at ``s_t`` (ignored at episode starts)
+        """
+        starts = np.asarray(episode_starts, dtype=bool)
+        ongoing = ~starts
+        switched = ongoing & (options != self._previous_options)
+        if switched.any():
+            self.segment_lengths.extend(self._current_length[switched].tolist())
+        self._current_length += 1
+        self._current_length[starts | switched] = 1
+        self._current_switches += switched
+        self._current_switches[starts] = 0
+        self._previous_options = options
+        self.usage += np.bincount(options, minlength=self.num_options)
+        self._termination_prob_sum += float(np.dot(termination_probs, ongoing))
+        self._termination_count += int(np.count_nonzero(terminations & ongoing))
+        self._termination_samples += int(np.count_nonzero(ongoing))
+
+    def on_dones(self, dones: np.ndarray) -> None:
+        """
+        Close the segments and episodes of the envs whose episode just ended.
+
+        :param dones: Whether each env's episode ended at this step
+        """
+        for idx in np.flatnonzero(dones):
+            self.segment_lengths.append(int(self._current_length[idx]))
+            self.episode_switches.append(int(self._current_switches[idx]))
+
+    def summary(self) -> dict[str, float]:
+        """:return: the values to log, under SB3 logger keys."""
+        out: dict[str, float] = {}
+        if self.segment_lengths:
+            out["options/mean_duration"] = float(np.mean(self.segment_lengths))
+        if self.episode_switches:
+            out["options/switches_per_episode"] = float(np.mean(self.episode_switches))
+        if self._termination_samples:
+            out["options/termination_prob"] = self._termination_prob_sum / self._termination_samples
+            out["options/termination_rate"] = self._termination_count / self._termination_samples
+        total = self.usage.sum()
+        if total:
+            for option, count in enumerate(self.usage):
+                out[f"options/usage_{option}"] = float(count / total)
+        return out

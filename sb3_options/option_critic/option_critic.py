@@ -1,0 +1,525 @@
+"""OptionCritic: the option-critic architecture with (fixed or flexible) deliberation cost, for SB3."""
+
+from typing import Any, ClassVar, TypeVar
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.buffers import RolloutBuffer
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+from stable_baselines3.common.utils import FloatSchedule, explained_variance, obs_as_tensor
+from stable_baselines3.common.vec_env import VecEnv
+from torch.nn import functional as F
+
+from sb3_options.common.buffers import DictOptionRolloutBuffer, OptionRolloutBuffer
+from sb3_options.common.deliberation import FlexibleDeliberationCost, check_finite_float
+from sb3_options.common.statistics import OptionStatistics
+from sb3_options.option_critic.policies import (
+    SUPPORTED_ACTION_SPACES,
+    CnnPolicy,
+    MlpPolicy,
+    MultiInputPolicy,
+    OptionCriticPolicy,
+    gather_options,
+)
+
+SelfOptionCritic = TypeVar("SelfOptionCritic", bound="OptionCritic")
+
+SUPPORTED_OBSERVATION_SPACES = (spaces.Box, spaces.Discrete, spaces.MultiDiscrete, spaces.MultiBinary, spaces.Dict)
+
+
+def _check_int(name: str, value: Any, low: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
+        raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
+    return int(value)
+
+
+def _check_schedule(name: str, value: Any, low: float, high: float | None = None) -> Schedule:
+    """Accept a float in range or a callable of the remaining progress whose end points are in range."""
+    if callable(value):
+        for progress in (1.0, 0.0):
+            check_finite_float(f"{name}({progress:g})", value(progress), low, high)
+        return FloatSchedule(value)
+    return FloatSchedule(check_finite_float(name, value, low, high))
+
+
+class OptionCritic(OnPolicyAlgorithm):
+    """
+    Option-critic (Bacon et al. 2017) with the deliberation cost of Harb et al. (2018) and, through
+    :class:`~sb3_options.DeliberationCostCallback`, the flexible deliberation cost ``eta = 1 / (1 + kappa)``.
+
+    One algorithm covers the advantage option-critic (A2OC: ``n_epochs=1``, ``batch_size=None``,
+    ``gae_lambda=1``, where the clipped objective reduces to the plain policy gradient) and the proximal form
+    (PPOC, Klissarov et al. 2017: several epochs over minibatches, clipped intra-option policy objective,
+    GAE(lambda) on the option-value critic). The defaults are PPO's.
+
+    Losses, for the option ``w_t`` in force at ``s_t``:
+
+    - critic: ``(G_t - Q_Omega(s_t, w_t))^2``, ``G_t`` the GAE(lambda) return along the actual trajectory of
+      options, bootstrapped at the end of a rollout with ``U(s_T, w) = (1 - beta_w(s_T)) Q_Omega(s_T, w)
+      + beta_w(s_T) V_Omega(s_T)``;
+    - intra-option policy: clipped ``-log pi_w(a_t | s_t) A_t`` and ``-ent_coef * H(pi_w(. | s_t))``;
+    - termination (Eq. 5 of the flexible-deliberation-cost paper), at ``s_{t+1}`` for ``w_t``, masked where the
+      episode ended: ``beta_w(s_{t+1}) * stopgrad(Q_Omega(s_{t+1}, w) - V_Omega(s_{t+1}) + eta_t)``, with
+      ``V_Omega`` the value of the epsilon-greedy policy over options. A larger ``eta`` makes terminating costlier.
+
+    :param policy: The policy model to use (MlpPolicy, CnnPolicy, MultiInputPolicy, ...)
+    :param env: The environment to learn from (if registered in Gym, can be str)
+    :param learning_rate: The learning rate, it can be a function of the current progress remaining (from 1 to 0)
+    :param n_steps: The number of steps to run for each environment per update
+    :param batch_size: Minibatch size (``None``: the whole rollout, as A2OC)
+    :param n_epochs: Number of epochs when optimizing the surrogate loss
+    :param gamma: Discount factor
+    :param gae_lambda: Factor for trade-off of bias vs variance for Generalized Advantage Estimator
+    :param clip_range: Clipping parameter of the intra-option policy ratio, it can be a function of the current
+        progress remaining (from 1 to 0)
+    :param clip_range_vf: Clipping parameter for the option-value function (``None``: no clipping)
+    :param normalize_advantage: Whether to normalize the advantage of each minibatch
+    :param ent_coef: Entropy coefficient of the intra-option policies
+    :param vf_coef: Option-value loss coefficient
+    :param termination_coef: Termination loss coefficient
+    :param max_grad_norm: The maximum value for the gradient clipping
+    :param num_options: Number of options
+    :param epsilon: Exploration rate of the epsilon-greedy policy over options, in [0, 1], it can be a function of
+        the current progress remaining (from 1 to 0)
+    :param deliberation_cost: Fixed deliberation cost ``eta`` (0.0: the original option-critic; a positive value:
+        Harb et al.'s fixed cost). Replaced by the flexible cost while a ``DeliberationCostCallback`` is in use
+    :param target_kl: Limit the KL divergence between updates (``None``: no limit)
+    :param rollout_buffer_class: Rollout buffer class to use (an ``OptionRolloutBuffer`` by default)
+    :param rollout_buffer_kwargs: Keyword arguments to pass to the rollout buffer on creation
+    :param stats_window_size: Window size for the rollout logging
+    :param tensorboard_log: The log location for tensorboard (if None, no logging)
+    :param policy_kwargs: Additional arguments to be passed to the policy on creation
+    :param verbose: Verbosity level: 0 for no output, 1 for info messages, 2 for debug messages
+    :param seed: Seed for the pseudo random generators
+    :param device: Device on which the code should be run ("auto": the GPU if possible)
+    :param _init_setup_model: Whether or not to build the network at the creation of the instance
+    """
+
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {
+        "MlpPolicy": MlpPolicy,
+        "CnnPolicy": CnnPolicy,
+        "MultiInputPolicy": MultiInputPolicy,
+    }
+    policy: OptionCriticPolicy
+    rollout_buffer: OptionRolloutBuffer
+
+    def __init__(
+        self,
+        policy: str | type[OptionCriticPolicy],
+        env: GymEnv | str,
+        learning_rate: float | Schedule = 3e-4,
+        n_steps: int = 2048,
+        batch_size: int | None = 64,
+        n_epochs: int = 10,
+        gamma: float = 0.99,
+        gae_lambda: float = 0.95,
+        clip_range: float | Schedule = 0.2,
+        clip_range_vf: float | Schedule | None = None,
+        normalize_advantage: bool = True,
+        ent_coef: float = 0.0,
+        vf_coef: float = 0.5,
+        termination_coef: float = 1.0,
+        max_grad_norm: float = 0.5,
+        num_options: int = 4,
+        epsilon: float | Schedule = 0.05,
+        deliberation_cost: float = 0.0,
+        target_kl: float | None = None,
+        rollout_buffer_class: type[RolloutBuffer] | None = None,
+        rollout_buffer_kwargs: dict[str, Any] | None = None,
+        stats_window_size: int = 100,
+        tensorboard_log: str | None = None,
+        policy_kwargs: dict[str, Any] | None = None,
+        verbose: int = 0,
+        seed: int | None = None,
+        device: th.device | str = "auto",
+        _init_setup_model: bool = True,
+    ):
+        # Validate before anything is built, so that bad input never reaches torch.
+        n_steps = _check_int("n_steps", n_steps, 1)
+        n_epochs = _check_int("n_epochs", n_epochs, 1)
+        num_options = _check_int("num_options", num_options, 1)
+        if batch_size is not None:
+            batch_size = _check_int("batch_size", batch_size, 1)
+        for name, value, low, high in (
+            ("gamma", gamma, 0.0, 1.0),
+            ("gae_lambda", gae_lambda, 0.0, 1.0),
+            ("ent_coef", ent_coef, None, None),
+            ("vf_coef", vf_coef, 0.0, None),
+            ("termination_coef", termination_coef, 0.0, None),
+            ("max_grad_norm", max_grad_norm, 0.0, None),
+            ("deliberation_cost", deliberation_cost, None, None),
+        ):
+            check_finite_float(name, value, low, high)
+        if target_kl is not None:
+            check_finite_float("target_kl", target_kl, 0.0)
+        self.epsilon = _check_schedule("epsilon", epsilon, 0.0, 1.0)
+        self.clip_range = _check_schedule("clip_range", clip_range, 0.0)
+        self.clip_range_vf = None if clip_range_vf is None else _check_schedule("clip_range_vf", clip_range_vf, 0.0)
+        if not (callable(learning_rate) or check_finite_float("learning_rate", learning_rate, 0.0) >= 0):
+            raise ValueError(f"learning_rate must be a non-negative float or a schedule, got {learning_rate!r}")
+
+        policy_kwargs = dict(policy_kwargs or {})
+        if policy_kwargs.get("num_options", num_options) != num_options:
+            raise ValueError(
+                f"num_options={num_options} and policy_kwargs['num_options']={policy_kwargs['num_options']} differ: "
+                "set num_options only"
+            )
+        policy_kwargs["num_options"] = num_options
+
+        super().__init__(
+            policy,
+            env,
+            learning_rate=learning_rate,
+            n_steps=n_steps,
+            gamma=gamma,
+            gae_lambda=gae_lambda,
+            ent_coef=ent_coef,
+            vf_coef=vf_coef,
+            max_grad_norm=max_grad_norm,
+            use_sde=False,
+            sde_sample_freq=-1,
+            rollout_buffer_class=rollout_buffer_class,
+            rollout_buffer_kwargs=rollout_buffer_kwargs,
+            stats_window_size=stats_window_size,
+            tensorboard_log=tensorboard_log,
+            policy_kwargs=policy_kwargs,
+            verbose=verbose,
+            device=device,
+            seed=seed,
+            _init_setup_model=False,
+        )
+        self.batch_size = batch_size
+        self.n_epochs = n_epochs
+        self.normalize_advantage = normalize_advantage
+        self.termination_coef = float(termination_coef)
+        self.num_options = num_options
+        self.deliberation_cost = float(deliberation_cost)
+        self.target_kl = target_kl
+        #: Flexible deliberation-cost state (kappa, eta per env), attached by DeliberationCostCallback, saved with
+        #: the model so that a resumed run continues where it stopped.
+        self.deliberation: FlexibleDeliberationCost | None = None
+        self._use_flexible_cost = False
+        self._last_options: np.ndarray | None = None
+        self._last_etas: np.ndarray | None = None
+        self.option_stats: OptionStatistics | None = None
+
+        if self.env is not None:
+            self._check_spaces(self.observation_space, self.action_space)
+            if batch_size is not None and batch_size > 1 and self.n_steps * self.env.num_envs < batch_size:
+                raise ValueError(
+                    f"batch_size={batch_size} is larger than the rollout size n_steps * n_envs = "
+                    f"{self.n_steps} * {self.env.num_envs}"
+                )
+        if _init_setup_model:
+            self._setup_model()
+
+    @staticmethod
+    def _check_spaces(observation_space: spaces.Space, action_space: spaces.Space) -> None:
+        if not isinstance(action_space, SUPPORTED_ACTION_SPACES):
+            raise TypeError(f"OptionCritic does not support the action space {action_space}: supported are Discrete and Box")
+        if not isinstance(observation_space, SUPPORTED_OBSERVATION_SPACES):
+            raise TypeError(
+                f"OptionCritic does not support the observation space {observation_space}: supported are "
+                + ", ".join(space.__name__ for space in SUPPORTED_OBSERVATION_SPACES)
+            )
+
+    def _setup_model(self) -> None:
+        self._setup_lr_schedule()
+        self.set_random_seed(self.seed)
+        if self.rollout_buffer_class is None:
+            dict_obs = isinstance(self.observation_space, spaces.Dict)
+            self.rollout_buffer_class = DictOptionRolloutBuffer if dict_obs else OptionRolloutBuffer
+        self.rollout_buffer = self.rollout_buffer_class(
+            self.n_steps,
+            self.observation_space,  # type: ignore[arg-type]
+            self.action_space,
+            device=self.device,
+            gamma=self.gamma,
+            gae_lambda=self.gae_lambda,
+            n_envs=self.n_envs,
+            **self.rollout_buffer_kwargs,
+        )
+        self.policy = self.policy_class(  # type: ignore[assignment]
+            self.observation_space,
+            self.action_space,
+            self.lr_schedule,
+            epsilon=self.epsilon(1.0),
+            **self.policy_kwargs,
+        )
+        self.policy = self.policy.to(self.device)
+        self._maybe_recommend_cpu("OptionCriticPolicy")
+
+    def _setup_learn(
+        self,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        reset_num_timesteps: bool = True,
+        tb_log_name: str = "run",
+        progress_bar: bool = False,
+    ) -> tuple[int, BaseCallback]:
+        # DeliberationCostCallback switches the flexible cost on when the callbacks are initialised below.
+        self._use_flexible_cost = False
+        total_timesteps, callback = super()._setup_learn(
+            total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar
+        )
+        if self._last_options is None or self._last_options.shape != (self.n_envs,):
+            self._last_options = np.zeros(self.n_envs, dtype=np.int64)
+            self._last_etas = np.zeros(self.n_envs, dtype=np.float32)
+        if self.option_stats is None or self.option_stats.n_envs != self.n_envs:
+            self.option_stats = OptionStatistics(self.n_envs, self.num_options, self._stats_window_size)
+        return total_timesteps, callback
+
+    def _deliberation_costs(
+        self, options: np.ndarray, previous_options: np.ndarray, terminations: np.ndarray, episode_starts: np.ndarray
+    ) -> np.ndarray:
+        """:return: the deliberation cost in force for the transition from the current observation, per env."""
+        if self._use_flexible_cost and self.deliberation is not None:
+            return self.deliberation.step(options, previous_options, terminations, episode_starts)
+        return np.full(self.n_envs, self.deliberation_cost, dtype=np.float32)
+
+    def _continuation_values(self, heads_obs: Any, options: th.Tensor, epsilon: float) -> th.Tensor:
+        """``U(s, w) = (1 - beta_w(s)) Q_Omega(s, w) + beta_w(s) V_Omega(s)``: the value of arriving in ``s`` with ``w``."""
+        heads = self.policy.forward_heads(heads_obs)
+        beta = gather_options(heads.termination_probs, options)
+        q_w = gather_options(heads.option_values, options)
+        return (1.0 - beta) * q_w + beta * self.policy.option_state_value(heads.option_values, epsilon)
+
+    def collect_rollouts(
+        self,
+        env: VecEnv,
+        callback: BaseCallback,
+        rollout_buffer: RolloutBuffer,
+        n_rollout_steps: int,
+    ) -> bool:
+        """
+        Collect experiences with the current options and policies and fill the ``OptionRolloutBuffer``.
+
+        :param env: The training environment
+        :param callback: Callback that will be called at each step (and at the beginning and end of the rollout)
+        :param rollout_buffer: Buffer to fill with rollouts
+        :param n_rollout_steps: Number of experiences to collect per environment
+        :return: True if function returned with at least `n_rollout_steps` collected, False if callback terminated
+            rollout prematurely.
+        """
+        assert self._last_obs is not None, "No previous observation was provided"
+        assert self._last_options is not None and self._last_etas is not None and self.option_stats is not None
+        self.policy.set_training_mode(False)
+        n_steps = 0
+        rollout_buffer.reset()
+        epsilon = self.epsilon(self._current_progress_remaining)
+        self.policy.epsilon.fill_(epsilon)
+        callback.on_rollout_start()
+
+        while n_steps < n_rollout_steps:
+            with th.no_grad():
+                obs_tensor = obs_as_tensor(self._last_obs, self.device)  # type: ignore[arg-type]
+                heads = self.policy.forward_heads(obs_tensor)
+                previous_options = th.as_tensor(self._last_options, device=self.device)
+                options, terminations, previous_betas = self.policy.select_options(
+                    heads, previous_options, th.as_tensor(self._last_episode_starts), epsilon
+                )
+                distribution = self.policy.action_distribution(heads, options)
+                actions = distribution.sample()
+                log_probs = distribution.log_prob(actions)
+                values = gather_options(heads.option_values, options)
+            options_np = options.cpu().numpy()
+            terminations_np = terminations.cpu().numpy()
+            episode_starts = np.asarray(self._last_episode_starts, dtype=bool)
+            etas = self._deliberation_costs(options_np, self._last_options, terminations_np, episode_starts)
+            self.option_stats.on_options(options_np, terminations_np, episode_starts, previous_betas.cpu().numpy())
+
+            actions = actions.cpu().numpy()
+            clipped_actions = actions
+            if isinstance(self.action_space, spaces.Box):
+                # Clip to avoid out of bound error, as we sample from an unbounded Gaussian distribution
+                clipped_actions = np.clip(actions, self.action_space.low, self.action_space.high)
+
+            new_obs, rewards, dones, infos = env.step(clipped_actions)
+            self.num_timesteps += env.num_envs
+
+            # Give access to local variables
+            callback.update_locals(locals())
+            if not callback.on_step():
+                return False
+
+            self._update_info_buffer(infos, dones)
+            self.option_stats.on_dones(dones)
+            n_steps += 1
+
+            if isinstance(self.action_space, spaces.Discrete):
+                actions = actions.reshape(-1, 1)
+
+            # Bootstrap truncated episodes with the value of arriving in the terminal state with the option in force
+            for idx, done in enumerate(dones):
+                if (
+                    done
+                    and infos[idx].get("terminal_observation") is not None
+                    and infos[idx].get("TimeLimit.truncated", False)
+                ):
+                    terminal_obs = self.policy.obs_to_tensor(infos[idx]["terminal_observation"])[0]
+                    with th.no_grad():
+                        terminal_value = self._continuation_values(terminal_obs, options[idx : idx + 1], epsilon)[0]
+                    rewards[idx] += self.gamma * terminal_value.item()
+
+            rollout_buffer.add(
+                self._last_obs,  # type: ignore[arg-type]
+                actions,
+                rewards,
+                self._last_episode_starts,  # type: ignore[arg-type]
+                values,
+                log_probs,
+                option=options_np,
+                previous_option=np.where(episode_starts, options_np, self._last_options),
+                termination=terminations_np,
+                eta=etas,
+                termination_eta=self._last_etas,
+            )
+            self._last_obs = new_obs  # type: ignore[assignment]
+            self._last_episode_starts = dones
+            self._last_options = options_np
+            self._last_etas = etas
+
+        with th.no_grad():
+            last_values = self._continuation_values(obs_as_tensor(new_obs, self.device), options, epsilon)  # type: ignore[arg-type]
+        rollout_buffer.compute_returns_and_advantage(last_values=last_values, dones=dones)
+
+        if not (self._use_flexible_cost and self.deliberation is not None):
+            self.logger.record("deliberation/eta", self.deliberation_cost)  # DeliberationCostCallback logs its own
+        callback.update_locals(locals())
+        callback.on_rollout_end()
+        return True
+
+    def train(self) -> None:
+        """Update the option values, intra-option policies and terminations on the collected rollout."""
+        self.policy.set_training_mode(True)
+        self._update_learning_rate(self.policy.optimizer)
+        clip_range = self.clip_range(self._current_progress_remaining)
+        clip_range_vf = None if self.clip_range_vf is None else self.clip_range_vf(self._current_progress_remaining)
+        epsilon = float(self.policy.epsilon)
+
+        entropy_losses, pg_losses, value_losses, termination_losses = [], [], [], []
+        clip_fractions, termination_advantages = [], []
+        approx_kl_divs: list[float] = []
+        continue_training = True
+        for epoch in range(self.n_epochs):
+            approx_kl_divs = []
+            for rollout_data in self.rollout_buffer.get(self.batch_size):
+                options = rollout_data.options.long()
+                heads = self.policy.forward_heads(rollout_data.observations)
+                values = gather_options(heads.option_values, options)
+                distribution = self.policy.action_distribution(heads, options)
+                log_prob = distribution.log_prob(rollout_data.actions)
+                entropy = distribution.entropy()
+
+                advantages = rollout_data.advantages
+                if self.normalize_advantage and len(advantages) > 1:
+                    advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
+                ratio = th.exp(log_prob - rollout_data.old_log_prob)
+                policy_loss_1 = advantages * ratio
+                policy_loss_2 = advantages * th.clamp(ratio, 1 - clip_range, 1 + clip_range)
+                policy_loss = -th.min(policy_loss_1, policy_loss_2).mean()
+                pg_losses.append(policy_loss.item())
+                clip_fractions.append(th.mean((th.abs(ratio - 1) > clip_range).float()).item())
+
+                if clip_range_vf is None:
+                    values_pred = values
+                else:
+                    values_pred = rollout_data.old_values + th.clamp(
+                        values - rollout_data.old_values, -clip_range_vf, clip_range_vf
+                    )
+                value_loss = F.mse_loss(rollout_data.returns, values_pred)
+                value_losses.append(value_loss.item())
+
+                entropy_loss = -th.mean(entropy)
+                entropy_losses.append(entropy_loss.item())
+
+                # Termination of the option that was in force before s_t, evaluated at s_t (the stored observation)
+                previous_options = rollout_data.previous_options.long()
+                masks = rollout_data.termination_masks
+                betas = gather_options(heads.termination_probs, previous_options)
+                with th.no_grad():
+                    state_values = self.policy.option_state_value(heads.option_values, epsilon)
+                    termination_advantage = (
+                        gather_options(heads.option_values, previous_options) - state_values + rollout_data.termination_etas
+                    )
+                n_valid = masks.sum().clamp(min=1.0)
+                termination_loss = (betas * termination_advantage * masks).sum() / n_valid
+                termination_losses.append(termination_loss.item())
+                termination_advantages.append(((termination_advantage * masks).sum() / n_valid).item())
+
+                loss = (
+                    policy_loss
+                    + self.ent_coef * entropy_loss
+                    + self.vf_coef * value_loss
+                    + self.termination_coef * termination_loss
+                )
+
+                with th.no_grad():
+                    log_ratio = log_prob - rollout_data.old_log_prob
+                    approx_kl_div = th.mean((th.exp(log_ratio) - 1) - log_ratio).cpu().item()
+                    approx_kl_divs.append(approx_kl_div)
+                if self.target_kl is not None and approx_kl_div > 1.5 * self.target_kl:
+                    continue_training = False
+                    if self.verbose >= 1:
+                        print(f"Early stopping at step {epoch} due to reaching max kl: {approx_kl_div:.2f}")
+                    break
+
+                self.policy.optimizer.zero_grad()
+                loss.backward()
+                th.nn.utils.clip_grad_norm_(self.policy.parameters(), self.max_grad_norm)
+                self.policy.optimizer.step()
+
+            self._n_updates += 1
+            if not continue_training:
+                break
+
+        explained_var = explained_variance(self.rollout_buffer.values.flatten(), self.rollout_buffer.returns.flatten())
+        self.logger.record("train/entropy_loss", np.mean(entropy_losses))
+        self.logger.record("train/policy_gradient_loss", np.mean(pg_losses))
+        self.logger.record("train/value_loss", np.mean(value_losses))
+        self.logger.record("train/termination_loss", np.mean(termination_losses))
+        self.logger.record("train/termination_advantage", np.mean(termination_advantages))
+        self.logger.record("train/approx_kl", np.mean(approx_kl_divs))
+        self.logger.record("train/clip_fraction", np.mean(clip_fractions))
+        self.logger.record("train/loss", loss.item())
+        self.logger.record("train/explained_variance", explained_var)
+        self.logger.record("train/epsilon", epsilon)
+        if hasattr(self.policy, "log_std"):
+            self.logger.record("train/std", th.exp(self.policy.log_std).mean().item())
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        self.logger.record("train/clip_range", clip_range)
+        if clip_range_vf is not None:
+            self.logger.record("train/clip_range_vf", clip_range_vf)
+
+    def dump_logs(self, iteration: int = 0) -> None:
+        """Write the option statistics along with SB3's usual rollout and time entries."""
+        if self.option_stats is not None:
+            for key, value in self.option_stats.summary().items():
+                self.logger.record(key, value)
+            self.option_stats.reset_counters()
+        super().dump_logs(iteration)
+
+    def learn(
+        self: SelfOptionCritic,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        log_interval: int = 1,
+        tb_log_name: str = "OptionCritic",
+        reset_num_timesteps: bool = True,
+        progress_bar: bool = False,
+    ) -> SelfOptionCritic:
+        return super().learn(
+            total_timesteps=total_timesteps,
+            callback=callback,
+            log_interval=log_interval,
+            tb_log_name=tb_log_name,
+            reset_num_timesteps=reset_num_timesteps,
+            progress_bar=progress_bar,
+        )
+
+    def _excluded_save_params(self) -> list[str]:
+        return [*super()._excluded_save_params(), "option_stats"]

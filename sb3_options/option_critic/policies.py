@@ -1,0 +1,397 @@
+"""Option-critic policies: option values, terminations and intra-option policies over all options in one forward."""
+
+from functools import partial
+from typing import Any, NamedTuple
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.torch_layers import (
+    BaseFeaturesExtractor,
+    CombinedExtractor,
+    FlattenExtractor,
+    MlpExtractor,
+    NatureCNN,
+)
+from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
+from torch import nn
+
+SUPPORTED_ACTION_SPACES = (spaces.Discrete, spaces.Box)
+
+
+class OptionHeads(NamedTuple):
+    """Outputs of the option-critic heads for a batch of observations, every option at once."""
+
+    #: ``Q_Omega(s, w)`` for every option, shape (batch, num_options)
+    option_values: th.Tensor
+    #: ``beta_w(s)`` for every option, shape (batch, num_options)
+    termination_probs: th.Tensor
+    #: Categorical logits (Discrete) or Gaussian means (Box), shape (batch, num_options, action_dim)
+    action_params: th.Tensor
+
+
+def gather_options(values: th.Tensor, options: th.Tensor) -> th.Tensor:
+    """
+    Pick, for each row ``i`` of a batch, the entry of its own option ``options[i]``.
+
+    :param values: Tensor of shape (batch, num_options) or (batch, num_options, dim)
+    :param options: Integer tensor of shape (batch,)
+    :return: Tensor of shape (batch,) or (batch, dim)
+    """
+    index = options.long().view(-1, 1)
+    if values.dim() == 3:
+        return values.gather(1, index.unsqueeze(-1).expand(-1, 1, values.shape[-1])).squeeze(1)
+    return values.gather(1, index).squeeze(1)
+
+
+class IntraOptionDistribution:
+    """
+    The intra-option policy of each row's own option: Categorical (``Discrete``) or diagonal Gaussian (``Box``).
+
+    Written with plain tensor operations rather than ``torch.distributions``, whose argument checks cost more than
+    the small networks of classic control on every step.
+
+    :param params: Logits (Discrete) or means (Box), shape (batch, action_dim)
+    :param log_std: Log standard deviations (Box only), shape (batch, action_dim)
+    """
+
+    def __init__(self, params: th.Tensor, log_std: th.Tensor | None = None):
+        self.log_std = log_std
+        if log_std is None:
+            self.log_probs = params - params.logsumexp(dim=-1, keepdim=True)
+        self.params = params
+
+    @property
+    def discrete(self) -> bool:
+        return self.log_std is None
+
+    def sample(self) -> th.Tensor:
+        if self.discrete:
+            # Gumbel-max trick: one uniform draw per logit
+            uniform = th.rand_like(self.params).clamp_(min=1e-20)
+            return (self.log_probs - (-uniform.log()).log()).argmax(dim=-1)
+        assert self.log_std is not None
+        return self.params + self.log_std.exp() * th.randn_like(self.params)
+
+    def mode(self) -> th.Tensor:
+        return self.params.argmax(dim=-1) if self.discrete else self.params
+
+    def log_prob(self, actions: th.Tensor) -> th.Tensor:
+        if self.discrete:
+            return self.log_probs.gather(1, actions.long().view(-1, 1)).squeeze(1)
+        assert self.log_std is not None
+        actions = actions.view_as(self.params)
+        z = (actions - self.params) * th.exp(-self.log_std)
+        return (-0.5 * z.pow(2) - self.log_std - 0.5 * np.log(2 * np.pi)).sum(dim=-1)
+
+    def entropy(self) -> th.Tensor:
+        if self.discrete:
+            return -(self.log_probs.exp() * self.log_probs).sum(dim=-1)
+        assert self.log_std is not None
+        return (0.5 + 0.5 * np.log(2 * np.pi) + self.log_std).sum(dim=-1).expand(self.params.shape[0])
+
+
+class OptionCriticPolicy(BasePolicy):
+    """
+    Policy of the option-critic architecture (Bacon et al. 2017).
+
+    Shared features (an SB3 features extractor followed by :class:`MlpExtractor`), then three heads computed for
+    all options in one batched forward:
+
+    - option values ``Q_Omega(s, .)`` (on the value latent),
+    - terminations ``beta(s, .)``, sigmoid (on the policy latent),
+    - intra-option policies ``pi_w(a | s)``: Categorical logits for ``Discrete`` actions, Gaussian means with a
+      state-independent log-std per option for ``Box`` actions (on the policy latent).
+
+    The policy over options is epsilon-greedy over ``Q_Omega``; the current ``epsilon`` is a buffer of the module
+    (saved with its parameters) so that ``predict`` explores as training did when ``deterministic=False``.
+
+    :param observation_space: Observation space
+    :param action_space: Action space (``Discrete`` or ``Box``)
+    :param lr_schedule: Learning rate schedule
+    :param num_options: Number of options
+    :param epsilon: Initial exploration rate of the policy over options, in [0, 1]
+    :param net_arch: Hidden layers, as for SB3's ``ActorCriticPolicy`` (a list shared by the policy and value
+        latents, or ``dict(pi=[...], vf=[...])``); ``[]`` gives linear heads on the features
+    :param activation_fn: Activation function
+    :param ortho_init: Whether to use orthogonal initialisation
+    :param log_std_init: Initial log standard deviation of the Gaussian intra-option policies
+    :param features_extractor_class: Features extractor to use
+    :param features_extractor_kwargs: Keyword arguments to pass to the features extractor
+    :param normalize_images: Whether to normalize images or not, dividing by 255.0
+    :param optimizer_class: The optimizer to use, ``th.optim.Adam`` by default
+    :param optimizer_kwargs: Additional keyword arguments, excluding the learning rate, to pass to the optimizer
+    """
+
+    def __init__(
+        self,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        lr_schedule: Schedule,
+        num_options: int = 4,
+        epsilon: float = 0.05,
+        net_arch: list[int] | dict[str, list[int]] | None = None,
+        activation_fn: type[nn.Module] = nn.Tanh,
+        ortho_init: bool = True,
+        log_std_init: float = 0.0,
+        features_extractor_class: type[BaseFeaturesExtractor] = FlattenExtractor,
+        features_extractor_kwargs: dict[str, Any] | None = None,
+        normalize_images: bool = True,
+        optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
+        optimizer_kwargs: dict[str, Any] | None = None,
+    ):
+        if not isinstance(action_space, SUPPORTED_ACTION_SPACES):
+            raise TypeError(
+                f"OptionCriticPolicy does not support the action space {action_space}: "
+                "supported action spaces are Discrete and Box"
+            )
+        if isinstance(action_space, spaces.Box) and len(action_space.shape) != 1:
+            raise TypeError(f"Box action spaces must be one-dimensional, got shape {action_space.shape}")
+        if isinstance(num_options, bool) or not isinstance(num_options, (int, np.integer)) or num_options < 1:
+            raise ValueError(f"num_options must be an integer >= 1, got {num_options!r}")
+        if optimizer_kwargs is None:
+            optimizer_kwargs = {}
+            # Small values to avoid NaN in Adam optimizer, as in SB3's ActorCriticPolicy
+            if optimizer_class == th.optim.Adam:
+                optimizer_kwargs["eps"] = 1e-5
+        super().__init__(
+            observation_space,
+            action_space,
+            features_extractor_class,
+            features_extractor_kwargs,
+            optimizer_class=optimizer_class,
+            optimizer_kwargs=optimizer_kwargs,
+            normalize_images=normalize_images,
+        )
+        if net_arch is None:
+            net_arch = [] if features_extractor_class == NatureCNN else dict(pi=[64, 64], vf=[64, 64])
+        self.num_options = int(num_options)
+        self.net_arch = net_arch
+        self.activation_fn = activation_fn
+        self.ortho_init = ortho_init
+        self.log_std_init = log_std_init
+        self.discrete_actions = isinstance(action_space, spaces.Discrete)
+        self.action_dim = int(action_space.n) if self.discrete_actions else int(np.prod(action_space.shape))
+        self.register_buffer("epsilon", th.tensor(float(epsilon)))
+        self._build(lr_schedule)
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = super()._get_constructor_parameters()
+        data.update(
+            dict(
+                num_options=self.num_options,
+                epsilon=float(self.epsilon),
+                net_arch=self.net_arch,
+                activation_fn=self.activation_fn,
+                ortho_init=self.ortho_init,
+                log_std_init=self.log_std_init,
+                lr_schedule=self._dummy_schedule,  # dummy lr schedule, not needed for loading policy alone
+                features_extractor_class=self.features_extractor_class,
+                features_extractor_kwargs=self.features_extractor_kwargs,
+                normalize_images=self.normalize_images,
+                optimizer_class=self.optimizer_class,
+                optimizer_kwargs=self.optimizer_kwargs,
+            )
+        )
+        return data
+
+    @staticmethod
+    def _dummy_schedule(_: float) -> float:
+        return 0.0
+
+    def _build(self, lr_schedule: Schedule) -> None:
+        self.features_extractor = self.make_features_extractor()
+        self.features_dim = self.features_extractor.features_dim
+        self.mlp_extractor = MlpExtractor(self.features_dim, self.net_arch, self.activation_fn, device=self.device)
+        latent_pi, latent_vf = self.mlp_extractor.latent_dim_pi, self.mlp_extractor.latent_dim_vf
+        self.option_value_net = nn.Linear(latent_vf, self.num_options)
+        self.termination_net = nn.Linear(latent_pi, self.num_options)
+        self.action_net = nn.Linear(latent_pi, self.num_options * self.action_dim)
+        if not self.discrete_actions:
+            self.log_std = nn.Parameter(th.full((self.num_options, self.action_dim), float(self.log_std_init)))
+
+        if self.ortho_init:
+            # Same gains as SB3's ActorCriticPolicy: small output layers keep the initial policy close to uniform.
+            gains = {
+                self.features_extractor: np.sqrt(2),
+                self.mlp_extractor: np.sqrt(2),
+                self.action_net: 0.01,
+                self.termination_net: 0.01,
+                self.option_value_net: 1.0,
+            }
+            for module, gain in gains.items():
+                module.apply(partial(self.init_weights, gain=gain))
+        self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)  # type: ignore[call-arg]
+
+    def forward_heads(self, obs: PyTorchObs) -> OptionHeads:
+        """
+        :param obs: Batch of observations
+        :return: Option values, termination probabilities and action parameters for every option
+        """
+        features = self.extract_features(obs, self.features_extractor)
+        latent_pi, latent_vf = self.mlp_extractor(features)
+        batch = latent_pi.shape[0]
+        return OptionHeads(
+            option_values=self.option_value_net(latent_vf),
+            termination_probs=th.sigmoid(self.termination_net(latent_pi)),
+            action_params=self.action_net(latent_pi).view(batch, self.num_options, self.action_dim),
+        )
+
+    def action_distribution(self, heads: OptionHeads, options: th.Tensor) -> IntraOptionDistribution:
+        """
+        :param heads: Output of :meth:`forward_heads`
+        :param options: Option of each row, shape (batch,)
+        :return: The intra-option policy of each row's own option
+        """
+        params = gather_options(heads.action_params, options)
+        if self.discrete_actions:
+            return IntraOptionDistribution(params)
+        return IntraOptionDistribution(params, self.log_std[options.long()])
+
+    @staticmethod
+    def option_state_value(option_values: th.Tensor, epsilon: float | th.Tensor) -> th.Tensor:
+        """
+        ``V_Omega(s)`` under the epsilon-greedy policy over options: ``(1 - eps) max_w Q + eps mean_w Q``.
+
+        :param option_values: ``Q_Omega(s, .)``, shape (batch, num_options)
+        :param epsilon: Exploration rate of the policy over options
+        :return: Shape (batch,)
+        """
+        return (1.0 - epsilon) * option_values.max(dim=1).values + epsilon * option_values.mean(dim=1)
+
+    def select_options(
+        self,
+        heads: OptionHeads,
+        previous_options: th.Tensor,
+        episode_starts: th.Tensor,
+        epsilon: float,
+        deterministic: bool = False,
+    ) -> tuple[th.Tensor, th.Tensor, th.Tensor]:
+        """
+        Termination draw for the option in force, then a new epsilon-greedy choice where it terminated or where an
+        episode starts. Per env: row ``i`` only ever uses its own option.
+
+        :param heads: Output of :meth:`forward_heads` at the current observations
+        :param previous_options: Option of each env at the previous step, shape (batch,)
+        :param episode_starts: Whether each env's observation starts an episode (a fresh choice, no termination)
+        :param epsilon: Exploration rate of the policy over options (ignored when ``deterministic``)
+        :param deterministic: Greedy option choice, and termination when ``beta > 0.5``
+        :return: The options in force at the current observations, whether the previous option terminated, and the
+            termination probability of the previous option
+        """
+        q_values = heads.option_values
+        batch = q_values.shape[0]
+        starts = episode_starts.bool().to(q_values.device)
+        previous_options = previous_options.long().to(q_values.device)
+        beta = gather_options(heads.termination_probs, previous_options)
+        if deterministic:
+            terminations = beta > 0.5
+            choices = q_values.argmax(dim=1)
+        else:
+            uniform = th.rand(2, batch, device=q_values.device)
+            terminations = uniform[0] < beta
+            explore = uniform[1] < epsilon
+            random_options = th.randint(self.num_options, (batch,), device=q_values.device)
+            choices = th.where(explore, random_options, q_values.argmax(dim=1))
+        terminations = terminations & ~starts
+        options = th.where(starts | terminations, choices, previous_options)
+        return options, terminations, beta
+
+    def forward(self, obs: th.Tensor, deterministic: bool = False) -> th.Tensor:
+        """
+        Actions for observations that all start an episode (stateless use). Use :meth:`predict` with ``state`` to
+        keep options across steps.
+        """
+        heads = self.forward_heads(obs)
+        batch = heads.option_values.shape[0]
+        options, _, _ = self.select_options(
+            heads, th.zeros(batch, dtype=th.long), th.ones(batch, dtype=th.bool), float(self.epsilon), deterministic
+        )
+        distribution = self.action_distribution(heads, options)
+        return distribution.mode() if deterministic else distribution.sample()
+
+    def _predict(self, observation: PyTorchObs, deterministic: bool = False) -> th.Tensor:
+        return self(observation, deterministic)  # type: ignore[arg-type]
+
+    def predict(
+        self,
+        observation: np.ndarray | dict[str, np.ndarray],
+        state: tuple[np.ndarray, ...] | np.ndarray | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """
+        Get the action of each env, carrying the active option of each env in ``state`` (as RecurrentPPO carries
+        its LSTM state), so that ``evaluate_policy``, ``EvalCallback`` and the zoo's ``enjoy`` run the options.
+
+        :param observation: The input observation(s)
+        :param state: Active option of each env (shape (n_envs,)), or ``None`` to choose new options
+        :param episode_start: Whether each env starts an episode (a new option is chosen there)
+        :param deterministic: Greedy options, terminations when ``beta > 0.5`` and the mode of the action
+        :return: The actions and the active option of each env (the next ``state``)
+        """
+        self.set_training_mode(False)
+        obs_tensor, vectorized_env = self.obs_to_tensor(observation)
+        n_envs = (next(iter(obs_tensor.values())) if isinstance(obs_tensor, dict) else obs_tensor).shape[0]
+        if state is None:
+            previous_options = np.zeros(n_envs, dtype=np.int64)
+            starts = np.ones(n_envs, dtype=bool)
+        else:
+            previous_options = np.asarray(state, dtype=np.int64).reshape(n_envs)
+            if previous_options.min() < 0 or previous_options.max() >= self.num_options:
+                raise ValueError(f"state must hold option indices in [0, {self.num_options - 1}], got {previous_options}")
+            starts = np.zeros(n_envs, dtype=bool) if episode_start is None else np.asarray(episode_start, dtype=bool)
+            starts = starts.reshape(n_envs)
+        with th.no_grad():
+            heads = self.forward_heads(obs_tensor)
+            options, _, _ = self.select_options(
+                heads, th.as_tensor(previous_options), th.as_tensor(starts), float(self.epsilon), deterministic
+            )
+            distribution = self.action_distribution(heads, options)
+            actions = distribution.mode() if deterministic else distribution.sample()
+        actions = actions.cpu().numpy().reshape((-1, *self.action_space.shape))  # type: ignore[misc]
+        if isinstance(self.action_space, spaces.Box):
+            actions = np.clip(actions, self.action_space.low, self.action_space.high)
+        if not vectorized_env:
+            actions = actions.squeeze(axis=0)
+        return actions, options.cpu().numpy()
+
+    def termination_probabilities(self, observation: np.ndarray | dict[str, np.ndarray]) -> np.ndarray:
+        """
+        :param observation: A batch of observations
+        :return: ``beta_w(s)`` for every option, shape (batch, num_options)
+        """
+        obs_tensor, _ = self.obs_to_tensor(observation)
+        with th.no_grad():
+            return self.forward_heads(obs_tensor).termination_probs.cpu().numpy()
+
+    def option_values(self, observation: np.ndarray | dict[str, np.ndarray]) -> np.ndarray:
+        """
+        :param observation: A batch of observations
+        :return: ``Q_Omega(s, w)`` for every option, shape (batch, num_options)
+        """
+        obs_tensor, _ = self.obs_to_tensor(observation)
+        with th.no_grad():
+            return self.forward_heads(obs_tensor).option_values.cpu().numpy()
+
+
+class OptionCriticCnnPolicy(OptionCriticPolicy):
+    """:class:`OptionCriticPolicy` with SB3's ``NatureCNN`` features extractor (image observations)."""
+
+    def __init__(self, *args: Any, features_extractor_class: type[BaseFeaturesExtractor] = NatureCNN, **kwargs: Any):
+        super().__init__(*args, features_extractor_class=features_extractor_class, **kwargs)
+
+
+class OptionCriticMultiInputPolicy(OptionCriticPolicy):
+    """:class:`OptionCriticPolicy` with SB3's ``CombinedExtractor`` (``Dict`` observations)."""
+
+    def __init__(
+        self, *args: Any, features_extractor_class: type[BaseFeaturesExtractor] = CombinedExtractor, **kwargs: Any
+    ):
+        super().__init__(*args, features_extractor_class=features_extractor_class, **kwargs)
+
+
+MlpPolicy = OptionCriticPolicy
+CnnPolicy = OptionCriticCnnPolicy
+MultiInputPolicy = OptionCriticMultiInputPolicy

@@ -1,0 +1,111 @@
+"""kappa / eta sequences of each counting rule on scripted option choices, per env, with episode resets."""
+
+import numpy as np
+import pytest
+
+from sb3_options import DeliberationCostCallback, FlexibleDeliberationCost
+
+# Two envs, six steps. Columns: episode start, termination of the previous option, option chosen.
+# env 0: start w0 | keep w0 | terminate, re-choose w0 | terminate, switch to w1 | keep w1 | new episode w1
+# env 1: start w2 | terminate, re-choose w2 | same | keep w2 | terminate, switch to w3 | keep w3
+STARTS = np.array([[1, 1], [0, 0], [0, 0], [0, 0], [0, 0], [1, 0]], dtype=bool)
+TERMINATIONS = np.array([[0, 0], [0, 1], [1, 1], [1, 0], [0, 1], [0, 0]], dtype=bool)
+OPTIONS = np.array([[0, 2], [0, 2], [0, 2], [1, 2], [1, 3], [1, 3]])
+
+EXPECTED_KAPPA = {
+    "duration": [[0, 0], [1, 1], [2, 2], [0, 3], [1, 0], [0, 1]],
+    "reselect": [[0, 0], [0, 1], [1, 2], [0, 2], [0, 0], [0, 0]],
+    "literal": [[0, 0], [0, 1], [1, 2], [2, 2], [2, 3], [2, 3]],
+}
+
+
+def run_script(cost: FlexibleDeliberationCost) -> tuple[np.ndarray, np.ndarray]:
+    kappas, etas = [], []
+    previous = OPTIONS[0]
+    for starts, terminations, options in zip(STARTS, TERMINATIONS, OPTIONS):
+        etas.append(cost.step(options, previous, terminations, starts))
+        kappas.append(cost.kappa.copy())
+        previous = options
+    return np.array(kappas), np.array(etas)
+
+
+@pytest.mark.parametrize("rule", sorted(EXPECTED_KAPPA))
+def test_kappa_and_eta_sequences(rule):
+    kappas, etas = run_script(FlexibleDeliberationCost(n_envs=2, kappa_rule=rule))
+    expected = np.array(EXPECTED_KAPPA[rule], dtype=float)
+    np.testing.assert_array_equal(kappas, expected)
+    np.testing.assert_allclose(etas, 1.0 / (1.0 + expected), rtol=1e-6)
+
+
+def test_envs_are_independent():
+    # Env 1 alone follows the same sequence as in the two-env run.
+    cost = FlexibleDeliberationCost(n_envs=1, kappa_rule="duration")
+    previous = OPTIONS[0, 1:]
+    out = []
+    for starts, terminations, options in zip(STARTS[:, 1:], TERMINATIONS[:, 1:], OPTIONS[:, 1:]):
+        cost.step(options, previous, terminations, starts)
+        out.append(cost.kappa[0])
+        previous = options
+    np.testing.assert_array_equal(out, np.array(EXPECTED_KAPPA["duration"])[:, 1])
+
+
+@pytest.mark.parametrize(
+    "schedule, expected",
+    [
+        ("inverse", lambda k: 2.0 / (1 + k)),
+        ("inverse_sqrt", lambda k: 2.0 / np.sqrt(1 + k)),
+        ("exponential", lambda k: 2.0 * np.exp(-0.5 * k)),
+    ],
+)
+def test_schedules(schedule, expected):
+    kappas, etas = run_script(FlexibleDeliberationCost(n_envs=2, schedule=schedule, scale=2.0, decay=0.5))
+    np.testing.assert_allclose(etas, expected(kappas), rtol=1e-6)
+
+
+def test_smoothing_is_a_moving_average_reset_at_episode_starts():
+    cost = FlexibleDeliberationCost(n_envs=2, kappa_rule="duration", smoothing=0.5)
+    _, etas = run_script(cost)
+    raw = np.array(EXPECTED_KAPPA["duration"], dtype=float)
+    smoothed = np.zeros(2)
+    expected = []
+    for step, kappa in enumerate(raw):
+        smoothed = np.where(STARTS[step], kappa, 0.5 * smoothed + 0.5 * kappa)
+        expected.append(1.0 / (1.0 + smoothed))
+    np.testing.assert_allclose(etas, np.array(expected), rtol=1e-6)
+    # Smoothing damps the jump of eta when an option changes (env 0, step 3)
+    assert etas[3, 0] < 1.0
+
+
+def test_reset_and_pickle_roundtrip():
+    import pickle
+
+    cost = FlexibleDeliberationCost(n_envs=2, kappa_rule="literal", schedule="exponential")
+    run_script(cost)
+    restored = pickle.loads(pickle.dumps(cost))
+    np.testing.assert_array_equal(restored.kappa, cost.kappa)
+    np.testing.assert_allclose(restored.step(OPTIONS[0], OPTIONS[0], [1, 1], [0, 0]), cost.step(OPTIONS[0], OPTIONS[0], [1, 1], [0, 0]))
+    cost.reset([0])
+    assert cost.kappa[0] == 0 and cost.kappa[1] > 0
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(kappa_rule="steps"), "kappa_rule"),
+        (dict(schedule="linear"), "schedule"),
+        (dict(scale=float("nan")), "scale"),
+        (dict(scale=-1.0), "scale"),
+        (dict(smoothing=1.0), "smoothing"),
+        (dict(decay="fast"), "decay"),
+    ],
+)
+def test_bad_parameters_name_themselves(kwargs, message):
+    with pytest.raises((ValueError, TypeError), match=message):
+        DeliberationCostCallback(**kwargs)
+    with pytest.raises((ValueError, TypeError), match=message):
+        FlexibleDeliberationCost(n_envs=1, **kwargs)
+
+
+def test_unknown_rule_lists_accepted_values():
+    with pytest.raises(ValueError, match="'duration', 'reselect', 'literal'"):
+        FlexibleDeliberationCost(n_envs=1, kappa_rule="typo")
