@@ -1,0 +1,243 @@
+"""Behaviour of the option-critic updates on tiny hand-made problems."""
+
+import numpy as np
+import pytest
+import torch as th
+from gymnasium import spaces
+from stable_baselines3 import PPO
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.envs import IdentityEnv
+
+from sb3_options import DeliberationCostCallback, OptionCritic
+from sb3_options.option_critic.policies import gather_options
+
+
+def make_tabular_model(**kwargs) -> OptionCritic:
+    """One-hot observations (Discrete(3)), linear heads, plain SGD: each head's parameters move only with its own loss."""
+    params = dict(
+        n_steps=4,
+        batch_size=None,
+        n_epochs=1,
+        num_options=2,
+        epsilon=0.0,
+        vf_coef=0.0,
+        normalize_advantage=False,
+        max_grad_norm=1e6,
+        learning_rate=0.5,
+        policy_kwargs=dict(net_arch=[], ortho_init=False, optimizer_class=th.optim.SGD, optimizer_kwargs={}),
+    )
+    params.update(kwargs)
+    return OptionCritic("MlpPolicy", IdentityEnv(3), seed=0, **params)
+
+
+def fill_buffer(model: OptionCritic, previous_option: int, eta: float, starts: float = 0.0) -> None:
+    """All four stored steps are in state 0 with option ``1``; the option before was ``previous_option``."""
+    buffer = model.rollout_buffer
+    buffer.reset()
+    for _ in range(model.n_steps):
+        buffer.add(
+            np.array([0]),
+            np.array([[0]]),
+            np.array([0.0]),
+            np.array([starts]),
+            th.zeros(1),
+            th.zeros(1),
+            option=np.array([1]),
+            previous_option=np.array([previous_option]),
+            termination=np.array([0.0]),
+            eta=np.array([eta]),
+            termination_eta=np.array([eta]),
+        )
+    buffer.compute_returns_and_advantage(last_values=th.zeros(1), dones=np.array([False]))
+    buffer.advantages[:] = 0.0  # isolate the termination gradient
+
+
+def set_option_values(model: OptionCritic, values: list[float]) -> None:
+    with th.no_grad():
+        model.policy.option_value_net.weight.zero_()
+        model.policy.option_value_net.bias.copy_(th.tensor(values))
+
+
+def beta(model: OptionCritic, state: int = 0) -> np.ndarray:
+    return model.policy.termination_probabilities(np.array([state]))[0]
+
+
+def train_once(model: OptionCritic) -> None:
+    model._logger = None
+    from stable_baselines3.common.logger import configure
+
+    model.set_logger(configure(None, []))
+    model.train()
+
+
+def test_termination_rises_where_the_option_advantage_is_negative():
+    model = make_tabular_model()
+    set_option_values(model, [0.0, 1.0])  # option 0 is worse than V = max Q = 1 by 1
+    fill_buffer(model, previous_option=0, eta=0.0)
+    before = beta(model)
+    train_once(model)
+    after = beta(model)
+    assert after[0] > before[0]  # the bad option terminates more
+    assert after[1] == pytest.approx(before[1])  # the other option's termination is untouched
+
+
+def test_large_deliberation_cost_lowers_termination():
+    model = make_tabular_model()
+    set_option_values(model, [0.0, 1.0])
+    fill_buffer(model, previous_option=0, eta=10.0)  # Q - V + eta = 9 > 0: terminating is too costly
+    before = beta(model)
+    train_once(model)
+    assert beta(model)[0] < before[0]
+
+
+def test_best_option_with_no_cost_terminates_less_only_by_the_cost():
+    # For the greedy option, Q - V = 0: without cost no termination gradient, with cost it is pushed down.
+    model = make_tabular_model()
+    set_option_values(model, [0.0, 1.0])
+    fill_buffer(model, previous_option=1, eta=0.0)
+    before = beta(model)
+    train_once(model)
+    assert beta(model)[1] == pytest.approx(before[1], abs=1e-7)
+
+
+def test_termination_is_masked_at_episode_starts():
+    model = make_tabular_model()
+    set_option_values(model, [0.0, 1.0])
+    fill_buffer(model, previous_option=0, eta=0.0, starts=1.0)
+    before = beta(model)
+    train_once(model)
+    np.testing.assert_allclose(beta(model), before, atol=1e-7)
+
+
+def test_termination_gradient_sign_with_respect_to_logits():
+    # d loss / d termination bias = beta (1 - beta) (Q - V + eta): negative for a bad option.
+    model = make_tabular_model(learning_rate=1.0)
+    set_option_values(model, [0.0, 1.0])
+    fill_buffer(model, previous_option=0, eta=0.25)
+    bias_before = model.policy.termination_net.bias.detach().clone()
+    weight_before = model.policy.termination_net.weight.detach().clone()
+    b = beta(model)[0]
+    train_once(model)
+    step = (model.policy.termination_net.bias.detach() - bias_before)[0].item()
+    weight_step = (model.policy.termination_net.weight.detach() - weight_before)[0, 0].item()
+    expected = -b * (1 - b) * (0.0 - 1.0 + 0.25)
+    assert step == pytest.approx(expected, rel=1e-4)
+    assert weight_step == pytest.approx(expected, rel=1e-4)  # one-hot input of state 0
+
+
+def test_critic_target_bootstraps_through_termination():
+    gamma = 0.9
+    model = OptionCritic(
+        "MlpPolicy", "CartPole-v1", seed=0, n_steps=1, batch_size=None, n_epochs=1, gamma=gamma, gae_lambda=1.0, epsilon=0.3
+    )
+    from stable_baselines3.common.callbacks import CallbackList
+
+    model._setup_learn(1, None)
+    callback = CallbackList([])
+    callback.init_callback(model)
+    model.collect_rollouts(model.env, callback, model.rollout_buffer, n_rollout_steps=1)
+    buffer = model.rollout_buffer
+    option = int(buffer.options[0, 0])
+    with th.no_grad():
+        heads = model.policy.forward_heads(th.as_tensor(model._last_obs))
+    q = heads.option_values[0].numpy()
+    b = heads.termination_probs[0, option].item()
+    v = 0.7 * q.max() + 0.3 * q.mean()  # epsilon-greedy value of the policy over options
+    continuation = (1 - b) * q[option] + b * v
+    assert buffer.returns[0, 0] == pytest.approx(buffer.rewards[0, 0] + gamma * continuation, rel=1e-5)
+
+
+def test_each_env_uses_its_own_option():
+    env = make_vec_env("CartPole-v1", n_envs=3, seed=0)
+    model = OptionCritic("MlpPolicy", env, seed=0, n_steps=2, batch_size=None, n_epochs=1, num_options=3)
+    with th.no_grad():
+        model.policy.termination_net.bias.fill_(-50.0)  # options never terminate
+    model._setup_learn(6, None)
+    from stable_baselines3.common.callbacks import CallbackList
+
+    callback = CallbackList([])
+    callback.init_callback(model)
+    model._last_options = np.array([2, 0, 1])
+    model._last_episode_starts = np.zeros(3, dtype=bool)
+    model.collect_rollouts(model.env, callback, model.rollout_buffer, n_rollout_steps=2)
+    buffer = model.rollout_buffer
+    np.testing.assert_array_equal(buffer.options[0], [2, 0, 1])
+    obs = th.as_tensor(buffer.observations[0])
+    with th.no_grad():
+        heads = model.policy.forward_heads(obs)
+    for env_idx, option in enumerate([2, 0, 1]):
+        log_probs = th.log_softmax(heads.action_params[env_idx, option], dim=-1)
+        action = int(buffer.actions[0, env_idx, 0])
+        assert buffer.log_probs[0, env_idx] == pytest.approx(log_probs[action].item(), rel=1e-5)
+        assert buffer.values[0, env_idx] == pytest.approx(heads.option_values[env_idx, option].item(), rel=1e-5)
+
+
+def test_gather_options_picks_each_rows_option():
+    values = th.arange(24.0).view(4, 3, 2)
+    options = th.tensor([2, 0, 1, 2])
+    np.testing.assert_array_equal(gather_options(values, options).numpy(), [[4, 5], [6, 7], [14, 15], [22, 23]])
+    np.testing.assert_array_equal(gather_options(values[..., 0], options).numpy(), [4, 6, 14, 22])
+
+
+def test_predict_carries_options():
+    env = make_vec_env("CartPole-v1", n_envs=2, seed=0)
+    model = OptionCritic("MlpPolicy", env, seed=0, num_options=4)
+    obs = env.reset()
+    with th.no_grad():
+        model.policy.termination_net.bias.fill_(-50.0)
+    _, state = model.predict(obs, deterministic=True)
+    greedy = model.policy.option_values(obs).argmax(axis=1)
+    np.testing.assert_array_equal(state, greedy)
+    # Without terminations the options are kept, whatever the option values say now
+    kept = np.array([3, 1])
+    _, state = model.predict(obs, state=kept, episode_start=np.array([False, False]), deterministic=False)
+    np.testing.assert_array_equal(state, kept)
+    # A new episode chooses again
+    _, state = model.predict(obs, state=kept, episode_start=np.array([True, False]), deterministic=True)
+    np.testing.assert_array_equal(state, [greedy[0], 1])
+    with th.no_grad():
+        model.policy.termination_net.bias.fill_(50.0)  # always terminate: greedy re-choice
+    _, state = model.predict(obs, state=kept, episode_start=np.array([False, False]), deterministic=True)
+    np.testing.assert_array_equal(state, greedy)
+    with pytest.raises(ValueError, match="state"):
+        model.predict(obs, state=np.array([7, 0]))
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(num_options=0), "num_options"),
+        (dict(num_options=2.5), "num_options"),
+        (dict(epsilon=1.5), "epsilon"),
+        (dict(epsilon=-0.1), "epsilon"),
+        (dict(epsilon=lambda p: 2.0), "epsilon"),
+        (dict(deliberation_cost=float("nan")), "deliberation_cost"),
+        (dict(deliberation_cost=float("inf")), "deliberation_cost"),
+        (dict(gamma=1.5), "gamma"),
+        (dict(n_steps=0), "n_steps"),
+        (dict(batch_size=0), "batch_size"),
+        (dict(batch_size=10_000), "batch_size"),
+        (dict(learning_rate="fast"), "learning_rate"),
+        (dict(clip_range=-0.1), "clip_range"),
+        (dict(termination_coef=float("nan")), "termination_coef"),
+        (dict(num_options=3, policy_kwargs=dict(num_options=2)), "num_options"),
+    ],
+)
+def test_bad_hyperparameters(kwargs, message):
+    with pytest.raises((ValueError, TypeError), match=message):
+        OptionCritic("MlpPolicy", "CartPole-v1", **kwargs)
+
+
+def test_unsupported_spaces():
+    class MultiDiscreteActions(IdentityEnv):
+        def __init__(self):
+            super().__init__(3)
+            self.action_space = spaces.MultiDiscrete([2, 2])
+
+    with pytest.raises(TypeError, match="action space.*Discrete and Box"):
+        OptionCritic("MlpPolicy", MultiDiscreteActions())
+
+
+def test_callback_needs_option_critic():
+    with pytest.raises(TypeError, match="OptionCritic"):
+        PPO("MlpPolicy", "CartPole-v1", n_steps=16, batch_size=16).learn(16, callback=DeliberationCostCallback())

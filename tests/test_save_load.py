@@ -1,0 +1,107 @@
+"""Save / load / resume behave as for PPO, and the deliberation-cost state survives them."""
+
+import numpy as np
+import pytest
+import torch as th
+from stable_baselines3.common.env_util import make_vec_env
+
+from sb3_options import DeliberationCostCallback, OptionCritic
+
+KWARGS = dict(n_steps=32, batch_size=32, n_epochs=2, num_options=3, policy_kwargs=dict(net_arch=[16]))
+
+
+@pytest.mark.parametrize("env_id", ["CartPole-v1", "Pendulum-v1"])
+def test_save_load_gives_identical_predictions(tmp_path, env_id):
+    env = make_vec_env(env_id, n_envs=2, seed=0)
+    model = OptionCritic("MlpPolicy", env, seed=0, epsilon=0.2, **KWARGS)
+    model.learn(128, callback=DeliberationCostCallback())
+    obs = env.reset()
+    actions, options = model.predict(obs, deterministic=True)
+    model.save(tmp_path / "model.zip")
+
+    loaded = OptionCritic.load(tmp_path / "model.zip", env=env)
+    loaded_actions, loaded_options = loaded.predict(obs, deterministic=True)
+    np.testing.assert_array_equal(actions, loaded_actions)
+    np.testing.assert_array_equal(options, loaded_options)
+    # Stateful predictions agree step after step too
+    state = options
+    loaded_state = loaded_options
+    for _ in range(5):
+        a1, state = model.predict(obs, state=state, episode_start=np.zeros(2, dtype=bool), deterministic=True)
+        a2, loaded_state = loaded.predict(obs, state=loaded_state, episode_start=np.zeros(2, dtype=bool), deterministic=True)
+        np.testing.assert_array_equal(a1, a2)
+        np.testing.assert_array_equal(state, loaded_state)
+        obs, *_ = env.step(a1)
+
+    params, loaded_params = model.get_parameters(), loaded.get_parameters()
+    assert params.keys() == loaded_params.keys()
+    for name in params["policy"]:
+        th.testing.assert_close(params["policy"][name], loaded_params["policy"][name])
+    assert float(loaded.policy.epsilon) == pytest.approx(0.2)
+    assert loaded.num_options == 3 and loaded.num_timesteps == model.num_timesteps
+
+
+@pytest.mark.parametrize("env_id", ["CartPole-v1", "Pendulum-v1"])
+@pytest.mark.parametrize("flexible", [False, True])
+def test_same_seed_gives_identical_parameters(env_id, flexible):
+    def train() -> tuple[dict, dict]:
+        model = OptionCritic("MlpPolicy", make_vec_env(env_id, n_envs=2, seed=3), seed=3, **KWARGS)
+        model.learn(192, callback=DeliberationCostCallback() if flexible else None)
+        return model.get_parameters()["policy"], model.option_stats.summary()
+
+    (params_a, stats_a), (params_b, stats_b) = train(), train()
+    for name in params_a:
+        th.testing.assert_close(params_a[name], params_b[name], rtol=0, atol=0)
+    assert stats_a == stats_b
+
+
+def test_resume_continues_counters_and_deliberation_state(tmp_path):
+    env = make_vec_env("CartPole-v1", n_envs=2, seed=0)
+    model = OptionCritic("MlpPolicy", env, seed=0, epsilon=lambda progress: 0.5 * progress, **KWARGS)
+    model.learn(128, callback=DeliberationCostCallback(kappa_rule="literal"))
+    kappa = model.deliberation.kappa.copy()
+    assert kappa.sum() > 0
+    model.save(tmp_path / "model.zip")
+
+    loaded = OptionCritic.load(tmp_path / "model.zip", env=env)
+    np.testing.assert_array_equal(loaded.deliberation.kappa, kappa)
+    callback = DeliberationCostCallback(kappa_rule="literal")
+    loaded.learn(128, callback=callback, reset_num_timesteps=False)
+    assert loaded.num_timesteps == 256
+    assert callback.cost is loaded.deliberation
+    assert np.all(loaded.deliberation.kappa >= kappa)  # literal: kappa never decreases, so it continued
+
+    # A different configuration starts from zero (documented rule)
+    other = DeliberationCostCallback(kappa_rule="duration")
+    loaded.learn(32, callback=other, reset_num_timesteps=False)
+    assert other.cost.kappa_rule == "duration"
+
+
+def test_set_env_and_load_with_another_number_of_envs(tmp_path):
+    model = OptionCritic("MlpPolicy", make_vec_env("CartPole-v1", n_envs=2, seed=0), seed=0, **KWARGS)
+    model.learn(64, callback=DeliberationCostCallback())
+    model.set_env(make_vec_env("CartPole-v1", n_envs=2, seed=1))
+    model.learn(64, reset_num_timesteps=False, callback=DeliberationCostCallback())
+    assert model.num_timesteps == 128
+    with pytest.raises((ValueError, AssertionError)):
+        model.set_env(make_vec_env("Pendulum-v1", n_envs=2))
+    model.save(tmp_path / "model.zip")
+    # As with PPO, load() accepts another number of envs; per-env state (options, kappa) starts afresh
+    loaded = OptionCritic.load(tmp_path / "model.zip", env=make_vec_env("CartPole-v1", n_envs=3, seed=2))
+    callback = DeliberationCostCallback()
+    loaded.learn(96, reset_num_timesteps=False, callback=callback)
+    assert loaded.n_envs == 3 and callback.kappa.shape == (3,) and loaded.rollout_buffer.options.size == 32 * 3
+
+
+def test_truncated_or_foreign_file_gives_a_clear_error(tmp_path):
+    model = OptionCritic("MlpPolicy", "CartPole-v1", seed=0, **KWARGS)
+    path = tmp_path / "model.zip"
+    model.save(path)
+    truncated = tmp_path / "truncated.zip"
+    truncated.write_bytes(path.read_bytes()[:200])
+    with pytest.raises(ValueError, match="truncated.zip"):
+        OptionCritic.load(truncated)
+    foreign = tmp_path / "foreign.zip"
+    foreign.write_text("not a model")
+    with pytest.raises(ValueError, match="foreign.zip"):
+        OptionCritic.load(foreign)
