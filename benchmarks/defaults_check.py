@@ -81,7 +81,9 @@ def main() -> None:
     for agent in args.agents:
         rows = [json.loads((folder / f"{agent}_seed{seed}.json").read_text()) for seed in args.seeds]
         means = [row["eval_mean"] for row in rows]
-        print(f"  {agent:24s} {np.mean(means):9.1f} +/- {np.std(means):7.1f} over seeds  " + " ".join(f"{m:.0f}" for m in means))
+        print(
+            f"  {agent:24s} {np.mean(means):9.1f} +/- {np.std(means):7.1f} over seeds  " + " ".join(f"{m:.0f}" for m in means)
+        )
 
 
 if __name__ == "__main__":

@@ -87,7 +87,10 @@ def main() -> None:
                     "samples": samples,
                 }
             )
-            print(f"{env_id:16s} vs {name.upper():3s}: OptionCritic {oc:8.0f} steps/s, {name.upper()} {base:8.0f}, ratio {oc / base:.2f}")
+            print(
+                f"{env_id:16s} vs {name.upper():3s}: OptionCritic {oc:8.0f} steps/s, "
+                f"{name.upper()} {base:8.0f}, ratio {oc / base:.2f}"
+            )
     RESULT.parent.mkdir(parents=True, exist_ok=True)
     RESULT.write_text(
         json.dumps({"machine": platform.processor() or platform.machine(), "torch_threads": 1, "rows": rows}, indent=2) + "\n"

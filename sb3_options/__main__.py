@@ -36,9 +36,7 @@ def main(argv: list[str] | None = None) -> None:
         parser.error(f"--timesteps must be >= 1, got {args.timesteps}")
 
     env = make_vec_env(args.env, n_envs=1, seed=args.seed)
-    model = OptionCritic(
-        "MlpPolicy", env, seed=args.seed, deliberation_cost=args.cost if args.variant == "fixed" else 0.0
-    )
+    model = OptionCritic("MlpPolicy", env, seed=args.seed, deliberation_cost=args.cost if args.variant == "fixed" else 0.0)
     callback = DeliberationCostCallback() if args.variant == "flexible" else None
     start = time.time()
     model.learn(args.timesteps, callback=callback, progress_bar=not args.no_progress_bar)

@@ -22,7 +22,7 @@ EXPECTED_KAPPA = {
 def run_script(cost: FlexibleDeliberationCost) -> tuple[np.ndarray, np.ndarray]:
     kappas, etas = [], []
     previous = OPTIONS[0]
-    for starts, terminations, options in zip(STARTS, TERMINATIONS, OPTIONS):
+    for starts, terminations, options in zip(STARTS, TERMINATIONS, OPTIONS, strict=True):
         etas.append(cost.step(options, previous, terminations, starts))
         kappas.append(cost.kappa.copy())
         previous = options
@@ -42,7 +42,7 @@ def test_envs_are_independent():
     cost = FlexibleDeliberationCost(n_envs=1, kappa_rule="duration")
     previous = OPTIONS[0, 1:]
     out = []
-    for starts, terminations, options in zip(STARTS[:, 1:], TERMINATIONS[:, 1:], OPTIONS[:, 1:]):
+    for starts, terminations, options in zip(STARTS[:, 1:], TERMINATIONS[:, 1:], OPTIONS[:, 1:], strict=True):
         cost.step(options, previous, terminations, starts)
         out.append(cost.kappa[0])
         previous = options
@@ -83,7 +83,9 @@ def test_reset_and_pickle_roundtrip():
     run_script(cost)
     restored = pickle.loads(pickle.dumps(cost))
     np.testing.assert_array_equal(restored.kappa, cost.kappa)
-    np.testing.assert_allclose(restored.step(OPTIONS[0], OPTIONS[0], [1, 1], [0, 0]), cost.step(OPTIONS[0], OPTIONS[0], [1, 1], [0, 0]))
+    np.testing.assert_allclose(
+        restored.step(OPTIONS[0], OPTIONS[0], [1, 1], [0, 0]), cost.step(OPTIONS[0], OPTIONS[0], [1, 1], [0, 0])
+    )
     cost.reset([0])
     assert cost.kappa[0] == 0 and cost.kappa[1] > 0
 

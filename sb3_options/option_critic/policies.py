@@ -386,9 +386,7 @@ class OptionCriticCnnPolicy(OptionCriticPolicy):
 class OptionCriticMultiInputPolicy(OptionCriticPolicy):
     """:class:`OptionCriticPolicy` with SB3's ``CombinedExtractor`` (``Dict`` observations)."""
 
-    def __init__(
-        self, *args: Any, features_extractor_class: type[BaseFeaturesExtractor] = CombinedExtractor, **kwargs: Any
-    ):
+    def __init__(self, *args: Any, features_extractor_class: type[BaseFeaturesExtractor] = CombinedExtractor, **kwargs: Any):
         super().__init__(*args, features_extractor_class=features_extractor_class, **kwargs)
 
 
