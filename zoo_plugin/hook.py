@@ -32,7 +32,7 @@ def _after_import(fullname, module):
         import warnings
 
         warnings.warn(
-            f"sb3-options could not register '{'option_critic'}' with {fullname}: {exc!r}",
+            f"sb3-options could not register option_critic with {fullname}: {exc!r}",
             RuntimeWarning,
             stacklevel=2,
         )

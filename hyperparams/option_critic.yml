@@ -1,0 +1,117 @@
+# RL Zoo hyperparameters of sb3-options' OptionCritic, one entry per environment of the paper
+# ("A Flexible Approach to Deliberation Cost in the Option-Critic Architecture", Section 5.1).
+#
+#   python -m rl_zoo3.train --algo option_critic --env CartPole-v1
+#
+# Every entry is the flexible deliberation cost of the paper (callback: sb3_options.DeliberationCostCallback).
+# The other variants, from the command line (see docs/zoo.md):
+#   original option-critic (Bacon et al. 2017):  -params callback:None
+#   fixed cost (Harb et al. 2018):               -params callback:None deliberation_cost:0.02
+#   flexible, another counting rule:             -params "callback:{'sb3_options.DeliberationCostCallback': dict(kappa_rule='reselect')}"
+#
+# From the paper: the learning rates and the budgets. The paper counts episodes; n_timesteps is its episode budget
+# times the maximum episode length (CartPole 1700 x 500, LunarLander 2000 x 1000, Ant 4000 x 1000,
+# HalfCheetah 1000 x 1000), an upper bound on its protocol. Everything else is not given by the paper and is ours:
+# PPO-style (PPOC) updates, as in the zoo's PPO files.
+
+CartPole-v1:
+  n_envs: 1
+  n_timesteps: !!float 8.5e5
+  policy: 'MlpPolicy'
+  learning_rate: !!float 1e-4  # paper
+  n_steps: 2048
+  batch_size: 64
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  num_options: 4
+  epsilon: 0.05
+  termination_coef: 1.0
+  deliberation_cost: 0.0
+  callback: sb3_options.DeliberationCostCallback
+
+LunarLander-v3:
+  n_envs: 16
+  n_timesteps: !!float 2e6
+  policy: 'MlpPolicy'
+  learning_rate: !!float 7e-4  # paper
+  n_steps: 1024
+  batch_size: 64
+  n_epochs: 4
+  gamma: 0.999
+  gae_lambda: 0.98
+  clip_range: 0.2
+  ent_coef: 0.01
+  num_options: 4
+  epsilon: 0.05
+  termination_coef: 1.0
+  deliberation_cost: 0.0
+  callback: sb3_options.DeliberationCostCallback
+
+Ant-v5:
+  normalize: true
+  n_envs: 1
+  n_timesteps: !!float 4e6
+  policy: 'MlpPolicy'
+  learning_rate: !!float 1e-4  # paper
+  n_steps: 2048
+  batch_size: 64
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  max_grad_norm: 0.5
+  num_options: 4
+  epsilon: 0.05
+  termination_coef: 1.0
+  deliberation_cost: 0.0
+  policy_kwargs: "dict(log_std_init=-1, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
+  callback: sb3_options.DeliberationCostCallback
+
+HalfCheetah-v5:
+  normalize: true
+  n_envs: 1
+  n_timesteps: !!float 1e6
+  policy: 'MlpPolicy'
+  learning_rate: !!float 1e-4  # paper
+  n_steps: 2048
+  batch_size: 64
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  max_grad_norm: 0.5
+  num_options: 4
+  epsilon: 0.05
+  termination_coef: 1.0
+  deliberation_cost: 0.0
+  policy_kwargs: "dict(log_std_init=-1, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
+  callback: sb3_options.DeliberationCostCallback
+
+# Tabular: one-hot observations (the env's default) and no hidden layer, so every head is a table over the
+# 104 cells; 4 options as in Bacon et al. (2017). The goal moves after 1000 episodes (the env's default).
+# n_timesteps is ours: enough for about 2000 episodes once the options lead to the goal.
+FourRooms-v0:
+  n_envs: 1
+  n_timesteps: !!float 5e5
+  policy: 'MlpPolicy'
+  learning_rate: !!float 3e-3
+  n_steps: 128
+  batch_size: 32
+  n_epochs: 4
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.01
+  num_options: 4
+  epsilon: 0.05
+  termination_coef: 1.0
+  deliberation_cost: 0.0
+  env_kwargs:
+    observation_type: onehot
+  policy_kwargs: "dict(net_arch=[], ortho_init=False)"
+  callback: sb3_options.DeliberationCostCallback

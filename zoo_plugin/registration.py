@@ -1,0 +1,139 @@
+"""
+What registering ``option_critic`` with rl_zoo3 means, module by module. Imported only once rl_zoo3 is.
+
+- ``rl_zoo3.utils``: ``ALGOS["option_critic"] = sb3_options.OptionCritic`` (importing sb3_options also registers
+  ``FourRooms-v0`` with gymnasium, before the zoo checks ``--env`` against the registry);
+- ``rl_zoo3.hyperparams_opt``: the Optuna sampler and converter of :mod:`zoo_plugin.sampler`;
+- ``rl_zoo3.exp_manager``: ``ExperimentManager`` reads the hyperparameter file shipped with sb3-options when no
+  ``-conf`` is given, turns ``epsilon`` into a schedule like the zoo does for ``learning_rate`` (so ``lin_0.1``
+  works and ``-i`` can reload a model), and names the sb3-options extra to install when an environment's
+  dependency (MuJoCo, Box2D) is missing.
+
+Every patch is idempotent and leaves the other algorithms alone.
+"""
+
+import functools
+import importlib
+import inspect
+from types import ModuleType
+from typing import Any
+
+from zoo_plugin import ALGO, hyperparams_path
+
+_PATCHED = "_sb3_options_patched"
+
+#: Hyperparameters of OptionCritic that the zoo does not already turn into schedules
+SCHEDULE_KEYS = ("epsilon",)
+
+#: gymnasium entry-point prefix -> extra of sb3-options that installs the dependency
+EXTRAS = {
+    "gymnasium.envs.mujoco": "mujoco",
+    "gymnasium.envs.box2d": "box2d",
+}
+
+
+def missing_extra_hint(env_id: str) -> str | None:
+    """:return: the install command of the sb3-options extra that provides ``env_id``'s dependency, if any."""
+    import gymnasium as gym
+
+    try:
+        entry_point = str(gym.spec(env_id).entry_point)
+    except Exception:
+        return None
+    for prefix, extra in EXTRAS.items():
+        if entry_point.startswith(prefix):
+            return f'To use {env_id} with sb3-options, install its extra: pip install "sb3-options[{extra}]"'
+    return None
+
+
+def preprocess_option_critic(hyperparams: dict[str, Any]) -> dict[str, Any]:
+    """Turn ``epsilon`` (a float or ``"lin_<value>"``) into a schedule, as the zoo does for ``learning_rate``."""
+    from rl_zoo3.utils import SimpleLinearSchedule
+    from stable_baselines3.common.utils import ConstantSchedule
+
+    for key in SCHEDULE_KEYS:
+        value = hyperparams.get(key)
+        if isinstance(value, str):
+            schedule, _, initial_value = value.partition("_")
+            if schedule != "lin" or not initial_value:
+                raise ValueError(f"Invalid value for {key}: {value!r} (expected a float or 'lin_<initial value>')")
+            hyperparams[key] = SimpleLinearSchedule(float(initial_value))
+        elif isinstance(value, (int, float)) and not isinstance(value, bool):
+            hyperparams[key] = ConstantSchedule(float(value))
+    return hyperparams
+
+
+def patch_utils(module: ModuleType) -> None:
+    from sb3_options import OptionCritic
+
+    module.ALGOS.setdefault(ALGO, OptionCritic)
+
+
+def patch_hyperparams_opt(module: ModuleType) -> None:
+    from zoo_plugin.sampler import convert_option_critic_params, sample_option_critic_params
+
+    module.HYPERPARAMS_SAMPLER.setdefault(ALGO, sample_option_critic_params)
+    converters = getattr(module, "HYPERPARAMS_CONVERTER", None)
+    if converters is not None:
+        converters.setdefault(ALGO, convert_option_critic_params)
+
+
+def patch_exp_manager(module: ModuleType) -> None:
+    cls = module.ExperimentManager
+    if cls.__dict__.get(_PATCHED, False):
+        return
+    from gymnasium.error import DependencyNotInstalled
+
+    original_init = cls.__init__
+    original_preprocess = cls._preprocess_hyperparams
+    original_create_envs = cls.create_envs
+    init_signature = inspect.signature(original_init)
+
+    @functools.wraps(original_init)
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        bound = init_signature.bind(self, *args, **kwargs)
+        if bound.arguments.get("algo") == ALGO and not bound.arguments.get("config"):
+            # The zoo's default is <rl_zoo3 package>/hyperparams/<algo>.yml, which sb3-options does not write into.
+            bound.arguments["config"] = hyperparams_path()
+        original_init(*bound.args, **bound.kwargs)
+
+    @functools.wraps(original_preprocess)
+    def _preprocess_hyperparams(self, hyperparams: dict[str, Any]) -> Any:
+        if self.algo == ALGO:
+            hyperparams = preprocess_option_critic(hyperparams)
+        return original_preprocess(self, hyperparams)
+
+    @functools.wraps(original_create_envs)
+    def create_envs(self, *args: Any, **kwargs: Any) -> Any:
+        try:
+            return original_create_envs(self, *args, **kwargs)
+        except DependencyNotInstalled as exc:
+            hint = missing_extra_hint(self.env_name.gym_id) if self.algo == ALGO else None
+            if hint is None:
+                raise
+            raise DependencyNotInstalled(f"{exc}\n{hint}") from exc
+
+    cls.__init__ = __init__
+    cls._preprocess_hyperparams = _preprocess_hyperparams
+    cls.create_envs = create_envs
+    setattr(cls, _PATCHED, True)
+
+
+PATCHES = {
+    "rl_zoo3.utils": patch_utils,
+    "rl_zoo3.hyperparams_opt": patch_hyperparams_opt,
+    "rl_zoo3.exp_manager": patch_exp_manager,
+}
+
+
+def patch_module(fullname: str, module: ModuleType) -> None:
+    """Register ``option_critic`` with one freshly imported rl_zoo3 module (a no-op for any other module)."""
+    patch = PATCHES.get(fullname)
+    if patch is not None:
+        patch(module)
+
+
+def register_all() -> None:
+    """Import the rl_zoo3 modules concerned and register with each (what the hook does, without the hook)."""
+    for fullname, patch in PATCHES.items():
+        patch(importlib.import_module(fullname))
