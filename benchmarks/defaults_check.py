@@ -95,7 +95,7 @@ def main() -> None:
             if not path.exists():
                 result = run(args.env, args.preset, agent, seed, args.timesteps, args.n_eval_episodes)
                 path.write_text(json.dumps(result, indent=2) + "\n")
-    print(f"{args.env} ({args.preset}), {args.timesteps} steps, deterministic evaluation, {args.n_eval_episodes} episodes a seed")
+    print(f"{args.env} ({args.preset}), {args.timesteps} steps, deterministic evaluation, {args.n_eval_episodes} episodes")
     for agent in args.agents:
         rows = [json.loads((folder / f"{agent}_seed{seed}.json").read_text()) for seed in args.seeds]
         means = [row["eval_mean"] for row in rows]
