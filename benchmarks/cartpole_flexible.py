@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import torch as th
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
 
@@ -45,6 +46,7 @@ def main() -> None:
     parser.add_argument("--timesteps", type=int, default=100_000)
     parser.add_argument("--n-eval-episodes", type=int, default=20)
     args = parser.parse_args()
+    th.set_num_threads(1)  # one core per run: two runs share this 2-core machine
     RESULTS.mkdir(parents=True, exist_ok=True)
     for seed in args.seeds:
         path = RESULTS / f"seed_{seed}.json"

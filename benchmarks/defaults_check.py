@@ -18,6 +18,7 @@ import warnings
 from pathlib import Path
 
 import numpy as np
+import torch as th
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
@@ -84,6 +85,7 @@ def main() -> None:
     parser.add_argument("--n-eval-episodes", type=int, default=10)
     parser.add_argument("--preset", choices=sorted(PRESETS), default="defaults")
     args = parser.parse_args()
+    th.set_num_threads(1)  # one core per run: two runs share this 2-core machine
     if args.preset != "defaults" and args.env not in PRESETS[args.preset]:
         parser.error(f"preset {args.preset!r} has no entry for {args.env}: known {sorted(PRESETS[args.preset])}")
     warnings.filterwarnings("ignore", message=".*settotalmass.*")

@@ -1,6 +1,6 @@
 """sb3-options: the option-critic architecture with fixed and flexible deliberation cost for Stable-Baselines3."""
 
-from sb3_options.common.callbacks import DeliberationCostCallback
+from sb3_options.common.callbacks import DeliberationCostCallback, OptionEpisodeRecorder
 from sb3_options.common.deliberation import FlexibleDeliberationCost
 from sb3_options.envs import FourRoomsEnv, register_envs
 from sb3_options.option_critic import OptionCritic
@@ -10,4 +10,4 @@ register_envs()
 
 __version__ = "0.1.0"
 
-__all__ = ["DeliberationCostCallback", "FlexibleDeliberationCost", "FourRoomsEnv", "OptionCritic", "__version__"]
+__all__ = ["DeliberationCostCallback", "FlexibleDeliberationCost", "FourRoomsEnv", "OptionCritic", "OptionEpisodeRecorder", "__version__"]

@@ -109,3 +109,19 @@ def test_continuous_actions_are_clipped_in_predict():
     actions, _ = model.predict(np.repeat(obs[None], 64, axis=0))
     assert actions.shape == (64, 1)
     assert np.all(actions <= 2.0) and np.all(actions >= -2.0)
+
+
+def test_episode_recorder_counts_switches(tmp_path):
+    from sb3_options import OptionEpisodeRecorder
+
+    recorder = OptionEpisodeRecorder(tmp_path / "episodes.csv")
+    model = OptionCritic("MlpPolicy", make_vec_env("CartPole-v1", n_envs=2, seed=0), seed=0, epsilon=0.5, **SMALL)
+    model.learn(256, callback=recorder)
+    assert len(recorder.episodes) >= 4
+    assert sum(row["length"] for row in recorder.episodes) <= model.num_timesteps
+    # With epsilon = 0.5 over three options, options do change within episodes.
+    assert any(row["switches"] > 0 for row in recorder.episodes)
+    assert all(0 <= row["switches"] < row["length"] for row in recorder.episodes)
+    assert list(model.option_stats.episode_switches)[-1] == recorder.episodes[-1]["switches"]
+    lines = (tmp_path / "episodes.csv").read_text().splitlines()
+    assert lines[0] == "timestep,env,return,length,switches" and len(lines) == len(recorder.episodes) + 1

@@ -1,5 +1,8 @@
 """DeliberationCostCallback: attaches the flexible deliberation cost to an OptionCritic and logs it."""
 
+import csv
+from pathlib import Path
+
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
@@ -82,3 +85,55 @@ class DeliberationCostCallback(BaseCallback):
 
     def _on_training_end(self) -> None:
         self.model._use_flexible_cost = False
+
+
+class OptionEpisodeRecorder(BaseCallback):
+    """
+    Record one row per finished training episode: timestep, env index, return, length and number of option switches
+    (the quantity of the paper's Figure 5). Needs the envs to be wrapped in SB3's ``Monitor`` (``make_vec_env`` and
+    the zoo do it).
+
+    :param csv_path: Where to append the rows as CSV as they come (optional); the rows are also kept in ``episodes``
+    :param verbose: Verbosity level
+    """
+
+    FIELDS = ("timestep", "env", "return", "length", "switches")
+
+    def __init__(self, csv_path: str | Path | None = None, verbose: int = 0):
+        super().__init__(verbose)
+        self.csv_path = None if csv_path is None else Path(csv_path)
+        self.episodes: list[dict[str, float]] = []
+
+    def _init_callback(self) -> None:
+        from sb3_options.option_critic.option_critic import OptionCritic
+
+        if not isinstance(self.model, OptionCritic):
+            raise TypeError(f"OptionEpisodeRecorder needs an OptionCritic model, got {type(self.model).__name__}")
+        if self.csv_path is not None and not self.csv_path.exists():
+            self.csv_path.parent.mkdir(parents=True, exist_ok=True)
+            with self.csv_path.open("w", newline="") as file:
+                csv.writer(file).writerow(self.FIELDS)
+
+    def _on_step(self) -> bool:
+        # Called after env.step and before the statistics close the episode: the switch counters are still complete.
+        stats = self.model.option_stats
+        rows = []
+        for idx, info in enumerate(self.locals["infos"]):
+            episode = info.get("episode")
+            if episode is not None and self.locals["dones"][idx]:
+                rows.append(
+                    {
+                        "timestep": self.num_timesteps,
+                        "env": idx,
+                        "return": float(episode["r"]),
+                        "length": int(episode["l"]),
+                        "switches": int(stats.current_switches[idx]),
+                    }
+                )
+        if rows:
+            self.episodes.extend(rows)
+            if self.csv_path is not None:
+                with self.csv_path.open("a", newline="") as file:
+                    writer = csv.DictWriter(file, fieldnames=self.FIELDS)
+                    writer.writerows(rows)
+        return True

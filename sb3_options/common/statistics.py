@@ -61,6 +61,11 @@ class OptionStatistics:
         self._termination_count += int(np.count_nonzero(terminations & ongoing))
         self._termination_samples += int(np.count_nonzero(ongoing))
 
+    @property
+    def current_switches(self) -> np.ndarray:
+        """Option switches of each env's current episode so far."""
+        return self._current_switches
+
     def on_dones(self, dones: np.ndarray) -> None:
         """
         Close the segments and episodes of the envs whose episode just ended.

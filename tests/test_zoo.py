@@ -1,0 +1,354 @@
+"""
+RL Zoo integration (zoo_plugin): the literal ``python -m rl_zoo3.<command> --algo option_critic`` commands end to end
+in a temporary directory outside the repository, with tiny budgets, and the pieces in-process.
+
+In-process tests import rl_zoo3 through the ``zoo`` fixture only: rl_zoo3 replaces gymnasium's ``TimeLimit`` when
+imported, which the fixture undoes so that the other test modules sharing a worker never see it.
+"""
+
+import argparse
+import json
+import os
+import pickle
+import shutil
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+
+import zoo_plugin
+from sb3_options import DeliberationCostCallback, OptionCritic
+
+REPO = Path(__file__).resolve().parents[1]
+PTH_FILE = REPO / "sb3_options_zoo.pth"
+# Small rollouts, one thread: every run below takes a few seconds on 2 shared cores.
+SMALL = ["--num-threads", "1", "--seed", "0", "-params", "n_steps:64", "batch_size:32", "n_epochs:2"]
+PAPER = {  # Section 5.1: learning rate, episodes x maximum episode length
+    "CartPole-v1": (1e-4, 1700 * 500),
+    "LunarLander-v3": (7e-4, 2000 * 1000),
+    "Ant-v5": (1e-4, 4000 * 1000),
+    "HalfCheetah-v5": (1e-4, 1000 * 1000),
+}
+
+
+def run(args: list[str], cwd: Path, check: bool = True, **env_vars: str) -> subprocess.CompletedProcess:
+    """Run ``sys.executable *args`` in ``cwd``; on an unexpected exit status, fail with the end of its output."""
+    env = {name: value for name, value in os.environ.items() if name != "SB3_OPTIONS_ZOO_HOOK"}
+    env.update(MPLBACKEND="Agg", OMP_NUM_THREADS="1", **env_vars)
+    proc = subprocess.run([sys.executable, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=300)
+    if check and proc.returncode != 0:
+        pytest.fail(f"{' '.join(args)} exited with {proc.returncode}\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")
+    return proc
+
+
+def logged_values(stdout: str, key: str) -> list[float]:
+    """Values of ``key`` in the SB3 logger's stdout tables (e.g. ``eta`` under ``deliberation/``)."""
+    values = []
+    for line in stdout.splitlines():
+        cells = [cell.strip() for cell in line.strip().strip("|").split("|")]
+        if len(cells) == 2 and cells[0] == key:
+            values.append(float(cells[1]))
+    return values
+
+
+@pytest.fixture
+def zoo():
+    """rl_zoo3 with option_critic registered (hook or not), without its global patch of gymnasium's TimeLimit."""
+    import rl_zoo3
+    from rl_zoo3.gym_patches import PatchedTimeLimit
+
+    zoo_plugin.register()
+    original = PatchedTimeLimit.__bases__[0]
+    for module in (gym.wrappers, getattr(gym.wrappers, "common", None), gym.envs.registration):
+        if getattr(module, "TimeLimit", None) is PatchedTimeLimit:
+            module.TimeLimit = original
+    return rl_zoo3
+
+
+def experiment(tmp_path: Path, env_id: str = "CartPole-v1", **kwargs):
+    from rl_zoo3.exp_manager import ExperimentManager
+
+    kwargs.setdefault("eval_freq", -1)
+    return ExperimentManager(argparse.Namespace(), "option_critic", env_id, str(tmp_path / "logs"), **kwargs)
+
+
+def env_available(env_id: str) -> bool:
+    try:
+        gym.make(env_id).close()
+    except gym.error.DependencyNotInstalled:
+        return False
+    return True
+
+
+# --- The hook: cheap, idempotent, never raising ---------------------------------------------------------------------
+
+
+def test_hook_installed_and_cheap(tmp_path):
+    script = textwrap.dedent(
+        """
+        import json, sys
+        heavy = {"rl_zoo3", "sb3_options", "torch", "stable_baselines3", "gymnasium", "numpy"}
+        print(json.dumps({
+            "hook": any(getattr(finder, "_sb3_options_zoo_hook", False) for finder in sys.meta_path),
+            "loaded": sorted(name for name in sys.modules if name.split(".")[0] in heavy | {"zoo_plugin"}),
+        }))
+        """
+    )
+    proc = run(["-c", script], tmp_path)
+    result = json.loads(proc.stdout)
+    assert result["hook"], "sb3_options_zoo.pth is not processed: reinstall the package (pip install -e .)"
+    assert result["loaded"] == ["zoo_plugin", "zoo_plugin.hook"]
+    assert proc.stderr == ""
+    # Switched off: nothing in sys.meta_path, and the literal command no longer knows option_critic
+    proc = run(["-c", script], tmp_path, SB3_OPTIONS_ZOO_HOOK="0")
+    assert not json.loads(proc.stdout)["hook"]
+
+
+def test_hook_without_rl_zoo3_never_raises(tmp_path):
+    """A site dir with the .pth only, then one with zoo_plugin, a fake rl_zoo3 and no sb3_options: no error, ever."""
+    bare, full = tmp_path / "bare", tmp_path / "full"
+    bare.mkdir()
+    shutil.copy(PTH_FILE, bare)
+    shutil.copytree(Path(zoo_plugin.__file__).parent, full / "zoo_plugin", ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copy(PTH_FILE, full)
+    script = textwrap.dedent(
+        f"""
+        import site, sys, warnings
+        finders = lambda: sum(getattr(f, "_sb3_options_zoo_hook", False) for f in sys.meta_path)
+        site.addsitedir({str(bare)!r})  # zoo_plugin not importable: the .pth line must stay silent
+        assert finders() == 0
+        try:
+            import rl_zoo3
+        except ImportError:
+            print("rl_zoo3 absent")
+        site.addsitedir({str(full)!r})
+        site.addsitedir({str(full)!r})  # the .pth processed twice
+        import zoo_plugin.hook
+        zoo_plugin.hook.install()
+        assert finders() == 1, finders()
+        import json, email.mime.text  # unrelated imports go through untouched
+        try:
+            import rl_zoo3.utils
+        except ImportError:
+            print("rl_zoo3.utils absent")
+        print("ok")
+        """
+    )
+    proc = run(["-S", "-c", script], tmp_path)
+    assert proc.stdout.split() == ["rl_zoo3", "absent", "rl_zoo3.utils", "absent", "ok"]
+    assert proc.stderr == ""
+
+    # rl_zoo3 present but registration impossible (no sb3_options on this path): a warning, rl_zoo3 still imports
+    fake = full / "rl_zoo3"
+    fake.mkdir()
+    (fake / "__init__.py").write_text("")
+    (fake / "utils.py").write_text("ALGOS = {'ppo': object}\n")
+    script = f"import site; site.addsitedir({str(full)!r}); import rl_zoo3.utils; print(sorted(rl_zoo3.utils.ALGOS))"
+    proc = run(["-S", "-c", script], tmp_path)
+    assert proc.stdout.strip() == "['ppo']"
+    assert "RuntimeWarning: sb3-options could not register option_critic with rl_zoo3.utils" in proc.stderr
+
+
+def test_packaging_ships_hook_and_hyperparams():
+    tomllib = pytest.importorskip("tomllib")
+    config = tomllib.loads((REPO / "pyproject.toml").read_text())
+    force_include = config["tool"]["hatch"]["build"]["targets"]["wheel"]["force-include"]
+    assert force_include["sb3_options_zoo.pth"] == "sb3_options_zoo.pth"
+    assert force_include["hyperparams/option_critic.yml"] == "zoo_plugin/hyperparams/option_critic.yml"
+    assert PTH_FILE.read_text().startswith("import ")  # site.py only executes lines that start with "import"
+    assert Path(zoo_plugin.hyperparams_path()).is_file()
+
+
+# --- Registration, in-process ---------------------------------------------------------------------------------------
+
+
+def test_registration(zoo, tmp_path):
+    from rl_zoo3.exp_manager import ExperimentManager
+    from rl_zoo3.hyperparams_opt import HYPERPARAMS_CONVERTER, HYPERPARAMS_SAMPLER
+    from rl_zoo3.utils import ALGOS
+
+    from zoo_plugin.sampler import convert_option_critic_params, sample_option_critic_params
+
+    zoo_plugin.register()  # twice: harmless
+    assert ALGOS["option_critic"] is OptionCritic
+    assert HYPERPARAMS_SAMPLER["option_critic"] is sample_option_critic_params
+    assert HYPERPARAMS_CONVERTER["option_critic"] is convert_option_critic_params
+    init = ExperimentManager.__init__
+    assert not hasattr(init.__wrapped__, "__wrapped__"), "ExperimentManager.__init__ wrapped twice"
+    assert "FourRooms-v0" in gym.registry
+    # Default hyperparameter file for option_critic only; an explicit -conf wins
+    assert experiment(tmp_path).config == zoo_plugin.hyperparams_path()
+    custom = str(tmp_path / "custom.yml")
+    assert experiment(tmp_path, config=custom).config == custom
+    assert ExperimentManager(argparse.Namespace(), "ppo", "CartPole-v1", str(tmp_path)).config.endswith("hyperparams/ppo.yml")
+
+
+@pytest.mark.parametrize("env_id", ["CartPole-v1", "LunarLander-v3", "Ant-v5", "HalfCheetah-v5", "FourRooms-v0"])
+def test_yaml_entry_builds(zoo, tmp_path, env_id):
+    """Each entry goes through the zoo's own preprocessing and builds an OptionCritic (no training)."""
+    entries = yaml.safe_load(Path(zoo_plugin.hyperparams_path()).read_text())
+    assert set(entries) == {*PAPER, "FourRooms-v0"}
+    if not env_available(env_id):
+        pytest.skip(f"{env_id}: dependency not installed")
+    entry = entries[env_id]
+    if env_id in PAPER:
+        assert (entry["learning_rate"], entry["n_timesteps"]) == PAPER[env_id]
+    assert entry["callback"] == "sb3_options.DeliberationCostCallback"
+
+    exp = experiment(tmp_path, env_id)
+    hyperparams, _ = exp.read_hyperparameters()
+    hyperparams, _, callbacks, _ = exp._preprocess_hyperparams(hyperparams)
+    env = exp.create_envs(exp.n_envs, no_log=True)
+    try:
+        model = OptionCritic(env=env, **hyperparams)
+        assert [type(callback) for callback in callbacks] == [DeliberationCostCallback]
+        assert model.learning_rate(1.0) == pytest.approx(entry["learning_rate"])
+        assert (model.n_steps, model.batch_size, model.num_options) == (entry["n_steps"], entry["batch_size"], 4)
+        assert model.n_envs == entry.get("n_envs", 1)
+        assert exp.normalize == entry.get("normalize", False)
+        if env_id == "FourRooms-v0":
+            assert model.observation_space.shape == (104,)  # one-hot
+            assert model.policy.net_arch == [] and not model.policy.ortho_init
+    finally:
+        env.close()
+
+
+@pytest.mark.parametrize(
+    "params, callback, cost",
+    [
+        (None, DeliberationCostCallback, 0.0),  # flexible (the default entries)
+        ({"callback": None}, None, 0.0),  # original option-critic
+        ({"callback": None, "deliberation_cost": 0.02}, None, 0.02),  # fixed
+        ({"callback": {"sb3_options.DeliberationCostCallback": dict(kappa_rule="reselect")}}, DeliberationCostCallback, 0.0),
+    ],
+)
+def test_variants_from_params(zoo, tmp_path, params, callback, cost):
+    exp = experiment(tmp_path, hyperparams=params)
+    hyperparams, _ = exp.read_hyperparameters()
+    hyperparams, _, callbacks, _ = exp._preprocess_hyperparams(hyperparams)
+    assert [type(cb) for cb in callbacks] == ([] if callback is None else [callback])
+    assert hyperparams["deliberation_cost"] == cost
+    if params and isinstance(params["callback"], dict):
+        assert callbacks[0].cost_kwargs["kappa_rule"] == "reselect"
+
+
+def test_epsilon_schedules(zoo, tmp_path):
+    from zoo_plugin.registration import preprocess_option_critic
+
+    assert preprocess_option_critic({"epsilon": "lin_0.2"})["epsilon"](0.5) == pytest.approx(0.1)
+    assert preprocess_option_critic({"epsilon": 0.1})["epsilon"](0.0) == pytest.approx(0.1)
+    with pytest.raises(ValueError, match="epsilon"):
+        preprocess_option_critic({"epsilon": "exp_0.1"})
+
+
+def test_unknown_hyperparameter_is_an_error(zoo, tmp_path):
+    with pytest.raises(TypeError, match="not_a_param"):
+        experiment(tmp_path, hyperparams={"not_a_param": 1}).setup_experiment()
+    config = tmp_path / "bad.yml"
+    entry = yaml.safe_load(Path(zoo_plugin.hyperparams_path()).read_text())["CartPole-v1"]
+    config.write_text(yaml.safe_dump({"CartPole-v1": {**entry, "num_option": 2}}))
+    with pytest.raises(TypeError, match="num_option"):
+        experiment(tmp_path, config=str(config)).setup_experiment()
+
+
+def test_sampler_and_converter(zoo):
+    import optuna
+
+    from zoo_plugin.sampler import convert_option_critic_params, sample_option_critic_params
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=0))
+    for n_actions, env_id in [(0, "CartPole-v1")] * 6 + [(1, "Pendulum-v1")] * 2:
+        trial = study.ask()
+        params = sample_option_critic_params(trial, n_actions, 1, {})
+        assert convert_option_critic_params(trial.params) == params  # what load_trial replays
+        assert params["batch_size"] <= params["n_steps"]
+        assert ("log_std_init" in params["policy_kwargs"]) == (n_actions > 0)
+        model = OptionCritic("MlpPolicy", env_id, **params)
+        assert model.num_options == params["num_options"]
+
+
+# --- The literal zoo commands, end to end ---------------------------------------------------------------------------
+
+
+def test_train_enjoy_continue_plots(tmp_path):
+    base = ["-m", "rl_zoo3.train", "--algo", "option_critic", "--env", "CartPole-v1", "-f", "logs"]
+    proc = run([*base, "-n", "500", "--eval-freq", "200", "--eval-episodes", "2", *SMALL], tmp_path)
+    assert f"Loading hyperparameters from: {zoo_plugin.hyperparams_path()}" in proc.stdout
+    etas = logged_values(proc.stdout, "eta")
+    assert etas and all(0.0 < eta <= 1.0 for eta in etas)  # flexible deliberation cost by default
+    run_dir = tmp_path / "logs" / "option_critic" / "CartPole-v1_1"
+    model_path = run_dir / "CartPole-v1.zip"
+    assert model_path.is_file() and (run_dir / "best_model.zip").is_file()
+    assert len(np.load(run_dir / "evaluations.npz")["timesteps"]) == 2
+    config = yaml.unsafe_load((run_dir / "CartPole-v1" / "config.yml").read_text())
+    assert dict(config)["callback"] == "sb3_options.DeliberationCostCallback"
+
+    proc = run(["-m", "rl_zoo3.enjoy", "--algo", "option_critic", "--env", "CartPole-v1", "-f", "logs/", "--no-render",
+                "-n", "50", "--num-threads", "1"], tmp_path)  # fmt: skip
+    assert "Loading logs/option_critic/CartPole-v1_1/CartPole-v1.zip" in proc.stdout
+
+    proc = run([*base, "-n", "128", "--eval-freq", "-1", "-i", str(model_path.relative_to(tmp_path)), *SMALL], tmp_path)
+    assert "Loading pretrained agent" in proc.stdout
+    assert (tmp_path / "logs" / "option_critic" / "CartPole-v1_2" / "CartPole-v1.zip").is_file()
+
+    proc = run(["-m", "rl_zoo3.plots.all_plots", "-a", "option_critic", "-e", "CartPole-v1", "-f", "logs/", "--no-display",
+                "-o", "results"], tmp_path)  # fmt: skip
+    results = pickle.loads((tmp_path / "results.pkl").read_bytes())
+    assert len(results["CartPole-v1"]["OPTION_CRITIC-logs/"]["timesteps"]) == 2
+    assert "|CartPole-v1 |" in proc.stdout
+    proc = run(["-m", "rl_zoo3.plots.plot_train", "-a", "option_critic", "-e", "CartPole-v1", "-f", "logs/", "-w", "2"],
+               tmp_path)  # fmt: skip
+    assert "No data available" not in proc.stdout
+
+
+def test_optimize_shared_study(zoo, tmp_path):
+    import optuna
+
+    storage = f"sqlite:///{tmp_path / 'study.db'}"
+    base = ["-m", "rl_zoo3.train", "--algo", "option_critic", "--env", "CartPole-v1", "-optimize", "--n-jobs", "1",
+            "--sampler", "random", "--pruner", "none", "-n", "300", "--storage", storage, "--study-name", "oc",
+            "--eval-episodes", "2", "--no-optim-plots", "--num-threads", "1", "-f", "logs"]  # fmt: skip
+    run([*base, "--n-trials", "2", "--seed", "0"], tmp_path)
+    run([*base, "--n-trials", "1", "--seed", "1"], tmp_path)  # a second process joins the same study
+    study = optuna.load_study(study_name="oc", storage=storage)
+    assert [trial.state for trial in study.trials] == [optuna.trial.TrialState.COMPLETE] * 3
+    assert {"num_options", "epsilon", "termination_coef"} <= set(study.trials[0].params)
+    # What `--storage ... --study-name oc --trial-id 1` trains with: the converted parameters of that trial
+    exp = experiment(tmp_path)
+    params = exp.load_trial(storage, "oc", trial_id=1)
+    model = OptionCritic("MlpPolicy", "CartPole-v1", **params)
+    assert model.num_options == study.trials[1].params["num_options"]
+
+
+def test_wrapper_without_hook_and_fixed_cost(tmp_path):
+    proc = run(["-m", "zoo_plugin.train", "--algo", "option_critic", "--env", "CartPole-v1", "-f", "logs", "-n", "128",
+                "--eval-freq", "-1", *SMALL, "callback:None", "deliberation_cost:0.02"],
+               tmp_path, SB3_OPTIONS_ZOO_HOOK="0")  # fmt: skip
+    assert logged_values(proc.stdout, "eta") == [0.02, 0.02]
+    assert (tmp_path / "logs" / "option_critic" / "CartPole-v1_1" / "CartPole-v1.zip").is_file()
+
+
+def test_missing_dependency_names_the_extra(tmp_path):
+    script = textwrap.dedent(
+        """
+        import runpy, sys
+        sys.modules["mujoco"] = None  # as if MuJoCo / Box2D were not installed
+        sys.modules["Box2D"] = None
+        for env_id in ["HalfCheetah-v5", "LunarLander-v3"]:
+            sys.argv = ["train", "--algo", "option_critic", "--env", env_id, "-n", "64", "--eval-freq", "-1"]
+            try:
+                runpy.run_module("rl_zoo3.train", run_name="__main__")
+            except Exception as exc:
+                print(type(exc).__name__, exc)
+        """
+    )
+    proc = run(["-c", script], tmp_path)
+    assert "DependencyNotInstalled" in proc.stdout
+    assert 'pip install "sb3-options[mujoco]"' in proc.stdout
+    assert 'pip install "sb3-options[box2d]"' in proc.stdout
