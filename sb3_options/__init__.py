@@ -2,11 +2,13 @@
 
 from sb3_options.common.callbacks import DeliberationCostCallback, OptionEpisodeRecorder
 from sb3_options.common.deliberation import FlexibleDeliberationCost
+from sb3_options.common.mujoco_warnings import filter_mujoco_warnings
 from sb3_options.envs import FourRoomsEnv, register_envs
 from sb3_options.option_critic import OptionCritic
 
 # FourRooms-v0 is available as soon as the package is imported, as gymnasium's own environments are.
 register_envs()
+filter_mujoco_warnings()
 
 __version__ = "0.1.0"
 

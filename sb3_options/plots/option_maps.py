@@ -71,7 +71,7 @@ def termination_maps_from_model(model: Any, env: Any) -> np.ndarray:
     Termination probability of every option in every free cell of a grid env.
 
     :param model: An option-critic model whose ``policy.termination_probabilities(obs_batch)`` takes a numpy
-        observation batch (B, *obs_shape) and returns an array (B, num_options) of termination probabilities.
+        observation batch ``(B, *obs_shape)`` and returns an array ``(B, num_options)`` of termination probabilities.
     :param env: A (possibly wrapped) grid env; its unwrapped version must expose ``free_cells``, ``wall_mask``
         and ``obs_for_cell``.
     :return: Array (num_options, H, W) with the termination probability of each option, NaN on walls.
