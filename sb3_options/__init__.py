@@ -12,4 +12,11 @@ filter_mujoco_warnings()
 
 __version__ = "0.1.0"
 
-__all__ = ["DeliberationCostCallback", "FlexibleDeliberationCost", "FourRoomsEnv", "OptionCritic", "OptionEpisodeRecorder", "__version__"]
+__all__ = [
+    "DeliberationCostCallback",
+    "FlexibleDeliberationCost",
+    "FourRoomsEnv",
+    "OptionCritic",
+    "OptionEpisodeRecorder",
+    "__version__",
+]
