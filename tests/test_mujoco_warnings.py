@@ -35,3 +35,9 @@ def test_other_warnings_become_runtime_warnings():
         mujoco_warning_handler("Nan, Inf or huge value in QACC at DOF 0")
     assert [str(w.message) for w in caught] == ["MuJoCo: Nan, Inf or huge value in QACC at DOF 0"]
     assert caught[0].category is RuntimeWarning
+
+
+def test_blocked_mujoco_import_does_not_break_sb3_options():
+    code = "import sys; sys.modules['mujoco'] = None; import sb3_options; print('ok')"
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0 and result.stdout.strip() == "ok", result.stderr

@@ -105,3 +105,13 @@ def test_truncated_or_foreign_file_gives_a_clear_error(tmp_path):
     foreign.write_text("not a model")
     with pytest.raises(ValueError, match="foreign.zip"):
         OptionCritic.load(foreign)
+
+
+def test_load_with_overrides_keeps_schedules(tmp_path):
+    model = OptionCritic("MlpPolicy", "CartPole-v1", seed=0, **KWARGS)
+    model.save(tmp_path / "model.zip")
+    loaded = OptionCritic.load(tmp_path / "model.zip", env=model.get_env(), epsilon=0.3, clip_range=0.1)
+    assert loaded.epsilon(1.0) == pytest.approx(0.3) and loaded.clip_range(0.5) == pytest.approx(0.1)
+    loaded.learn(32)
+    with pytest.raises(ValueError, match="epsilon"):
+        OptionCritic.load(tmp_path / "model.zip", epsilon=2.0)

@@ -24,6 +24,9 @@ import yaml
 import zoo_plugin
 from sb3_options import DeliberationCostCallback, OptionCritic
 
+# Box2D's SWIG bindings warn on import (LunarLander-v3)
+pytestmark = pytest.mark.filterwarnings("ignore:builtin type .* has no __module__ attribute:DeprecationWarning")
+
 REPO = Path(__file__).resolve().parents[1]
 PTH_FILE = REPO / "sb3_options_zoo.pth"
 # Small rollouts, one thread: every run below takes a few seconds on 2 shared cores.
@@ -338,8 +341,13 @@ def test_missing_dependency_names_the_extra(tmp_path):
     script = textwrap.dedent(
         """
         import runpy, sys
-        sys.modules["mujoco"] = None  # as if MuJoCo / Box2D were not installed
-        sys.modules["Box2D"] = None
+
+        class NotInstalled:  # as if MuJoCo and Box2D were not installed
+            def find_spec(self, name, path=None, target=None):
+                if name.partition(".")[0] in ("mujoco", "Box2D"):
+                    raise ModuleNotFoundError(f"No module named {name!r}", name=name)
+
+        sys.meta_path.insert(0, NotInstalled())
         for env_id in ["HalfCheetah-v5", "LunarLander-v3"]:
             sys.argv = ["train", "--algo", "option_critic", "--env", env_id, "-n", "64", "--eval-freq", "-1"]
             try:
@@ -349,6 +357,6 @@ def test_missing_dependency_names_the_extra(tmp_path):
         """
     )
     proc = run(["-c", script], tmp_path)
-    assert "DependencyNotInstalled" in proc.stdout
+    assert proc.stdout.count("DependencyNotInstalled") == 2, proc.stdout
     assert 'pip install "sb3-options[mujoco]"' in proc.stdout
     assert 'pip install "sb3-options[box2d]"' in proc.stdout

@@ -69,6 +69,8 @@ def filter_mujoco_warnings() -> None:
     if os.environ.get("SB3_OPTIONS_MUJOCO_WARNINGS", "").lower() == "all":
         return
     if "mujoco" in sys.modules:
-        _install(sys.modules["mujoco"])
+        module = sys.modules["mujoco"]
+        if module is not None:  # None: the import is blocked on purpose
+            _install(module)
     elif not any(isinstance(finder, _MujocoImportHook) for finder in sys.meta_path):
         sys.meta_path.insert(0, _MujocoImportHook())

@@ -39,6 +39,8 @@ def _check_int(name: str, value: Any, low: int) -> int:
 
 def _check_schedule(name: str, value: Any, low: float, high: float | None = None) -> Schedule:
     """Accept a float in range or a callable of the remaining progress whose end points are in range."""
+    if isinstance(value, FloatSchedule):
+        return value
     if callable(value):
         for progress in (1.0, 0.0):
             check_finite_float(f"{name}({progress:g})", value(progress), low, high)
@@ -228,6 +230,11 @@ class OptionCritic(OnPolicyAlgorithm):
             )
 
     def _setup_model(self) -> None:
+        # load(path, epsilon=...) or clip_range=... overrides set plain values: make schedules of them again
+        self.epsilon = _check_schedule("epsilon", self.epsilon, 0.0, 1.0)
+        self.clip_range = _check_schedule("clip_range", self.clip_range, 0.0)
+        if self.clip_range_vf is not None:
+            self.clip_range_vf = _check_schedule("clip_range_vf", self.clip_range_vf, 0.0)
         self._setup_lr_schedule()
         self.set_random_seed(self.seed)
         if self.rollout_buffer_class is None:
@@ -281,9 +288,10 @@ class OptionCritic(OnPolicyAlgorithm):
             return self.deliberation.step(options, previous_options, terminations, episode_starts)
         return np.full(self.n_envs, self.deliberation_cost, dtype=np.float32)
 
-    def _continuation_values(self, heads_obs: Any, options: th.Tensor, epsilon: float) -> th.Tensor:
+    def _continuation_values(self, obs: Any, options: np.ndarray, epsilon: float) -> th.Tensor:
         """``U(s, w) = (1 - beta_w(s)) Q_Omega(s, w) + beta_w(s) V_Omega(s)``: the value of arriving in ``s`` with ``w``."""
-        heads = self.policy.forward_heads(heads_obs)
+        heads = self.policy.forward_heads(obs)
+        options = th.as_tensor(options, device=self.device)
         beta = gather_options(heads.termination_probs, options)
         q_w = gather_options(heads.option_values, options)
         return (1.0 - beta) * q_w + beta * self.policy.option_state_value(heads.option_values, epsilon)
@@ -315,22 +323,16 @@ class OptionCritic(OnPolicyAlgorithm):
         callback.on_rollout_start()
 
         while n_steps < n_rollout_steps:
+            episode_starts = np.asarray(self._last_episode_starts, dtype=bool)
             with th.no_grad():
                 obs_tensor = obs_as_tensor(self._last_obs, self.device)  # type: ignore[arg-type]
-                heads = self.policy.forward_heads(obs_tensor)
-                previous_options = th.as_tensor(self._last_options, device=self.device)
-                options, terminations, previous_betas = self.policy.select_options(
-                    heads, previous_options, th.as_tensor(self._last_episode_starts), epsilon
+                heads, options, terminations, previous_betas, distribution, actions = self.policy._act(
+                    obs_tensor, self._last_options, episode_starts, epsilon, deterministic=False
                 )
-                distribution = self.policy.action_distribution(heads, options)
-                actions = distribution.sample()
                 log_probs = distribution.log_prob(actions)
-                values = gather_options(heads.option_values, options)
-            options_np = options.cpu().numpy()
-            terminations_np = terminations.cpu().numpy()
-            episode_starts = np.asarray(self._last_episode_starts, dtype=bool)
-            etas = self._deliberation_costs(options_np, self._last_options, terminations_np, episode_starts)
-            self.option_stats.on_options(options_np, terminations_np, episode_starts, previous_betas.cpu().numpy())
+                values = th.as_tensor(heads.option_values.cpu().numpy()[np.arange(self.n_envs), options])
+            etas = self._deliberation_costs(options, self._last_options, terminations, episode_starts)
+            self.option_stats.on_options(options, terminations, episode_starts, previous_betas)
 
             actions = actions.cpu().numpy()
             clipped_actions = actions
@@ -372,15 +374,15 @@ class OptionCritic(OnPolicyAlgorithm):
                 self._last_episode_starts,  # type: ignore[arg-type]
                 values,
                 log_probs,
-                option=options_np,
-                previous_option=np.where(episode_starts, options_np, self._last_options),
-                termination=terminations_np,
+                option=options,
+                previous_option=np.where(episode_starts, options, self._last_options),
+                termination=terminations,
                 eta=etas,
                 termination_eta=self._last_etas,
             )
             self._last_obs = new_obs  # type: ignore[assignment]
             self._last_episode_starts = dones
-            self._last_options = options_np
+            self._last_options = options
             self._last_etas = etas
 
         with th.no_grad():

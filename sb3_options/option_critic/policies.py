@@ -262,17 +262,22 @@ class OptionCriticPolicy(BasePolicy):
 
     def select_options(
         self,
-        heads: OptionHeads,
-        previous_options: th.Tensor,
-        episode_starts: th.Tensor,
+        option_values: np.ndarray,
+        termination_probs: np.ndarray,
+        previous_options: np.ndarray,
+        episode_starts: np.ndarray,
         epsilon: float,
         deterministic: bool = False,
-    ) -> tuple[th.Tensor, th.Tensor, th.Tensor]:
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """
         Termination draw for the option in force, then a new epsilon-greedy choice where it terminated or where an
         episode starts. Per env: row ``i`` only ever uses its own option.
 
-        :param heads: Output of :meth:`forward_heads` at the current observations
+        Done in numpy (seeded by SB3's ``set_random_seed`` like the rest of the rollout) because on a handful of envs
+        the per-call overhead of a dozen small torch operations outweighs the work.
+
+        :param option_values: ``Q_Omega(s, .)`` at the current observations, shape (batch, num_options)
+        :param termination_probs: ``beta(s, .)`` at the current observations, shape (batch, num_options)
         :param previous_options: Option of each env at the previous step, shape (batch,)
         :param episode_starts: Whether each env's observation starts an episode (a fresh choice, no termination)
         :param epsilon: Exploration rate of the policy over options (ignored when ``deterministic``)
@@ -280,36 +285,54 @@ class OptionCriticPolicy(BasePolicy):
         :return: The options in force at the current observations, whether the previous option terminated, and the
             termination probability of the previous option
         """
-        q_values = heads.option_values
-        batch = q_values.shape[0]
-        starts = episode_starts.bool().to(q_values.device)
-        previous_options = previous_options.long().to(q_values.device)
-        beta = gather_options(heads.termination_probs, previous_options)
+        batch = option_values.shape[0]
+        rows = np.arange(batch)
+        starts = np.asarray(episode_starts, dtype=bool).reshape(batch)
+        previous_options = np.asarray(previous_options, dtype=np.int64).reshape(batch)
+        beta = termination_probs[rows, previous_options]
+        greedy = option_values.argmax(axis=1)
         if deterministic:
             terminations = beta > 0.5
-            choices = q_values.argmax(dim=1)
+            choices = greedy
         else:
-            uniform = th.rand(2, batch, device=q_values.device)
+            uniform = np.random.random((2, batch))
             terminations = uniform[0] < beta
             explore = uniform[1] < epsilon
-            random_options = th.randint(self.num_options, (batch,), device=q_values.device)
-            choices = th.where(explore, random_options, q_values.argmax(dim=1))
-        terminations = terminations & ~starts
-        options = th.where(starts | terminations, choices, previous_options)
+            choices = np.where(explore, np.random.randint(self.num_options, size=batch), greedy)
+        terminations &= ~starts
+        options = np.where(starts | terminations, choices, previous_options)
         return options, terminations, beta
+
+    def _act(
+        self,
+        obs: PyTorchObs,
+        previous_options: np.ndarray,
+        episode_starts: np.ndarray,
+        epsilon: float,
+        deterministic: bool,
+    ) -> tuple[OptionHeads, np.ndarray, np.ndarray, np.ndarray, IntraOptionDistribution, th.Tensor]:
+        """One step of the hierarchy: heads at ``obs``, options (after the termination draws), then actions."""
+        heads = self.forward_heads(obs)
+        options, terminations, previous_betas = self.select_options(
+            heads.option_values.cpu().numpy(),
+            heads.termination_probs.cpu().numpy(),
+            previous_options,
+            episode_starts,
+            epsilon,
+            deterministic,
+        )
+        distribution = self.action_distribution(heads, th.as_tensor(options, device=self.device))
+        actions = distribution.mode() if deterministic else distribution.sample()
+        return heads, options, terminations, previous_betas, distribution, actions
 
     def forward(self, obs: th.Tensor, deterministic: bool = False) -> th.Tensor:
         """
         Actions for observations that all start an episode (stateless use). Use :meth:`predict` with ``state`` to
         keep options across steps.
         """
-        heads = self.forward_heads(obs)
-        batch = heads.option_values.shape[0]
-        options, _, _ = self.select_options(
-            heads, th.zeros(batch, dtype=th.long), th.ones(batch, dtype=th.bool), float(self.epsilon), deterministic
-        )
-        distribution = self.action_distribution(heads, options)
-        return distribution.mode() if deterministic else distribution.sample()
+        batch = (next(iter(obs.values())) if isinstance(obs, dict) else obs).shape[0]
+        starts = np.ones(batch, dtype=bool)
+        return self._act(obs, np.zeros(batch, dtype=np.int64), starts, float(self.epsilon), deterministic)[-1]
 
     def _predict(self, observation: PyTorchObs, deterministic: bool = False) -> th.Tensor:
         return self(observation, deterministic)  # type: ignore[arg-type]
@@ -344,18 +367,13 @@ class OptionCriticPolicy(BasePolicy):
             starts = np.zeros(n_envs, dtype=bool) if episode_start is None else np.asarray(episode_start, dtype=bool)
             starts = starts.reshape(n_envs)
         with th.no_grad():
-            heads = self.forward_heads(obs_tensor)
-            options, _, _ = self.select_options(
-                heads, th.as_tensor(previous_options), th.as_tensor(starts), float(self.epsilon), deterministic
-            )
-            distribution = self.action_distribution(heads, options)
-            actions = distribution.mode() if deterministic else distribution.sample()
+            *_, options, _, _, _, actions = self._act(obs_tensor, previous_options, starts, float(self.epsilon), deterministic)
         actions = actions.cpu().numpy().reshape((-1, *self.action_space.shape))  # type: ignore[misc]
         if isinstance(self.action_space, spaces.Box):
             actions = np.clip(actions, self.action_space.low, self.action_space.high)
         if not vectorized_env:
             actions = actions.squeeze(axis=0)
-        return actions, options.cpu().numpy()
+        return actions, options
 
     def termination_probabilities(self, observation: np.ndarray | dict[str, np.ndarray]) -> np.ndarray:
         """
