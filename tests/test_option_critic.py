@@ -241,3 +241,37 @@ def test_unsupported_spaces():
 def test_callback_needs_option_critic():
     with pytest.raises(TypeError, match="OptionCritic"):
         PPO("MlpPolicy", "CartPole-v1", n_steps=16, batch_size=16).learn(16, callback=DeliberationCostCallback())
+
+
+class _NonFiniteEnv(IdentityEnv):
+    """Discrete identity env whose reward (or observation) turns NaN at step 5."""
+
+    def __init__(self, what: str):
+        self.what = what
+        self.steps = 0
+        super().__init__(3)
+        if what == "observation":
+            self.observation_space = spaces.Box(-1, 1, (2,))
+
+    def reset(self, *, seed=None, options=None):
+        obs, info = super().reset(seed=seed, options=options)
+        return (np.zeros(2, dtype=np.float32) if self.what == "observation" else obs), info
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = super().step(action)
+        self.steps += 1
+        if self.what == "observation":
+            obs = np.full(2, np.nan if self.steps == 5 else 0.0, dtype=np.float32)
+        elif self.steps == 5:
+            reward = float("nan")
+        return obs, reward, terminated, truncated, info
+
+
+@pytest.mark.parametrize("what", ["reward", "observation"])
+def test_non_finite_inputs_are_stopped_with_their_origin(what):
+    model = OptionCritic("MlpPolicy", _NonFiniteEnv(what), seed=0, n_steps=8, batch_size=8, n_epochs=1)
+    weights = {k: v.clone() for k, v in model.policy.state_dict().items()}
+    with pytest.raises(ValueError, match=rf"Non-finite {what}.*env\(s\) \[0\] at timestep 5"):
+        model.learn(16)
+    for key, value in model.policy.state_dict().items():
+        th.testing.assert_close(value, weights[key])  # nothing reached the weights

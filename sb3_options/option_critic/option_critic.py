@@ -296,6 +296,18 @@ class OptionCritic(OnPolicyAlgorithm):
         q_w = gather_options(heads.option_values, options)
         return (1.0 - beta) * q_w + beta * self.policy.option_state_value(heads.option_values, epsilon)
 
+    def _check_finite(self, observations: np.ndarray | dict[str, np.ndarray], rewards: np.ndarray) -> None:
+        """Stop at the first NaN or infinite reward or observation, before it reaches the buffer and the weights."""
+        if not np.all(np.isfinite(rewards)):
+            envs = np.flatnonzero(~np.isfinite(rewards)).tolist()
+            raise ValueError(f"Non-finite reward {rewards[envs].tolist()} from env(s) {envs} at timestep {self.num_timesteps}")
+        arrays = observations.items() if isinstance(observations, dict) else [("", observations)]
+        for key, array in arrays:
+            if np.issubdtype(array.dtype, np.floating) and not np.all(np.isfinite(array)):
+                envs = np.flatnonzero(~np.isfinite(array.reshape(len(array), -1)).all(axis=1)).tolist()
+                where = f" (key {key!r})" if key else ""
+                raise ValueError(f"Non-finite observation{where} from env(s) {envs} at timestep {self.num_timesteps}")
+
     def collect_rollouts(
         self,
         env: VecEnv,
@@ -342,6 +354,7 @@ class OptionCritic(OnPolicyAlgorithm):
 
             new_obs, rewards, dones, infos = env.step(clipped_actions)
             self.num_timesteps += env.num_envs
+            self._check_finite(new_obs, rewards)
 
             # Give access to local variables
             callback.update_locals(locals())
@@ -470,6 +483,11 @@ class OptionCritic(OnPolicyAlgorithm):
                         print(f"Early stopping at step {epoch} due to reaching max kl: {approx_kl_div:.2f}")
                     break
 
+                if not th.isfinite(loss):
+                    raise ValueError(
+                        f"Non-finite loss at update {self._n_updates}: policy {policy_loss.item()}, value "
+                        f"{value_loss.item()}, termination {termination_loss.item()}, entropy {entropy_loss.item()}"
+                    )
                 self.policy.optimizer.zero_grad()
                 loss.backward()
                 th.nn.utils.clip_grad_norm_(self.policy.parameters(), self.max_grad_norm)
