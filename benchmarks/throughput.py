@@ -38,7 +38,14 @@ def configs() -> dict[str, dict]:
             "baseline": (A2C, dict(**A2C_MATCH, gae_lambda=1.0, policy_kwargs=dict(**NET, **RMSPROP))),
             "option_critic": (
                 OptionCritic,
-                dict(**A2C_MATCH, gae_lambda=1.0, n_epochs=1, batch_size=None, policy_kwargs=dict(**NET, **RMSPROP)),
+                dict(
+                    **A2C_MATCH,
+                    gae_lambda=1.0,
+                    n_epochs=1,
+                    batch_size=None,
+                    clip_range=None,
+                    policy_kwargs=dict(**NET, **RMSPROP),
+                ),
             ),
         },
         "ppo": {

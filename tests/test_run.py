@@ -29,7 +29,7 @@ def test_discrete_and_continuous(env_id, n_envs):
     [
         dict(),  # original option-critic
         dict(deliberation_cost=0.02),  # Harb et al.
-        dict(n_epochs=1, batch_size=None, gae_lambda=1.0),  # A2OC
+        dict(n_epochs=1, batch_size=None, gae_lambda=1.0, clip_range=None),  # A2OC
         dict(clip_range_vf=0.2, target_kl=0.01, normalize_advantage=False, ent_coef=0.01),
         dict(epsilon=lambda progress: 0.5 * progress),
     ],

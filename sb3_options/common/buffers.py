@@ -41,6 +41,7 @@ _OPTION_FIELDS = {
     "options": np.int64,  # option w_t active at s_t, the one that chose a_t
     "previous_options": np.int64,  # option w_{t-1}, whose termination is evaluated at s_t
     "terminations": np.float32,  # whether w_{t-1} terminated at s_t (the Bernoulli draw)
+    "termination_probs": np.float32,  # beta_{w_{t-1}}(s_t), the probability of that draw (for logging)
     "etas": np.float32,  # deliberation cost in force for the transition t (for logging)
     "termination_etas": np.float32,  # deliberation cost of the transition t-1, used at s_t
 }
@@ -65,6 +66,7 @@ class _OptionFields:
     options: np.ndarray
     previous_options: np.ndarray
     terminations: np.ndarray
+    termination_probs: np.ndarray
     etas: np.ndarray
     termination_etas: np.ndarray
     termination_masks: np.ndarray
@@ -87,6 +89,7 @@ class _OptionFields:
         termination: np.ndarray,
         eta: np.ndarray,
         termination_eta: np.ndarray,
+        termination_prob: np.ndarray | None = None,
     ) -> None:
         """
         :param obs: Observation ``s_t``
@@ -100,12 +103,15 @@ class _OptionFields:
         :param termination: Whether ``w_{t-1}`` terminated at ``s_t``
         :param eta: Deliberation cost of transition ``t``
         :param termination_eta: Deliberation cost of transition ``t-1``
+        :param termination_prob: Termination probability of ``w_{t-1}`` at ``s_t`` (for logging)
         """
         self.options[self.pos] = np.asarray(option).reshape(self.n_envs)
         self.previous_options[self.pos] = np.asarray(previous_option).reshape(self.n_envs)
         self.terminations[self.pos] = np.asarray(termination).reshape(self.n_envs)
         self.etas[self.pos] = np.asarray(eta).reshape(self.n_envs)
         self.termination_etas[self.pos] = np.asarray(termination_eta).reshape(self.n_envs)
+        if termination_prob is not None:
+            self.termination_probs[self.pos] = np.asarray(termination_prob).reshape(self.n_envs)
         super().add(obs, action, reward, episode_start, value, log_prob)  # type: ignore[misc]
 
     def get(self, batch_size: int | None = None) -> Generator:

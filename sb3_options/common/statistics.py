@@ -35,31 +35,40 @@ class OptionStatistics:
         self._termination_count = 0
         self._termination_samples = 0
 
-    def on_options(
+    def on_options(self, options: np.ndarray, episode_starts: np.ndarray) -> None:
+        """
+        Record the options chosen for the current step (segments and switches only: the rest is counted per rollout).
+
+        :param options: Option of each env at ``s_t``
+        :param episode_starts: Whether ``s_t`` starts an episode
+        """
+        switched = options != self._previous_options
+        switched &= ~episode_starts
+        if switched.any():
+            self.segment_lengths.extend(self._current_length[switched].tolist())
+        restart = switched | episode_starts
+        self._current_length += 1
+        self._current_length[restart] = 1
+        self._current_switches += switched
+        self._current_switches[episode_starts] = 0
+        self._previous_options = options
+
+    def on_rollout(
         self, options: np.ndarray, terminations: np.ndarray, episode_starts: np.ndarray, termination_probs: np.ndarray
     ) -> None:
         """
-        Record the options chosen for the current step.
+        Count usage, termination draws and probabilities over a whole rollout at once.
 
-        :param options: Option of each env at ``s_t``
-        :param terminations: Whether the previous option terminated at ``s_t``
-        :param episode_starts: Whether ``s_t`` starts an episode
-        :param termination_probs: ``beta`` of the previous option at ``s_t`` (ignored at episode starts)
+        :param options: Options of the rollout, shape (n_steps, n_envs)
+        :param terminations: Whether the previous option terminated at each step
+        :param episode_starts: Whether each step starts an episode (no termination is drawn there)
+        :param termination_probs: ``beta`` of the previous option at each step
         """
-        starts = np.asarray(episode_starts, dtype=bool)
-        ongoing = ~starts
-        switched = ongoing & (options != self._previous_options)
-        if switched.any():
-            self.segment_lengths.extend(self._current_length[switched].tolist())
-        self._current_length += 1
-        self._current_length[starts | switched] = 1
-        self._current_switches += switched
-        self._current_switches[starts] = 0
-        self._previous_options = options
-        self.usage += np.bincount(options, minlength=self.num_options)
-        self._termination_prob_sum += float(np.dot(termination_probs, ongoing))
-        self._termination_count += int(np.count_nonzero(terminations & ongoing))
-        self._termination_samples += int(np.count_nonzero(ongoing))
+        ongoing = 1.0 - episode_starts
+        self.usage += np.bincount(options.ravel(), minlength=self.num_options)
+        self._termination_prob_sum += float(np.sum(termination_probs * ongoing))
+        self._termination_count += int(np.sum(terminations * ongoing))
+        self._termination_samples += int(np.sum(ongoing))
 
     @property
     def current_switches(self) -> np.ndarray:

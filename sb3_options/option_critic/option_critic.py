@@ -77,7 +77,7 @@ class OptionCritic(OnPolicyAlgorithm):
     :param gamma: Discount factor
     :param gae_lambda: Factor for trade-off of bias vs variance for Generalized Advantage Estimator
     :param clip_range: Clipping parameter of the intra-option policy ratio, it can be a function of the current
-        progress remaining (from 1 to 0)
+        progress remaining (from 1 to 0); ``None``: no clipping (the plain policy gradient of A2OC)
     :param clip_range_vf: Clipping parameter for the option-value function (``None``: no clipping)
     :param normalize_advantage: Whether to normalize the advantage of each minibatch
     :param ent_coef: Entropy coefficient of the intra-option policies
@@ -119,7 +119,7 @@ class OptionCritic(OnPolicyAlgorithm):
         n_epochs: int = 10,
         gamma: float = 0.99,
         gae_lambda: float = 0.95,
-        clip_range: float | Schedule = 0.2,
+        clip_range: float | Schedule | None = 0.2,
         clip_range_vf: float | Schedule | None = None,
         normalize_advantage: bool = True,
         ent_coef: float = 0.0,
@@ -159,7 +159,7 @@ class OptionCritic(OnPolicyAlgorithm):
         if target_kl is not None:
             check_finite_float("target_kl", target_kl, 0.0)
         self.epsilon = _check_schedule("epsilon", epsilon, 0.0, 1.0)
-        self.clip_range = _check_schedule("clip_range", clip_range, 0.0)
+        self.clip_range = None if clip_range is None else _check_schedule("clip_range", clip_range, 0.0)
         self.clip_range_vf = None if clip_range_vf is None else _check_schedule("clip_range_vf", clip_range_vf, 0.0)
         if not (callable(learning_rate) or check_finite_float("learning_rate", learning_rate, 0.0) >= 0):
             raise ValueError(f"learning_rate must be a non-negative float or a schedule, got {learning_rate!r}")
@@ -232,7 +232,8 @@ class OptionCritic(OnPolicyAlgorithm):
     def _setup_model(self) -> None:
         # load(path, epsilon=...) or clip_range=... overrides set plain values: make schedules of them again
         self.epsilon = _check_schedule("epsilon", self.epsilon, 0.0, 1.0)
-        self.clip_range = _check_schedule("clip_range", self.clip_range, 0.0)
+        if self.clip_range is not None:
+            self.clip_range = _check_schedule("clip_range", self.clip_range, 0.0)
         if self.clip_range_vf is not None:
             self.clip_range_vf = _check_schedule("clip_range_vf", self.clip_range_vf, 0.0)
         self._setup_lr_schedule()
@@ -298,10 +299,15 @@ class OptionCritic(OnPolicyAlgorithm):
 
     def _check_finite(self, observations: np.ndarray | dict[str, np.ndarray], rewards: np.ndarray) -> None:
         """Stop at the first NaN or infinite reward or observation, before it reaches the buffer and the weights."""
+        arrays = observations.items() if isinstance(observations, dict) else [("", observations)]
+        # A sum is finite when every term is (barring overflow, which the exact check below then sorts out)
+        if np.isfinite(rewards.sum()) and all(
+            not np.issubdtype(array.dtype, np.floating) or np.isfinite(array.sum()) for _, array in arrays
+        ):
+            return
         if not np.all(np.isfinite(rewards)):
             envs = np.flatnonzero(~np.isfinite(rewards)).tolist()
             raise ValueError(f"Non-finite reward {rewards[envs].tolist()} from env(s) {envs} at timestep {self.num_timesteps}")
-        arrays = observations.items() if isinstance(observations, dict) else [("", observations)]
         for key, array in arrays:
             if np.issubdtype(array.dtype, np.floating) and not np.all(np.isfinite(array)):
                 envs = np.flatnonzero(~np.isfinite(array.reshape(len(array), -1)).all(axis=1)).tolist()
@@ -344,7 +350,7 @@ class OptionCritic(OnPolicyAlgorithm):
                 log_probs = distribution.log_prob(actions)
                 values = th.as_tensor(heads.option_values.cpu().numpy()[np.arange(self.n_envs), options])
             etas = self._deliberation_costs(options, self._last_options, terminations, episode_starts)
-            self.option_stats.on_options(options, terminations, episode_starts, previous_betas)
+            self.option_stats.on_options(options, episode_starts)
 
             actions = actions.cpu().numpy()
             clipped_actions = actions
@@ -392,6 +398,7 @@ class OptionCritic(OnPolicyAlgorithm):
                 termination=terminations,
                 eta=etas,
                 termination_eta=self._last_etas,
+                termination_prob=previous_betas,
             )
             self._last_obs = new_obs  # type: ignore[assignment]
             self._last_episode_starts = dones
@@ -401,6 +408,8 @@ class OptionCritic(OnPolicyAlgorithm):
         with th.no_grad():
             last_values = self._continuation_values(obs_as_tensor(new_obs, self.device), options, epsilon)  # type: ignore[arg-type]
         rollout_buffer.compute_returns_and_advantage(last_values=last_values, dones=dones)
+        buffer = rollout_buffer
+        self.option_stats.on_rollout(buffer.options, buffer.terminations, buffer.episode_starts, buffer.termination_probs)
 
         if not (self._use_flexible_cost and self.deliberation is not None):
             self.logger.record("deliberation/eta", self.deliberation_cost)  # DeliberationCostCallback logs its own
@@ -412,16 +421,15 @@ class OptionCritic(OnPolicyAlgorithm):
         """Update the option values, intra-option policies and terminations on the collected rollout."""
         self.policy.set_training_mode(True)
         self._update_learning_rate(self.policy.optimizer)
-        clip_range = self.clip_range(self._current_progress_remaining)
-        clip_range_vf = None if self.clip_range_vf is None else self.clip_range_vf(self._current_progress_remaining)
+        progress = self._current_progress_remaining
+        clip_range = None if self.clip_range is None else self.clip_range(progress)
+        clip_range_vf = None if self.clip_range_vf is None else self.clip_range_vf(progress)
         epsilon = float(self.policy.epsilon)
 
-        entropy_losses, pg_losses, value_losses, termination_losses = [], [], [], []
-        clip_fractions, termination_advantages = [], []
-        approx_kl_divs: list[float] = []
+        # Per-minibatch statistics stay tensors until the end: one conversion instead of one per value and batch
+        stats: list[th.Tensor] = []
         continue_training = True
         for epoch in range(self.n_epochs):
-            approx_kl_divs = []
             for rollout_data in self.rollout_buffer.get(self.batch_size):
                 options = rollout_data.options.long()
                 heads = self.policy.forward_heads(rollout_data.observations)
@@ -433,12 +441,16 @@ class OptionCritic(OnPolicyAlgorithm):
                 advantages = rollout_data.advantages
                 if self.normalize_advantage and len(advantages) > 1:
                     advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
-                ratio = th.exp(log_prob - rollout_data.old_log_prob)
-                policy_loss_1 = advantages * ratio
-                policy_loss_2 = advantages * th.clamp(ratio, 1 - clip_range, 1 + clip_range)
-                policy_loss = -th.min(policy_loss_1, policy_loss_2).mean()
-                pg_losses.append(policy_loss.item())
-                clip_fractions.append(th.mean((th.abs(ratio - 1) > clip_range).float()).item())
+                log_ratio = log_prob - rollout_data.old_log_prob
+                ratio = th.exp(log_ratio)
+                if clip_range is None:
+                    policy_loss = -(advantages * ratio).mean()
+                    clip_fraction = th.zeros(())
+                else:
+                    policy_loss_1 = advantages * ratio
+                    policy_loss_2 = advantages * th.clamp(ratio, 1 - clip_range, 1 + clip_range)
+                    policy_loss = -th.min(policy_loss_1, policy_loss_2).mean()
+                    clip_fraction = th.mean((th.abs(ratio - 1) > clip_range).float())
 
                 if clip_range_vf is None:
                     values_pred = values
@@ -447,10 +459,7 @@ class OptionCritic(OnPolicyAlgorithm):
                         values - rollout_data.old_values, -clip_range_vf, clip_range_vf
                     )
                 value_loss = F.mse_loss(rollout_data.returns, values_pred)
-                value_losses.append(value_loss.item())
-
                 entropy_loss = -th.mean(entropy)
-                entropy_losses.append(entropy_loss.item())
 
                 # Termination of the option that was in force before s_t, evaluated at s_t (the stored observation)
                 previous_options = rollout_data.previous_options.long()
@@ -463,8 +472,6 @@ class OptionCritic(OnPolicyAlgorithm):
                     )
                 n_valid = masks.sum().clamp(min=1.0)
                 termination_loss = (betas * termination_advantage * masks).sum() / n_valid
-                termination_losses.append(termination_loss.item())
-                termination_advantages.append(((termination_advantage * masks).sum() / n_valid).item())
 
                 loss = (
                     policy_loss
@@ -472,15 +479,26 @@ class OptionCritic(OnPolicyAlgorithm):
                     + self.vf_coef * value_loss
                     + self.termination_coef * termination_loss
                 )
-
                 with th.no_grad():
-                    log_ratio = log_prob - rollout_data.old_log_prob
-                    approx_kl_div = th.mean((th.exp(log_ratio) - 1) - log_ratio).cpu().item()
-                    approx_kl_divs.append(approx_kl_div)
-                if self.target_kl is not None and approx_kl_div > 1.5 * self.target_kl:
+                    approx_kl_div = th.mean((ratio - 1) - log_ratio)
+                    stats.append(
+                        th.stack(
+                            [
+                                policy_loss,
+                                value_loss,
+                                entropy_loss,
+                                termination_loss,
+                                (termination_advantage * masks).sum() / n_valid,
+                                clip_fraction,
+                                approx_kl_div,
+                                loss,
+                            ]
+                        )
+                    )
+                if self.target_kl is not None and approx_kl_div.item() > 1.5 * self.target_kl:
                     continue_training = False
                     if self.verbose >= 1:
-                        print(f"Early stopping at step {epoch} due to reaching max kl: {approx_kl_div:.2f}")
+                        print(f"Early stopping at step {epoch} due to reaching max kl: {approx_kl_div.item():.2f}")
                     break
 
                 if not th.isfinite(loss):
@@ -497,21 +515,21 @@ class OptionCritic(OnPolicyAlgorithm):
             if not continue_training:
                 break
 
+        means = th.stack(stats).mean(dim=0).tolist()
         explained_var = explained_variance(self.rollout_buffer.values.flatten(), self.rollout_buffer.returns.flatten())
-        self.logger.record("train/entropy_loss", np.mean(entropy_losses))
-        self.logger.record("train/policy_gradient_loss", np.mean(pg_losses))
-        self.logger.record("train/value_loss", np.mean(value_losses))
-        self.logger.record("train/termination_loss", np.mean(termination_losses))
-        self.logger.record("train/termination_advantage", np.mean(termination_advantages))
-        self.logger.record("train/approx_kl", np.mean(approx_kl_divs))
-        self.logger.record("train/clip_fraction", np.mean(clip_fractions))
-        self.logger.record("train/loss", loss.item())
+        names = ["policy_gradient_loss", "value_loss", "entropy_loss", "termination_loss", "termination_advantage"]
+        for name, value in zip(names, means, strict=False):
+            self.logger.record(f"train/{name}", value)
+        self.logger.record("train/clip_fraction", means[5])
+        self.logger.record("train/approx_kl", means[6])
+        self.logger.record("train/loss", stats[-1][-1].item())
         self.logger.record("train/explained_variance", explained_var)
         self.logger.record("train/epsilon", epsilon)
         if hasattr(self.policy, "log_std"):
             self.logger.record("train/std", th.exp(self.policy.log_std).mean().item())
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
-        self.logger.record("train/clip_range", clip_range)
+        if clip_range is not None:
+            self.logger.record("train/clip_range", clip_range)
         if clip_range_vf is not None:
             self.logger.record("train/clip_range_vf", clip_range_vf)
 
