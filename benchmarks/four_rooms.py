@@ -1,8 +1,9 @@
 """
 Four-Rooms, the paper's Figure 1: steps to goal per episode, the goal moved to a random cell after episode 1000,
 original option-critic against the flexible deliberation cost and a fixed cost, two termination learning rates,
-several runs each. Tabular option-critic: one-hot states, linear heads, plain SGD (so that ``termination_coef`` is
-exactly the ratio of the termination learning rate to the others), one update every ``n_steps`` steps.
+several runs each. Tabular option-critic: one-hot states, linear heads (no hidden layer), the PPO-style update with
+Adam (the zoo's FourRooms-v0 entry); the termination learning rate is set through its own parameter group
+(``policy_kwargs=dict(termination_lr_scale=...)``).
 
 One JSON file per (variant, termination learning rate, seed) in benchmarks/results/four_rooms/; finished runs are
 skipped, so an interrupted sweep continues where it stopped. ``--plot`` only redraws the figure from the files.
@@ -26,26 +27,24 @@ from sb3_options import DeliberationCostCallback, OptionCritic, OptionEpisodeRec
 RESULTS = Path(__file__).parent / "results" / "four_rooms"
 VARIANTS = ("original", "flexible", "fixed")
 FIXED_COST = 0.02
-#: The tabular configuration (also the zoo's FourRooms-v0 entry, with the learning rate per sample)
+#: The tabular configuration (also the zoo's FourRooms-v0 entry)
 TABULAR = dict(
-    n_steps=16,
-    batch_size=None,
-    n_epochs=1,
+    learning_rate=3e-3,
+    n_steps=128,
+    batch_size=32,
+    n_epochs=4,
     gae_lambda=0.95,
     gamma=0.99,
-    learning_rate=8.0,  # SGD on the batch mean: 0.5 per sample, as the critic rate of Bacon et al.
-    normalize_advantage=False,
-    max_grad_norm=1e9,
-    vf_coef=0.5,
-    ent_coef=0.0,
+    ent_coef=0.01,
     num_options=4,
     epsilon=0.05,
-    policy_kwargs=dict(net_arch=[], ortho_init=False, optimizer_class=th.optim.SGD, optimizer_kwargs={}),
 )
-TERMINATION_COEFS = (0.5, 0.1)
+POLICY_KWARGS = dict(net_arch=[], ortho_init=False)
+#: Termination learning rates, relative to the learning rate of the other heads
+TERMINATION_LR_SCALES = (1.0, 0.25)
 
 
-def run(variant: str, termination_coef: float, seed: int, episodes: int, change_after: int) -> dict:
+def run(variant: str, termination_lr_scale: float, seed: int, episodes: int, change_after: int) -> dict:
     env = make_vec_env("FourRooms-v0", n_envs=1, seed=seed, env_kwargs=dict(goal_change_episodes=change_after))
     four_rooms = env.envs[0].unwrapped
     first_goal = four_rooms.goal
@@ -53,8 +52,8 @@ def run(variant: str, termination_coef: float, seed: int, episodes: int, change_
         "MlpPolicy",
         env,
         seed=seed,
-        termination_coef=termination_coef,
         deliberation_cost=FIXED_COST if variant == "fixed" else 0.0,
+        policy_kwargs=dict(**POLICY_KWARGS, termination_lr_scale=termination_lr_scale),
         **TABULAR,
     )
     recorder = OptionEpisodeRecorder()
@@ -66,8 +65,8 @@ def run(variant: str, termination_coef: float, seed: int, episodes: int, change_
     second_goal = four_rooms.goal
     return {
         "variant": variant,
-        "termination_coef": termination_coef,
-        "termination_lr_per_sample": termination_coef * TABULAR["learning_rate"] / TABULAR["n_steps"],
+        "termination_lr_scale": termination_lr_scale,
+        "termination_lr": termination_lr_scale * TABULAR["learning_rate"],
         "seed": seed,
         "episodes": episodes,
         "goal_change_after": change_after,
@@ -95,23 +94,24 @@ def recovery_episodes(lengths: np.ndarray, change_after: int, window: int = 20, 
 
 def summarise(rows: list[dict]) -> list[str]:
     lines = [
-        "| variant | termination coef | runs | steps to goal, last 100 before change | optimal (expected) "
+        "| variant | termination lr | runs | steps to goal, last 100 before change | optimal (expected) "
         "| episodes to recover (mean, std) | not recovered |",
         "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     groups: dict[tuple[str, float], list[dict]] = {}
     for row in rows:
-        groups.setdefault((row["variant"], row["termination_coef"]), []).append(row)
-    for (variant, coef), group in sorted(groups.items()):
+        groups.setdefault((row["variant"], row["termination_lr_scale"]), []).append(row)
+    for (variant, scale), group in sorted(groups.items()):
         change = group[0]["goal_change_after"]
         before = [np.mean(row["lengths"][change - 100 : change]) for row in group]
         optimal = [row["optimal_expected_steps"][0] for row in group]
         recoveries = [recovery_episodes(np.asarray(row["lengths"], dtype=float), change) for row in group]
         done = [r for r in recoveries if r is not None]
         recovery = f"{np.mean(done):.0f}, {np.std(done):.0f}" if done else "-"
+        lr = scale * TABULAR["learning_rate"]
         lines.append(
-            f"| {variant} | {coef} | {len(group)} | {np.mean(before):.1f} +/- {np.std(before):.1f} | {np.mean(optimal):.1f} "
-            f"| {recovery} | {len(recoveries) - len(done)} |"
+            f"| {variant} | {lr:g} | {len(group)} | {np.mean(before):.1f} +/- {np.std(before):.1f} "
+            f"| {np.mean(optimal):.1f} | {recovery} | {len(recoveries) - len(done)} |"
         )
     return lines
 
@@ -120,13 +120,13 @@ def plot(rows: list[dict], path: Path) -> None:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    coefs = sorted({row["termination_coef"] for row in rows}, reverse=True)
+    coefs = sorted({row["termination_lr_scale"] for row in rows}, reverse=True)
     fig = Figure(figsize=(6 * len(coefs), 4))
     FigureCanvasAgg(fig)
     for panel, coef in enumerate(coefs):
         ax = fig.add_subplot(1, len(coefs), panel + 1)
         for variant in VARIANTS:
-            group = [row for row in rows if row["variant"] == variant and row["termination_coef"] == coef]
+            group = [row for row in rows if row["variant"] == variant and row["termination_lr_scale"] == coef]
             if not group:
                 continue
             n = min(len(row["lengths"]) for row in group)
@@ -144,7 +144,7 @@ def plot(rows: list[dict], path: Path) -> None:
         ax.set_yscale("log")
         ax.set_xlabel("episode")
         ax.set_ylabel("steps to goal (20-episode moving average)")
-        ax.set_title(f"Four-Rooms, termination coef {coef} (lr per sample {coef * 0.5:g})")
+        ax.set_title(f"Four-Rooms, termination learning rate {coef * TABULAR['learning_rate']:g}")
         ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -154,7 +154,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seeds", type=int, nargs="+", default=list(range(10)))
     parser.add_argument("--variants", nargs="+", choices=VARIANTS, default=list(VARIANTS))
-    parser.add_argument("--termination-coefs", type=float, nargs="+", default=list(TERMINATION_COEFS))
+    parser.add_argument("--termination-lr-scales", type=float, nargs="+", default=list(TERMINATION_LR_SCALES))
     parser.add_argument("--episodes", type=int, default=2000)
     parser.add_argument("--change-after", type=int, default=1000)
     parser.add_argument("--plot", action="store_true", help="only redraw the figure and table from the result files")
@@ -163,11 +163,11 @@ def main() -> None:
     RESULTS.mkdir(parents=True, exist_ok=True)
     if not args.plot:
         for seed in args.seeds:
-            for coef in args.termination_coefs:
+            for scale in args.termination_lr_scales:
                 for variant in args.variants:
-                    path = RESULTS / f"{variant}_tc{coef:g}_seed{seed}.json"
+                    path = RESULTS / f"{variant}_tls{scale:g}_seed{seed}.json"
                     if not path.exists():
-                        path.write_text(json.dumps(run(variant, coef, seed, args.episodes, args.change_after)) + "\n")
+                        path.write_text(json.dumps(run(variant, scale, seed, args.episodes, args.change_after)) + "\n")
                         print(f"done {path.name}", flush=True)
     rows = [json.loads(path.read_text()) for path in sorted(RESULTS.glob("*.json"))]
     if rows:

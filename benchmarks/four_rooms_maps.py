@@ -29,14 +29,15 @@ from sb3_options.plots import (
 )
 
 sys.path.insert(0, str(Path(__file__).parent))
-from four_rooms import TABULAR  # noqa: E402
+from four_rooms import POLICY_KWARGS, TABULAR  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results" / "four_rooms_maps"
 
 
-def train_and_map(variant: str, seed: int, episodes: int, termination_coef: float) -> dict:
+def train_and_map(variant: str, seed: int, episodes: int, termination_lr_scale: float) -> dict:
     env = make_vec_env("FourRooms-v0", n_envs=1, seed=seed, env_kwargs=dict(goal_change_episodes=None))
-    model = OptionCritic("MlpPolicy", env, seed=seed, termination_coef=termination_coef, **TABULAR)
+    policy_kwargs = dict(**POLICY_KWARGS, termination_lr_scale=termination_lr_scale)
+    model = OptionCritic("MlpPolicy", env, seed=seed, policy_kwargs=policy_kwargs, **TABULAR)
     callbacks = [StopTrainingOnMaxEpisodes(episodes)]
     if variant == "flexible":
         callbacks.append(DeliberationCostCallback())
@@ -48,7 +49,7 @@ def train_and_map(variant: str, seed: int, episodes: int, termination_coef: floa
         "variant": variant,
         "seed": seed,
         "episodes": episodes,
-        "termination_coef": termination_coef,
+        "termination_lr_scale": termination_lr_scale,
         "timesteps": model.num_timesteps,
         "goal": list(grid.unwrapped.goal),
         "termination_maps": np.where(np.isnan(maps), None, maps).tolist(),
@@ -76,14 +77,14 @@ def main() -> None:
     parser.add_argument("--variants", nargs="+", choices=("original", "flexible"), default=["original", "flexible"])
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--episodes", type=int, default=1000)
-    parser.add_argument("--termination-coef", type=float, default=0.5)
+    parser.add_argument("--termination-lr-scale", type=float, default=1.0)
     args = parser.parse_args()
     th.set_num_threads(1)  # one core per run: two runs share this 2-core machine
     RESULTS.mkdir(parents=True, exist_ok=True)
     for variant in args.variants:
         path = RESULTS / f"{variant}_seed{args.seed}.json"
         if not path.exists():
-            path.write_text(json.dumps(train_and_map(variant, args.seed, args.episodes, args.termination_coef)) + "\n")
+            path.write_text(json.dumps(train_and_map(variant, args.seed, args.episodes, args.termination_lr_scale)) + "\n")
         result = json.loads(path.read_text())
         draw(result, RESULTS)
         print(f"{variant}: {result['timesteps']} steps, mean option duration {result['mean_option_duration']}")

@@ -275,3 +275,17 @@ def test_non_finite_inputs_are_stopped_with_their_origin(what):
         model.learn(16)
     for key, value in model.policy.state_dict().items():
         th.testing.assert_close(value, weights[key])  # nothing reached the weights
+
+
+def test_termination_learning_rate_scale_has_its_own_group():
+    model = OptionCritic(
+        "MlpPolicy", "CartPole-v1", learning_rate=1e-3, n_steps=32, batch_size=32, policy_kwargs=dict(termination_lr_scale=0.25)
+    )
+    groups = model.policy.optimizer.param_groups
+    assert [g["lr"] for g in groups] == pytest.approx([1e-3, 2.5e-4])
+    termination_ids = {id(p) for p in model.policy.termination_net.parameters()}
+    assert {id(p) for p in groups[1]["params"]} == termination_ids
+    model.learn(64)  # the schedule is applied each update, and the scale survives it
+    assert [g["lr"] for g in model.policy.optimizer.param_groups] == pytest.approx([1e-3, 2.5e-4])
+    with pytest.raises(ValueError, match="termination_lr_scale"):
+        OptionCritic("MlpPolicy", "CartPole-v1", policy_kwargs=dict(termination_lr_scale=-1.0))

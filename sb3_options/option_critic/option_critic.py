@@ -24,6 +24,7 @@ from sb3_options.option_critic.policies import (
     MultiInputPolicy,
     OptionCriticPolicy,
     gather_options,
+    scale_learning_rates,
 )
 
 SelfOptionCritic = TypeVar("SelfOptionCritic", bound="OptionCritic")
@@ -260,6 +261,11 @@ class OptionCritic(OnPolicyAlgorithm):
         )
         self.policy = self.policy.to(self.device)
         self._maybe_recommend_cpu("OptionCriticPolicy")
+
+    def _update_learning_rate(self, optimizers: list[th.optim.Optimizer] | th.optim.Optimizer) -> None:
+        super()._update_learning_rate(optimizers)
+        for optimizer in optimizers if isinstance(optimizers, list) else [optimizers]:
+            scale_learning_rates(optimizer)
 
     def _setup_learn(
         self,

@@ -15,9 +15,21 @@ from stable_baselines3.common.torch_layers import (
     NatureCNN,
 )
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
+
+from sb3_options.common.deliberation import check_finite_float
 from torch import nn
 
 SUPPORTED_ACTION_SPACES = (spaces.Discrete, spaces.Box)
+
+
+def scale_learning_rates(optimizer: th.optim.Optimizer) -> None:
+    """
+    Multiply each parameter group's learning rate by its ``lr_scale`` (after SB3 set them all to the schedule's value).
+
+    :param optimizer: An optimizer whose groups may carry an ``lr_scale`` entry
+    """
+    for group in optimizer.param_groups:
+        group["lr"] = group["lr"] * group.get("lr_scale", 1.0)
 
 
 class OptionHeads(NamedTuple):
@@ -122,6 +134,8 @@ class OptionCriticPolicy(BasePolicy):
     :param normalize_images: Whether to normalize images or not, dividing by 255.0
     :param optimizer_class: The optimizer to use, ``th.optim.Adam`` by default
     :param optimizer_kwargs: Additional keyword arguments, excluding the learning rate, to pass to the optimizer
+    :param termination_lr_scale: Learning rate of the termination head relative to the other parameters (its own
+        parameter group, so that it holds for Adam too, where a loss coefficient would be normalised away)
     """
 
     def __init__(
@@ -140,6 +154,7 @@ class OptionCriticPolicy(BasePolicy):
         normalize_images: bool = True,
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
+        termination_lr_scale: float = 1.0,
     ):
         if not isinstance(action_space, SUPPORTED_ACTION_SPACES):
             raise TypeError(
@@ -171,6 +186,7 @@ class OptionCriticPolicy(BasePolicy):
         self.activation_fn = activation_fn
         self.ortho_init = ortho_init
         self.log_std_init = log_std_init
+        self.termination_lr_scale = check_finite_float("termination_lr_scale", termination_lr_scale, low=0.0)
         self.discrete_actions = isinstance(action_space, spaces.Discrete)
         self.action_dim = int(action_space.n) if self.discrete_actions else int(np.prod(action_space.shape))
         self.register_buffer("epsilon", th.tensor(float(epsilon)))
@@ -192,6 +208,7 @@ class OptionCriticPolicy(BasePolicy):
                 normalize_images=self.normalize_images,
                 optimizer_class=self.optimizer_class,
                 optimizer_kwargs=self.optimizer_kwargs,
+                termination_lr_scale=self.termination_lr_scale,
             )
         )
         return data
@@ -222,7 +239,15 @@ class OptionCriticPolicy(BasePolicy):
             }
             for module, gain in gains.items():
                 module.apply(partial(self.init_weights, gain=gain))
-        self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)  # type: ignore[call-arg]
+        # The termination head gets its own parameter group: with Adam, scaling its loss would not change its step size
+        termination_params = list(self.termination_net.parameters())
+        termination_ids = {id(p) for p in termination_params}
+        groups = [
+            {"params": [p for p in self.parameters() if id(p) not in termination_ids], "lr_scale": 1.0},
+            {"params": termination_params, "lr_scale": self.termination_lr_scale},
+        ]
+        self.optimizer = self.optimizer_class(groups, lr=lr_schedule(1), **self.optimizer_kwargs)  # type: ignore[call-arg]
+        scale_learning_rates(self.optimizer)
 
     def forward_heads(self, obs: PyTorchObs) -> OptionHeads:
         """
