@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from sb3_options import DeliberationCostCallback, FlexibleDeliberationCost
 
@@ -111,3 +113,60 @@ def test_bad_parameters_name_themselves(kwargs, message):
 def test_unknown_rule_lists_accepted_values():
     with pytest.raises(ValueError, match="'duration', 'reselect', 'literal'"):
         FlexibleDeliberationCost(n_envs=1, kappa_rule="typo")
+
+
+def reference_kappa(rule: str, starts, terminations, options) -> list[list[float]]:
+    """Plain per-env loop of the three counting rules, written from their definitions."""
+    n_steps, n_envs = len(options), len(options[0])
+    out = [[0.0] * n_envs for _ in range(n_steps)]
+    for env in range(n_envs):
+        kappa, previous = 0.0, None
+        for t in range(n_steps):
+            start, option = bool(starts[t][env]), int(options[t][env])
+            terminated = bool(terminations[t][env]) and not start
+            if rule == "duration":
+                kappa = 0.0 if start or option != previous else kappa + 1
+            elif rule == "reselect":
+                if start:
+                    kappa = 0.0
+                elif terminated:
+                    kappa = kappa + 1 if option == previous else 0.0
+            else:  # literal: every termination counts, nothing resets
+                kappa += terminated
+            out[t][env] = kappa
+            previous = option
+    return out
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    data=st.data(),
+    n_envs=st.integers(1, 4),
+    n_steps=st.integers(1, 30),
+    rule=st.sampled_from(["duration", "reselect", "literal"]),
+)
+def test_kappa_rules_match_reference(data, n_envs, n_steps, rule):
+    num_options = data.draw(st.integers(1, 4))
+    cells = st.lists(st.lists(st.booleans(), min_size=n_envs, max_size=n_envs), min_size=n_steps, max_size=n_steps)
+    starts = data.draw(cells)
+    starts[0] = [True] * n_envs  # every env starts with an episode
+    terminations = data.draw(cells)
+    options = data.draw(
+        st.lists(
+            st.lists(st.integers(0, num_options - 1), min_size=n_envs, max_size=n_envs), min_size=n_steps, max_size=n_steps
+        )
+    )
+    # Between terminations and episode starts the option cannot change: enforce it on the drawn sequence
+    for t in range(1, n_steps):
+        for env in range(n_envs):
+            if not starts[t][env] and not terminations[t][env]:
+                options[t][env] = options[t - 1][env]
+    cost = FlexibleDeliberationCost(n_envs=n_envs, kappa_rule=rule)
+    previous = np.array(options[0])
+    got = []
+    for t in range(n_steps):
+        eta = cost.step(np.array(options[t]), previous, np.array(terminations[t]), np.array(starts[t]))
+        got.append(cost.kappa.copy())
+        np.testing.assert_allclose(eta, 1.0 / (1.0 + cost.kappa), rtol=1e-6)
+        previous = np.array(options[t])
+    np.testing.assert_array_equal(np.array(got), np.array(reference_kappa(rule, starts, terminations, options)))
