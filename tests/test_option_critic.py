@@ -279,7 +279,12 @@ def test_non_finite_inputs_are_stopped_with_their_origin(what):
 
 def test_termination_learning_rate_scale_has_its_own_group():
     model = OptionCritic(
-        "MlpPolicy", "CartPole-v1", learning_rate=1e-3, n_steps=32, batch_size=32, policy_kwargs=dict(termination_lr_scale=0.25)
+        "MlpPolicy",
+        "CartPole-v1",
+        learning_rate=1e-3,
+        n_steps=32,
+        batch_size=32,
+        policy_kwargs=dict(termination_lr_scale=0.25),
     )
     groups = model.policy.optimizer.param_groups
     assert [g["lr"] for g in groups] == pytest.approx([1e-3, 2.5e-4])

@@ -15,9 +15,9 @@ from stable_baselines3.common.torch_layers import (
     NatureCNN,
 )
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
+from torch import nn
 
 from sb3_options.common.deliberation import check_finite_float
-from torch import nn
 
 SUPPORTED_ACTION_SPACES = (spaces.Discrete, spaces.Box)
 
