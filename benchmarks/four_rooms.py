@@ -95,8 +95,8 @@ def recovery_episodes(lengths: np.ndarray, change_after: int, window: int = 20, 
 def summarise(rows: list[dict]) -> list[str]:
     lines = [
         "| variant | termination lr | runs | steps to goal, last 100 before change | optimal (expected) "
-        "| episodes to recover (mean, std) | not recovered |",
-        "| --- | --- | --- | --- | --- | --- | --- |",
+        "| option switches per episode, same episodes | episodes to recover (mean, std) | not recovered |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     groups: dict[tuple[str, float], list[dict]] = {}
     for row in rows:
@@ -105,13 +105,14 @@ def summarise(rows: list[dict]) -> list[str]:
         change = group[0]["goal_change_after"]
         before = [np.mean(row["lengths"][change - 100 : change]) for row in group]
         optimal = [row["optimal_expected_steps"][0] for row in group]
+        switches = [np.mean(row["switches"][change - 100 : change]) for row in group]
         recoveries = [recovery_episodes(np.asarray(row["lengths"], dtype=float), change) for row in group]
         done = [r for r in recoveries if r is not None]
         recovery = f"{np.mean(done):.0f}, {np.std(done):.0f}" if done else "-"
         lr = scale * TABULAR["learning_rate"]
         lines.append(
             f"| {variant} | {lr:g} | {len(group)} | {np.mean(before):.1f} +/- {np.std(before):.1f} "
-            f"| {np.mean(optimal):.1f} | {recovery} | {len(recoveries) - len(done)} |"
+            f"| {np.mean(optimal):.1f} | {np.mean(switches):.2f} | {recovery} | {len(recoveries) - len(done)} |"
         )
     return lines
 
