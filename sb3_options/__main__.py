@@ -8,10 +8,12 @@ Train an OptionCritic on one environment and print its deterministic evaluation.
 import argparse
 import time
 
+import gymnasium as gym
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
 
 from sb3_options import DeliberationCostCallback, OptionCritic
+from sb3_options.envs.extras import missing_extra_hint
 
 VARIANTS = ("flexible", "original", "fixed")
 
@@ -35,7 +37,12 @@ def main(argv: list[str] | None = None) -> None:
     if args.timesteps < 1:
         parser.error(f"--timesteps must be >= 1, got {args.timesteps}")
 
-    env = make_vec_env(args.env, n_envs=1, seed=args.seed)
+    try:
+        env = make_vec_env(args.env, n_envs=1, seed=args.seed)
+    except gym.error.DependencyNotInstalled as error:
+        parser.error(f"--env {args.env}: {error}. {missing_extra_hint(args.env) or ''}".strip())
+    except gym.error.Error as error:
+        parser.error(f"--env {args.env}: {error}")
     model = OptionCritic("MlpPolicy", env, seed=args.seed, deliberation_cost=args.cost if args.variant == "fixed" else 0.0)
     callback = DeliberationCostCallback() if args.variant == "flexible" else None
     start = time.time()

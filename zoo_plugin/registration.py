@@ -25,25 +25,12 @@ _PATCHED = "_sb3_options_patched"
 #: Hyperparameters of OptionCritic that the zoo does not already turn into schedules
 SCHEDULE_KEYS = ("epsilon",)
 
-#: gymnasium entry-point prefix -> extra of sb3-options that installs the dependency
-EXTRAS = {
-    "gymnasium.envs.mujoco": "mujoco",
-    "gymnasium.envs.box2d": "box2d",
-}
-
 
 def missing_extra_hint(env_id: str) -> str | None:
     """:return: the install command of the sb3-options extra that provides ``env_id``'s dependency, if any."""
-    import gymnasium as gym
+    from sb3_options.envs.extras import missing_extra_hint as hint
 
-    try:
-        entry_point = str(gym.spec(env_id).entry_point)
-    except Exception:
-        return None
-    for prefix, extra in EXTRAS.items():
-        if entry_point.startswith(prefix):
-            return f'To use {env_id} with sb3-options, install its extra: pip install "sb3-options[{extra}]"'
-    return None
+    return hint(env_id)
 
 
 def preprocess_option_critic(hyperparams: dict[str, Any]) -> dict[str, Any]:
