@@ -139,12 +139,12 @@ def plot(rows: list[dict], path: Path) -> None:
             half = 1.96 * smooth.std(axis=0, ddof=1) / np.sqrt(len(smooth)) if len(smooth) > 1 else 0 * mean
             x = np.arange(len(mean)) + 20
             ax.plot(x, mean, label=f"{variant} ({len(group)} runs)")
-            ax.fill_between(x, mean - half, mean + half, alpha=0.25)
+            ax.fill_between(x, np.maximum(mean - half, 1.0), mean + half, alpha=0.25)  # log axis: keep the band >= 1
         change = rows[0]["goal_change_after"]
         ax.axvline(change, color="gray", linestyle="--", linewidth=1)
         ax.set_yscale("log")
         ax.set_xlabel("episode")
-        ax.set_ylabel("steps to goal (20-episode moving average)")
+        ax.set_ylabel("steps to goal (20-episode moving average, 95% CI)")
         ax.set_title(f"Four-Rooms, termination learning rate {coef * TABULAR['learning_rate']:g}")
         ax.legend()
     fig.tight_layout()
