@@ -9,6 +9,7 @@ import argparse
 import time
 
 import gymnasium as gym
+import torch as th
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
 
@@ -33,9 +34,15 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--n-eval-episodes", type=int, default=10)
     parser.add_argument("--save", default=None, help="where to save the trained model (.zip), optional")
     parser.add_argument("--no-progress-bar", action="store_true")
+    parser.add_argument(
+        "--num-threads", type=int, default=1, help="torch threads (default: 1, the fastest for small networks on CPU)"
+    )
     args = parser.parse_args(argv)
     if args.timesteps < 1:
         parser.error(f"--timesteps must be >= 1, got {args.timesteps}")
+    if args.num_threads < 1:
+        parser.error(f"--num-threads must be >= 1, got {args.num_threads}")
+    th.set_num_threads(args.num_threads)
 
     try:
         env = make_vec_env(args.env, n_envs=1, seed=args.seed)
