@@ -42,11 +42,12 @@ def test_save_load_gives_identical_predictions(tmp_path, env_id):
 
 
 @pytest.mark.parametrize("env_id", ["CartPole-v1", "Pendulum-v1"])
-@pytest.mark.parametrize("flexible", [False, True])
-def test_same_seed_gives_identical_parameters(env_id, flexible):
+@pytest.mark.parametrize("mode", ["original", "fixed", "flexible"])
+def test_same_seed_gives_identical_parameters(env_id, mode):
     def train() -> tuple[dict, dict]:
-        model = OptionCritic("MlpPolicy", make_vec_env(env_id, n_envs=2, seed=3), seed=3, **KWARGS)
-        model.learn(192, callback=DeliberationCostCallback() if flexible else None)
+        cost = 0.05 if mode == "fixed" else 0.0
+        model = OptionCritic("MlpPolicy", make_vec_env(env_id, n_envs=2, seed=3), seed=3, deliberation_cost=cost, **KWARGS)
+        model.learn(192, callback=DeliberationCostCallback() if mode == "flexible" else None)
         return model.get_parameters()["policy"], model.option_stats.summary()
 
     (params_a, stats_a), (params_b, stats_b) = train(), train()

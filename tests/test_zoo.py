@@ -281,7 +281,7 @@ def test_sampler_and_converter(zoo):
 
 def test_train_enjoy_continue_plots(tmp_path):
     base = ["-m", "rl_zoo3.train", "--algo", "option_critic", "--env", "CartPole-v1", "-f", "logs"]
-    proc = run([*base, "-n", "500", "--eval-freq", "200", "--eval-episodes", "2", *SMALL], tmp_path)
+    proc = run([*base, "-n", "500", "--eval-freq", "200", "--eval-episodes", "2", "--save-freq", "256", *SMALL], tmp_path)
     assert f"Loading hyperparameters from: {zoo_plugin.hyperparams_path()}" in proc.stdout
     etas = logged_values(proc.stdout, "eta")
     assert etas and all(0.0 < eta <= 1.0 for eta in etas)  # flexible deliberation cost by default
@@ -291,6 +291,11 @@ def test_train_enjoy_continue_plots(tmp_path):
     assert len(np.load(run_dir / "evaluations.npz")["timesteps"]) == 2
     config = yaml.unsafe_load((run_dir / "CartPole-v1" / "config.yml").read_text())
     assert dict(config)["callback"] == "sb3_options.DeliberationCostCallback"
+    # The zoo's checkpoint callback: a loadable model with its timestep counter and deliberation-cost state
+    checkpoints = sorted(run_dir.glob("rl_model_*_steps.zip"))
+    assert checkpoints, list(run_dir.iterdir())
+    checkpoint = OptionCritic.load(checkpoints[0])
+    assert checkpoint.num_timesteps >= 256 and checkpoint.deliberation is not None
 
     proc = run(["-m", "rl_zoo3.enjoy", "--algo", "option_critic", "--env", "CartPole-v1", "-f", "logs/", "--no-render",
                 "-n", "50", "--num-threads", "1"], tmp_path)  # fmt: skip
