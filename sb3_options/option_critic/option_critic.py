@@ -354,7 +354,7 @@ class OptionCritic(OnPolicyAlgorithm):
                     obs_tensor, self._last_options, episode_starts, epsilon, deterministic=False
                 )
                 log_probs = distribution.log_prob(actions)
-                values = th.as_tensor(heads.option_values.cpu().numpy()[np.arange(self.n_envs), options])
+                values = gather_options(heads.option_values, th.as_tensor(options, device=self.device))
             etas = self._deliberation_costs(options, self._last_options, terminations, episode_starts)
             self.option_stats.on_options(options, episode_starts)
 
