@@ -1,0 +1,298 @@
+"""
+The paper's experiments and the deliberation-cost sensitivity study, run through RL Zoo's own entry point
+(``python -m rl_zoo3.train``) with the shipped ``hyperparams/option_critic.yml``: what is benchmarked is what users
+get. SB3's PPO and A2C run through the same entry point with the zoo's own hyperparameters and the same budget.
+
+    python benchmarks/zoo_suite.py --suite table1 --env CartPole-v1 --variants original flexible --seeds 0 1 2
+    python benchmarks/zoo_suite.py --suite sensitivity --env FourRooms-v0 --seeds 0 1 2 3 4
+    python benchmarks/zoo_suite.py --list
+
+Suites:
+
+- ``table1``: the paper's protocol (Section 5.1): its learning rates (those of the shipped entries) and its episode
+  budgets (CartPole-v1 1700 episodes, LunarLander-v3 2000), original option-critic and flexible deliberation cost;
+  ``ppo`` and ``a2c`` (the zoo's hyperparameters) on the same episode budget.
+- ``sensitivity``: fixed deliberation costs 0 (the original option-critic), 0.001, 0.01, 0.1 and 1 against the
+  flexible cost with each kappa rule (duration, reselect, literal), on a step budget (--list shows them).
+
+One run = one zoo training process (one torch thread). Finished runs (their JSON exists) are skipped; a run cut off
+continues from the zoo's last checkpoint (``--save-freq``; ``-i`` with the remaining budget; the deliberation-cost
+state travels in the model), its episodes past that checkpoint dropped. Writes, under
+benchmarks/results/zoo/{suite}/{env}/: ``{variant}_seed{seed}.json`` (deterministic evaluation over 10 episodes,
+training summary) and ``{variant}_seed{seed}_episodes.csv`` (every training episode: return, length, option
+switches). ``python benchmarks/report.py`` turns them into the tables and figures.
+"""
+
+import argparse
+import csv
+import json
+import os
+import subprocess
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).parents[1]
+RESULTS = Path(__file__).parent / "results" / "zoo"
+RUNS = Path(__file__).parent / "runs" / "zoo"
+
+# Section 5.1 of the paper: episodes per run.
+PAPER_EPISODES = {"CartPole-v1": 1700, "LunarLander-v3": 2000}
+# Sensitivity study budgets (ours): steps for the control tasks; Four-Rooms runs the entry's 2000 episodes.
+SENSITIVITY_STEPS = {"CartPole-v1": 100_000, "LunarLander-v3": 300_000}
+SENSITIVITY_EPISODES = {"FourRooms-v0": 2000}
+FIXED_COSTS = (0.0, 0.001, 0.01, 0.1, 1.0)
+KAPPA_RULES = ("duration", "reselect", "literal")
+MAX_EPISODE_STEPS = {"CartPole-v1": 500, "LunarLander-v3": 1000, "FourRooms-v0": 500}
+
+
+def variants(suite: str) -> dict[str, dict]:
+    """Variant name -> algo and zoo ``-params`` (besides the callbacks)."""
+    if suite == "table1":
+        return {
+            "original": dict(algo="option_critic", flexible=None, params={}),
+            "flexible": dict(algo="option_critic", flexible="duration", params={}),
+            "ppo": dict(algo="ppo", flexible=None, params={}),
+            "a2c": dict(algo="a2c", flexible=None, params={}),
+        }
+    table = {
+        f"fixed_{cost:g}": dict(algo="option_critic", flexible=None, params={"deliberation_cost": cost})
+        for cost in FIXED_COSTS
+    }
+    table.update({f"flexible_{rule}": dict(algo="option_critic", flexible=rule, params={}) for rule in KAPPA_RULES})
+    return table
+
+
+def budget(suite: str, env_id: str) -> tuple[int, int | None]:
+    """(steps passed as -n, episodes or None)."""
+    episodes = PAPER_EPISODES.get(env_id) if suite == "table1" else SENSITIVITY_EPISODES.get(env_id)
+    if episodes is not None:
+        return episodes * MAX_EPISODE_STEPS[env_id], episodes
+    return SENSITIVITY_STEPS[env_id], None
+
+
+def read_monitor(folder: Path) -> list[dict]:
+    """Episodes of the zoo's Monitor files of one attempt, in the order they ended, with their wall time."""
+    rows = []
+    for path in sorted(folder.glob("*.monitor.csv")):
+        with path.open() as file:
+            t_start = json.loads(file.readline()[1:])["t_start"]
+            rows += [
+                {"return": float(r["r"]), "length": int(r["l"]), "wall": t_start + float(r["t"])} for r in csv.DictReader(file)
+            ]
+    return sorted(rows, key=lambda row: row["wall"])
+
+
+def read_recorder(path: Path) -> list[dict]:
+    """Episodes written by ``OptionEpisodeRecorder`` (timestep counted from the attempt's start)."""
+    if not path.exists():
+        return []
+    with path.open() as file:
+        return [
+            {
+                "timestep": int(r["timestep"]),
+                "return": float(r["return"]),
+                "length": int(r["length"]),
+                "switches": int(r["switches"]),
+            }
+            for r in csv.DictReader(file)
+        ]
+
+
+def zoo_n_envs(algo: str, env_id: str) -> int:
+    """n_envs of the hyperparameter entry the zoo will use (ours for option_critic, the zoo's own otherwise)."""
+    import rl_zoo3
+    import yaml
+
+    folder = ROOT / "hyperparams" if algo == "option_critic" else Path(rl_zoo3.__file__).parent / "hyperparams"
+    return int(yaml.safe_load((folder / f"{algo}.yml").read_text())[env_id].get("n_envs", 1))
+
+
+def load(algo: str, path: Path):
+    from stable_baselines3 import A2C, PPO
+
+    from sb3_options import OptionCritic
+
+    return {"option_critic": OptionCritic, "ppo": PPO, "a2c": A2C}[algo].load(path, device="cpu")
+
+
+class Run:
+    """One (suite, env, variant, seed): its attempts live in benchmarks/runs/zoo/.../attempt_{k}."""
+
+    def __init__(self, suite: str, env_id: str, variant: str, seed: int, save_freq: int, results: Path, runs: Path):
+        self.suite, self.env_id, self.variant, self.seed, self.save_freq = suite, env_id, variant, seed, save_freq
+        self.spec = variants(suite)[variant]
+        self.run_dir = runs / suite / env_id / f"{variant}_seed{seed}"
+        self.out_dir = results / suite / env_id
+        self.result_path = self.out_dir / f"{variant}_seed{seed}.json"
+        self.steps, self.episodes = budget(suite, env_id)
+
+    def attempt_dirs(self) -> list[Path]:
+        return sorted(self.run_dir.glob("attempt_*"), key=lambda p: int(p.name.split("_")[1]))
+
+    def save_path(self, attempt: Path) -> Path | None:
+        found = sorted((attempt / self.spec["algo"]).glob(f"{self.env_id}_*"))
+        return found[-1] if found else None
+
+    def history(self) -> tuple[list[dict], int, Path | None]:
+        """Episodes kept from earlier attempts, the steps they cover, and the model to continue from."""
+        episodes, offset, checkpoint = [], 0, None
+        for attempt in self.attempt_dirs():
+            folder = self.save_path(attempt)
+            if folder is None:
+                continue
+            final = folder / f"{self.env_id}.zip"
+            if final.exists():
+                if not (attempt / "steps.txt").exists():  # cut off between the zoo's end and ours
+                    (attempt / "steps.txt").write_text(str(load(self.spec["algo"], final).num_timesteps))
+                cut_steps, cut_wall, last = int((attempt / "steps.txt").read_text()), float("inf"), final
+            else:
+                ckpts = sorted(folder.glob("rl_model_*_steps.zip"), key=lambda p: int(p.stem.split("_")[2]))
+                if not ckpts:
+                    continue  # nothing to continue from: this attempt is lost, the next one restarts from here
+                last = ckpts[-1]
+                cut_steps, cut_wall = int(last.stem.split("_")[2]), last.stat().st_mtime
+            if self.spec["algo"] == "option_critic":  # the recorder: exact timesteps and the option switches
+                rows = [row for row in read_recorder(attempt / "episodes.csv") if row["timestep"] <= cut_steps]
+            else:  # the zoo's Monitor files; timestep = steps of the episodes ended so far (exact for one env)
+                rows = [row for row in read_monitor(folder) if row["wall"] <= cut_wall]
+                for row, ended in zip(rows, np.cumsum([row["length"] for row in rows]), strict=True):
+                    row["timestep"], row["switches"] = int(ended), ""
+            for row in rows:
+                row["timestep"] += offset
+            episodes += rows
+            offset += cut_steps
+            checkpoint = last
+        return episodes, offset, checkpoint
+
+    def callbacks(self, episodes_csv: Path, remaining_episodes: int | None) -> list:
+        callbacks: list = []
+        if self.spec["flexible"] is not None:
+            callbacks.append({"sb3_options.DeliberationCostCallback": {"kappa_rule": self.spec["flexible"]}})
+        if self.spec["algo"] == "option_critic":
+            callbacks.append({"sb3_options.OptionEpisodeRecorder": {"csv_path": str(episodes_csv)}})
+        if remaining_episodes is not None:
+            # SB3's StopTrainingOnMaxEpisodes counts episodes per env; the extra episodes of the last step are dropped
+            per_env = -(-remaining_episodes // zoo_n_envs(self.spec["algo"], self.env_id))
+            stop = "stable_baselines3.common.callbacks.StopTrainingOnMaxEpisodes"
+            callbacks.append({stop: {"max_episodes": per_env}})
+        return callbacks
+
+    def train(self) -> None:
+        episodes, steps_done, checkpoint = self.history()
+        remaining_steps = self.steps - steps_done
+        remaining_episodes = None if self.episodes is None else self.episodes - len(episodes)
+        finished = remaining_steps <= 0 or (remaining_episodes is not None and remaining_episodes <= 0)
+        if finished or (checkpoint is not None and checkpoint.name == f"{self.env_id}.zip"):
+            return
+        attempt = self.run_dir / f"attempt_{len(self.attempt_dirs())}"
+        attempt.mkdir(parents=True)
+        params = dict(self.spec["params"])
+        if self.spec["algo"] == "option_critic" or remaining_episodes is not None:
+            params["callback"] = self.callbacks(attempt / "episodes.csv", remaining_episodes)
+        command = [
+            sys.executable, "-m", "rl_zoo3.train", "--algo", self.spec["algo"], "--env", self.env_id,
+            "--seed", str(self.seed), "-n", str(remaining_steps), "-f", str(attempt), "--num-threads", "1",
+            "--eval-freq", "-1", "--save-freq", str(self.save_freq), "--verbose", "0",
+        ]  # fmt: skip
+        if checkpoint is not None:
+            command += ["-i", str(checkpoint)]
+        if params:
+            command += ["-params", *(f"{key}:{value!r}" for key, value in params.items())]
+        print(f"[{time.strftime('%X')}] {self.suite} {self.env_id} {self.variant} seed {self.seed}: "
+              f"{steps_done} steps, {len(episodes)} episodes done", flush=True)  # fmt: skip
+        subprocess.run(command, check=True, cwd=attempt, env={**os.environ, "PYTHONWARNINGS": "ignore::DeprecationWarning"})
+        self.history()  # records the steps of the finished attempt
+
+    def evaluate(self, n_episodes: int) -> None:
+        import torch as th
+        from stable_baselines3.common.env_util import make_vec_env
+        from stable_baselines3.common.evaluation import evaluate_policy
+
+        th.set_num_threads(1)
+        episodes, steps, checkpoint = self.history()
+        assert checkpoint is not None and checkpoint.name == f"{self.env_id}.zip", "the run is not finished"
+        if self.episodes is not None:
+            episodes = episodes[: self.episodes]  # several envs can end episodes in the step that reaches the budget
+        model = load(self.spec["algo"], checkpoint)
+        env = make_vec_env(self.env_id, n_envs=1, seed=10_000 + self.seed)
+        returns, lengths = evaluate_policy(
+            model, env, n_eval_episodes=n_episodes, deterministic=True, return_episode_rewards=True
+        )
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        episodes_csv = self.out_dir / f"{self.variant}_seed{self.seed}_episodes.csv"
+        with episodes_csv.open("w", newline="") as file:
+            writer = csv.writer(file)
+            writer.writerow(["timestep", "return", "length", "switches"])
+            writer.writerows([row["timestep"], row["return"], row["length"], row["switches"]] for row in episodes)
+        train_returns = np.array([row["return"] for row in episodes])
+        result = {
+            "suite": self.suite,
+            "env": self.env_id,
+            "variant": self.variant,
+            "algo": self.spec["algo"],
+            "seed": self.seed,
+            "timesteps": steps,
+            "train_episodes": len(episodes),
+            "train_average_return": float(train_returns.mean()),
+            "eval_mean": float(np.mean(returns)),
+            "eval_std": float(np.std(returns)),
+            "eval_returns": [float(r) for r in returns],
+            "eval_lengths": [int(n) for n in lengths],
+            "attempts": len(self.attempt_dirs()),
+            "zoo_params": {key: repr(value) for key, value in self.spec["params"].items()},
+            "kappa_rule": self.spec["flexible"],
+        }
+        if episodes and episodes[0]["switches"] != "":
+            switches = np.array([row["switches"] for row in episodes], dtype=float)
+            lengths_train = np.array([row["length"] for row in episodes], dtype=float)
+            result["train_switches_per_episode"] = float(switches.mean())
+            result["train_mean_option_duration"] = float(lengths_train.sum() / (switches.sum() + len(episodes)))
+        self.result_path.write_text(json.dumps(result, indent=2) + "\n")
+        print(json.dumps({k: v for k, v in result.items() if not isinstance(v, (list, dict))}), flush=True)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--suite", choices=["table1", "sensitivity"], default="table1")
+    parser.add_argument("--env", default="CartPole-v1", choices=["CartPole-v1", "LunarLander-v3", "FourRooms-v0"])
+    parser.add_argument("--variants", nargs="+", help="default: every variant of the suite")
+    parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
+    parser.add_argument("--save-freq", type=int, default=50_000, help="steps between the zoo's checkpoints")
+    parser.add_argument("--eval-episodes", type=int, default=10)
+    parser.add_argument("--results", type=Path, default=RESULTS, help="folder of the result files")
+    parser.add_argument("--runs", type=Path, default=RUNS, help="folder of the zoo's logs and checkpoints")
+    parser.add_argument("--steps", type=int, help="override the step budget (smoke tests)")
+    parser.add_argument("--episodes", type=int, help="override the episode budget (smoke tests)")
+    parser.add_argument("--list", action="store_true", help="print the variants and budgets, run nothing")
+    args = parser.parse_args()
+    warnings.filterwarnings("ignore", category=DeprecationWarning)
+    if args.list:
+        for suite in ("table1", "sensitivity"):
+            for env_id in PAPER_EPISODES if suite == "table1" else (*SENSITIVITY_STEPS, *SENSITIVITY_EPISODES):
+                steps, episodes = budget(suite, env_id)
+                limit = f"{episodes} episodes" if episodes else f"{steps} steps"
+                print(f"{suite:12s} {env_id:15s} {limit:15s} {' '.join(variants(suite))}")
+        return
+    names = args.variants or list(variants(args.suite))
+    unknown = sorted(set(names) - set(variants(args.suite)))
+    if unknown:
+        parser.error(f"--variants: unknown {unknown} for suite {args.suite}; accepted: {list(variants(args.suite))}")
+    if args.suite == "table1" and args.env not in PAPER_EPISODES:
+        parser.error(f"--env: suite table1 covers {list(PAPER_EPISODES)} (MuJoCo: benchmarks/mujoco_1m.py)")
+    for seed in args.seeds:
+        for variant in names:
+            run = Run(args.suite, args.env, variant, seed, args.save_freq, args.results, args.runs)
+            run.steps = args.steps or run.steps
+            run.episodes = args.episodes or run.episodes
+            if run.result_path.exists():
+                continue
+            run.train()
+            run.evaluate(args.eval_episodes)
+
+
+if __name__ == "__main__":
+    main()
