@@ -13,6 +13,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 import four_rooms  # noqa: E402
+from aggregate import bootstrap_ci, iqm  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
 OUT = Path(__file__).parent / "RESULTS.md"
@@ -131,11 +132,187 @@ def long_run_table() -> list[str]:
     return [*lines, ""]
 
 
-def main() -> None:
+# Table 1 of the paper: average training reward, original option-critic and flexible deliberation cost.
+PAPER_TABLE1 = {
+    "CartPole-v1": (328.586, 415.418),
+    "LunarLander-v3": (191.286, 225.70),
+    "Ant-v5": (680.717, 1287.45),
+    "HalfCheetah-v5": (1738.108, 2001.45),
+}
+PAPER_BUDGET = {"CartPole-v1": "1700 episodes", "LunarLander-v3": "2000 episodes", "Ant-v5": "4000 episodes",
+                "HalfCheetah-v5": "1000 episodes"}  # fmt: skip
+SENSITIVITY_ORDER = ("fixed_0", "fixed_0.001", "fixed_0.01", "fixed_0.1", "fixed_1", "flexible_duration",
+                     "flexible_reselect", "flexible_literal")  # fmt: skip
+
+
+def _mean_std(values: list[float], digits: int = 1) -> str:
+    if not values:
+        return "-"
+    return f"{np.mean(values):.{digits}f} +/- {np.std(values):.{digits}f} ({len(values)})"
+
+
+def _by(rows: list[dict], *keys: str) -> dict[tuple, list[dict]]:
+    groups: dict[tuple, list[dict]] = defaultdict(list)
+    for row in rows:
+        groups[tuple(row[key] for key in keys)].append(row)
+    return {key: sorted(value, key=lambda r: r["seed"]) for key, value in sorted(groups.items())}
+
+
+def mujoco_rows() -> list[dict]:
+    return [row for folder in sorted((RESULTS / "mujoco").glob("*")) if folder.is_dir() for row in _load(folder)]
+
+
+def zoo_rows(suite: str) -> list[dict]:
+    return [row for folder in sorted((RESULTS / "zoo" / suite).glob("*")) if folder.is_dir() for row in _load(folder)]
+
+
+def mujoco_table() -> list[str]:
+    rows = mujoco_rows()
+    if not rows:
+        return []
+    lines = [
+        "## MuJoCo at 1M steps: option-critic (flexible, original) and PPO, same entry, same VecNormalize",
+        "",
+        "`python benchmarks/mujoco_1m.py --env ENV --variant VARIANT --seed SEED`: the shipped zoo entry "
+        "(PPO: the keys it shares with OptionCritic); deterministic evaluation over 10 episodes of the final policy. "
+        "Cells: mean +/- std over seeds (number of seeds); option statistics of the last 100 training episodes.",
+        "",
+        "| env | variant | eval return | per seed | train average return | switches / episode | mean option duration "
+        "| smallest option share | wall time (min) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for (env_id, variant), group in _by(rows, "env", "variant").items():
+        options = "train_option_share" in group[0]
+        cells = [
+            env_id,
+            variant,
+            _mean_std([r["eval_mean"] for r in group]),
+            ", ".join(f"{r['eval_mean']:.0f}" for r in group),
+            _mean_std([r["train_average_return"] for r in group]),
+            _mean_std([r["train_last100_switches_per_episode"] for r in group], 2) if options else "-",
+            _mean_std([r["train_last100_mean_option_duration"] for r in group]) if options else "-",
+            f"{min(min(r['train_option_share']) for r in group):.3f}" if options else "-",
+            f"{np.mean([r['wall_seconds'] for r in group]) / 60:.0f}",
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
+    return [*lines, ""]
+
+
+def table1() -> list[str]:
+    table = {}
+    for row in zoo_rows("table1") + mujoco_rows():
+        table.setdefault((row["env"], row["variant"]), []).append(row["train_average_return"])
+    if not any(variant in ("original", "flexible") for _, variant in table):
+        return []
+    lines = [
+        "## Table 1 of the paper side by side: average training return",
+        "",
+        "Average return of all training episodes of a run; cells: mean +/- std over seeds (number of seeds). "
+        "CartPole and LunarLander: `python benchmarks/zoo_suite.py --suite table1 --env ENV` (the paper's episode "
+        "budget and learning rate through `rl_zoo3.train`); Ant and HalfCheetah: the 1M-step runs above (the paper's "
+        "HalfCheetah budget, 1000 episodes of 1000 steps; Ant: 1M steps instead of the paper's 4000 episodes).",
+        "",
+        "| environment | paper budget | our budget | paper original | paper flexible | ours original | ours flexible "
+        "| ours PPO | ours A2C |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for env_id, (paper_original, paper_flexible) in PAPER_TABLE1.items():
+        ours = "1M steps" if env_id in ("Ant-v5", "HalfCheetah-v5") else PAPER_BUDGET[env_id]
+        cells = [_mean_std(table.get((env_id, variant), [])) for variant in ("original", "flexible", "ppo", "a2c")]
+        lines.append(
+            f"| {env_id} | {PAPER_BUDGET[env_id]} | {ours} | {paper_original} | {paper_flexible} | " + " | ".join(cells) + " |"
+        )
+    return [*lines, ""]
+
+
+def zoo_style_table() -> list[str]:
+    rows = zoo_rows("table1") + mujoco_rows()
+    if not rows:
+        return []
+    lines = [
+        "## Zoo-style table: deterministic evaluation of the final policies",
+        "",
+        "One line per (algo, env): mean and std over all evaluation episodes of all seeds (10 episodes a seed), "
+        "mean training timesteps and episodes of a run.",
+        "",
+        "| algo | env_id | mean_reward | std_reward | n_timesteps | eval_episodes | seeds |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for (env_id, variant), group in _by(rows, "env", "variant").items():
+        algo = (
+            "option_critic" + ("" if variant == "flexible" else f" ({variant})")
+            if variant in ("original", "flexible")
+            else variant
+        )
+        returns = [value for row in group for value in row["eval_returns"]]
+        steps = np.mean([row["timesteps"] for row in group])
+        cells = [algo, env_id, f"{np.mean(returns):.1f}", f"{np.std(returns):.1f}", f"{steps:.0f}", len(returns), len(group)]
+        lines.append("| " + " | ".join(map(str, cells)) + " |")
+    return [*lines, ""]
+
+
+def sensitivity_tables() -> list[str]:
+    rows = zoo_rows("sensitivity")
+    if not rows:
+        return []
+    lines = [
+        "## Sensitivity to the deliberation cost: fixed costs against the flexible cost and its counting rules",
+        "",
+        "`python benchmarks/zoo_suite.py --suite sensitivity --env ENV` (shipped zoo entry, `deliberation_cost` or "
+        "the `DeliberationCostCallback` rule changed with `-params`). Score per run: CartPole-v1 and LunarLander-v3 "
+        "the deterministic evaluation of the final policy; Four-Rooms the mean steps to the goal of the last 100 training "
+        "episodes before the goal moves (lower is better; the evaluation env keeps the first goal, so it is not used). "
+        "IQM and 95% percentile-bootstrap interval over seeds; option statistics averaged over all training episodes.",
+        "",
+    ]
+    for env_id, env_rows in _by(rows, "env").items():
+        four_rooms_env = env_id[0] == "FourRooms-v0"
+        lines += [
+            f"### {env_id[0]}",
+            "",
+            f"| variant | seeds | {'steps to goal' if four_rooms_env else 'eval return'} IQM [95% CI] | per seed "
+            "| train average return | switches / episode | mean option duration |",
+            "| --- | --- | --- | --- | --- | --- | --- |",
+        ]
+        groups = _by(env_rows, "variant")
+        for variant in sorted(groups, key=lambda v: SENSITIVITY_ORDER.index(v[0])):
+            group = groups[variant]
+            scores = [sensitivity_score(row) for row in group]
+            low, high = bootstrap_ci(scores)
+            lines.append(
+                f"| {variant[0]} | {len(group)} | {iqm(scores):.1f} [{low:.1f}, {high:.1f}] | "
+                + ", ".join(f"{score:.1f}" for score in scores)
+                + f" | {_mean_std([r['train_average_return'] for r in group], 2)} "
+                f"| {_mean_std([r['train_switches_per_episode'] for r in group], 2)} "
+                f"| {_mean_std([r['train_mean_option_duration'] for r in group])} |"
+            )
+        lines.append("")
+    return lines
+
+
+def sensitivity_score(row: dict) -> float:
+    """Four-Rooms: mean steps to goal of the 100 training episodes before the goal change; otherwise the eval mean."""
+    if row["env"] != "FourRooms-v0":
+        return row["eval_mean"]
+    return float(row["train_steps_before_change"])
+
+
+def main(argv: list[str] | None = None) -> None:
+    import argparse
+
+    parser = argparse.ArgumentParser(description="Regenerate benchmarks/RESULTS.md (and the figures) from the results")
+    parser.add_argument("--no-figures", action="store_true", help="tables only")
+    args = parser.parse_args(argv)
     lines = ["# Benchmark results", "", "Generated by `python benchmarks/report.py` from `benchmarks/results/`.", ""]
+    lines += table1() + mujoco_table() + zoo_style_table() + sensitivity_tables()
     lines += cartpole_table() + defaults_tables() + four_rooms_table() + long_run_table() + throughput_table()
     OUT.write_text("\n".join(lines))
     print(OUT.read_text())
+    if not args.no_figures:
+        import figures
+
+        for path in figures.make_all(RESULTS):
+            print(f"wrote {path}")
 
 
 if __name__ == "__main__":

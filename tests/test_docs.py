@@ -99,7 +99,7 @@ def test_benchmark_tables_are_generated_from_the_committed_results(tmp_path):
             shutil.copy(ROOT / name, target)
         report.RESULTS = results
     report.OUT = tmp_path / "RESULTS.md"
-    report.main()
+    report.main(["--no-figures"])
     assert report.OUT.read_text() == (ROOT / "benchmarks" / "RESULTS.md").read_text(), (
         "benchmarks/RESULTS.md is stale: run `python benchmarks/report.py` and commit it with the results"
     )

@@ -1,0 +1,199 @@
+"""
+The paper's figures from the committed raw results (no training), written to benchmarks/results/figures/:
+
+- ``figure3_discrete.png``: training return per episode, CartPole-v1 and LunarLander-v3 (suite table1);
+- ``figure4_mujoco.png``: training return against timesteps, Ant-v5 and HalfCheetah-v5 (benchmarks/mujoco_1m.py);
+- ``figure5_switches.png``: option changes per training episode, LunarLander-v3 and HalfCheetah-v5;
+- ``sensitivity.png``: score and mean option duration against the deliberation cost (suite sensitivity).
+
+Curves: mean over seeds with a 95% bootstrap band of the mean (none with one seed). Only finished runs (their JSON
+exists) are drawn.
+
+    python benchmarks/figures.py        # also run by python benchmarks/report.py
+"""
+
+import csv
+import json
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).parent))
+from aggregate import binned, bootstrap_ci, curve_band, iqm  # noqa: E402
+
+RESULTS = Path(__file__).parent / "results"
+COLORS = {"original": "tab:red", "flexible": "tab:blue", "ppo": "tab:green", "a2c": "tab:olive"}
+SENSITIVITY_ORDER = ("fixed_0", "fixed_0.001", "fixed_0.01", "fixed_0.1", "fixed_1", "flexible_duration",
+                     "flexible_reselect", "flexible_literal")  # fmt: skip
+
+
+def finished_runs(folder: Path) -> dict[str, list[list[dict]]]:
+    """Variant -> list over seeds of the training episodes of each finished run in ``folder``."""
+    runs: dict[str, list[list[dict]]] = {}
+    for result in sorted(folder.glob("*.json")):
+        variant = json.loads(result.read_text())["variant"]
+        with result.with_name(result.stem + "_episodes.csv").open() as file:
+            runs.setdefault(variant, []).append(list(csv.DictReader(file)))
+    return runs
+
+
+def band(ax, x: np.ndarray, curves: list[np.ndarray], label: str, color: str) -> None:
+    mean, low, high = curve_band(curves)
+    x = x[: len(mean)]
+    ax.plot(x, mean, color=color, label=f"{label} ({len(curves)} seeds)")
+    if len(curves) > 1:
+        ax.fill_between(x, low, high, color=color, alpha=0.2)
+
+
+def per_episode_panel(ax, runs: dict[str, list[list[dict]]], key: str, width: int) -> bool:
+    drawn = False
+    for variant, seeds in sorted(runs.items()):
+        values = [row[key] for row in seeds[0]]
+        if key == "switches" and values and values[0] == "":
+            continue  # no options
+        curves = [binned([float(row[key]) for row in episodes], width) for episodes in seeds]
+        if min(len(curve) for curve in curves) == 0:
+            continue
+        band(ax, (np.arange(min(len(c) for c in curves)) + 1) * width, curves, variant, COLORS.get(variant, "gray"))
+        drawn = True
+    return drawn
+
+
+def per_timestep_panel(ax, runs: dict[str, list[list[dict]]], key: str, step: int, total: int) -> bool:
+    """Mean of ``key`` over the episodes ending in each bin of ``step`` timesteps."""
+    edges = np.arange(0, total + step, step)
+    drawn = False
+    for variant, seeds in sorted(runs.items()):
+        if key == "switches" and seeds[0] and seeds[0][0][key] == "":
+            continue
+        curves = []
+        for episodes in seeds:
+            t = np.array([int(row["timestep"]) for row in episodes])
+            v = np.array([float(row[key]) for row in episodes])
+            idx = np.digitize(t, edges[1:-1])
+            curve = np.array([v[idx == b].mean() if np.any(idx == b) else np.nan for b in range(len(edges) - 1)])
+            curves.append(curve)
+        band(ax, edges[1:], curves, variant, COLORS.get(variant, "gray"))
+        drawn = True
+    return drawn
+
+
+def figure3(results: Path, out: Path) -> Path | None:
+    envs = [("CartPole-v1", 20), ("LunarLander-v3", 20)]
+    data = {
+        env: finished_runs(results / "zoo" / "table1" / env) for env, _ in envs if (results / "zoo" / "table1" / env).exists()
+    }
+    if not data:
+        return None
+    fig, axes = plt.subplots(len(data), 1, figsize=(7, 3.2 * len(data)), squeeze=False)
+    for ax, (env, width) in zip(axes[:, 0], [e for e in envs if e[0] in data], strict=True):
+        per_episode_panel(ax, data[env], "return", width)
+        ax.set(title=f"{env}: training return (mean of {width}-episode bins)", xlabel="episode", ylabel="return")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    path = out / "figure3_discrete.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def figure4(results: Path, out: Path) -> Path | None:
+    envs = [env for env in ("Ant-v5", "HalfCheetah-v5") if list((results / "mujoco" / env).glob("*.json"))]
+    if not envs:
+        return None
+    fig, axes = plt.subplots(len(envs), 1, figsize=(7, 3.2 * len(envs)), squeeze=False)
+    for ax, env in zip(axes[:, 0], envs, strict=True):
+        per_timestep_panel(ax, finished_runs(results / "mujoco" / env), "return", 25_000, 1_000_000)
+        ax.set(title=f"{env}: training return (episodes ending in 25k-step bins)", xlabel="timesteps", ylabel="return")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    path = out / "figure4_mujoco.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def figure5(results: Path, out: Path) -> Path | None:
+    panels = []
+    lunar = results / "zoo" / "table1" / "LunarLander-v3"
+    if list(lunar.glob("*.json")):
+        panels.append(("LunarLander-v3", finished_runs(lunar), "episode"))
+    cheetah = results / "mujoco" / "HalfCheetah-v5"
+    if list(cheetah.glob("*.json")):
+        panels.append(("HalfCheetah-v5", finished_runs(cheetah), "timestep"))
+    if not panels:
+        return None
+    fig, axes = plt.subplots(len(panels), 1, figsize=(7, 3.2 * len(panels)), squeeze=False)
+    for ax, (env, runs, axis) in zip(axes[:, 0], panels, strict=True):
+        if axis == "episode":
+            per_episode_panel(ax, runs, "switches", 20)
+            ax.set(xlabel="episode")
+        else:
+            per_timestep_panel(ax, runs, "switches", 25_000, 1_000_000)
+            ax.set(xlabel="timesteps")
+        ax.set(title=f"{env}: option changes per training episode", ylabel="switches / episode")
+        ax.set_yscale("symlog", linthresh=1.0)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    path = out / "figure5_switches.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def sensitivity_score(row: dict) -> float:
+    return float(row["train_steps_before_change"]) if row["env"] == "FourRooms-v0" else float(row["eval_mean"])
+
+
+def sensitivity(results: Path, out: Path) -> Path | None:
+    folder = results / "zoo" / "sensitivity"
+    envs = sorted(p.name for p in folder.glob("*") if list(p.glob("*.json"))) if folder.exists() else []
+    if not envs:
+        return None
+    fig, axes = plt.subplots(2, len(envs), figsize=(4.6 * len(envs), 6.4), squeeze=False)
+    for col, env in enumerate(envs):
+        rows = [json.loads(p.read_text()) for p in sorted((folder / env).glob("*.json"))]
+        variants = [v for v in SENSITIVITY_ORDER if any(r["variant"] == v for r in rows)]
+        for row_idx, (getter, label) in enumerate(
+            [
+                (sensitivity_score, "steps to goal (lower is better)" if env == "FourRooms-v0" else "eval return"),
+                (lambda r: float(r["train_mean_option_duration"]), "mean option duration (steps)"),
+            ]
+        ):
+            ax = axes[row_idx, col]
+            for x, variant in enumerate(variants):
+                scores = [getter(r) for r in rows if r["variant"] == variant]
+                low, high = bootstrap_ci(scores)
+                center = iqm(scores)
+                color = "tab:blue" if variant.startswith("flexible") else "tab:gray"
+                ax.errorbar([x], [center], yerr=[[center - low], [high - center]], fmt="o", color=color, capsize=3)
+                ax.scatter([x] * len(scores), scores, s=8, color=color, alpha=0.4)
+            ax.set_xticks(range(len(variants)), [v.replace("flexible_", "flex. ").replace("fixed_", "c=") for v in variants])
+            ax.tick_params(axis="x", rotation=45)
+            ax.set(ylabel=label)
+            if row_idx == 1:
+                ax.set_yscale("log")
+            else:
+                ax.set_title(f"{env}: IQM, 95% bootstrap CI, runs")
+    fig.tight_layout()
+    path = out / "sensitivity.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def make_all(results: Path = RESULTS) -> list[Path]:
+    """Write every figure whose results exist; return their paths."""
+    out = results / "figures"
+    out.mkdir(parents=True, exist_ok=True)
+    return [path for make in (figure3, figure4, figure5, sensitivity) if (path := make(results, out)) is not None]
+
+
+if __name__ == "__main__":
+    for written in make_all():
+        print(f"wrote {written}")

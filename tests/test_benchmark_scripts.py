@@ -1,0 +1,116 @@
+"""The benchmark suite's own machinery: aggregate statistics, resuming a zoo run from its checkpoint, the MuJoCo runner."""
+
+import csv
+import importlib.util
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).parents[1]
+BENCHMARKS = ROOT / "benchmarks"
+
+
+def _module(name: str):
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        spec = importlib.util.spec_from_file_location(f"benchmark_{name}", BENCHMARKS / f"{name}.py")
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        return module
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+
+
+def _episodes(path: Path) -> list[dict]:
+    with path.open() as file:
+        return list(csv.DictReader(file))
+
+
+def test_iqm_and_bootstrap():
+    aggregate = _module("aggregate")
+    # 8 runs: the middle 50% are 3, 4, 5, 6, whatever the outliers
+    assert aggregate.iqm([1, 2, 3, 4, 5, 6, 7, 1000]) == pytest.approx(4.5)
+    assert aggregate.iqm([2.0, 4.0]) == pytest.approx(3.0)
+    scores = [10.0, 12.0, 11.0, 30.0, 9.0]
+    low, high = aggregate.bootstrap_ci(scores)
+    assert low <= aggregate.iqm(scores) <= high
+    assert (low, high) == aggregate.bootstrap_ci(scores)  # seeded
+    assert aggregate.bootstrap_ci([5.0, 5.0, 5.0]) == (5.0, 5.0)
+    np.testing.assert_allclose(aggregate.binned([1, 3, 5, 7, 9], 2), [2.0, 6.0])
+    mean, lower, upper = aggregate.curve_band([np.array([0.0, 1.0, 2.0]), np.array([2.0, 3.0])])
+    np.testing.assert_allclose(mean, [1.0, 2.0])
+    assert np.all(lower <= mean) and np.all(mean <= upper)
+
+
+def _suite(tmp_path: Path, *args: str) -> subprocess.CompletedProcess:
+    command = [sys.executable, str(BENCHMARKS / "zoo_suite.py"), "--results", str(tmp_path / "results")]
+    command += ["--runs", str(tmp_path / "runs"), "--suite", "table1", "--env", "CartPole-v1", "--seeds", "0", *args]
+    return subprocess.run(command, capture_output=True, text=True, timeout=300, check=True)
+
+
+def test_zoo_suite_resumes_from_the_zoo_checkpoint(tmp_path):
+    _suite(tmp_path, "--variants", "flexible", "--episodes", "20", "--save-freq", "128")
+    run_dir = tmp_path / "runs" / "table1" / "CartPole-v1" / "flexible_seed0"
+    result_path = tmp_path / "results" / "table1" / "CartPole-v1" / "flexible_seed0.json"
+    first = json.loads(result_path.read_text())
+    assert first["train_episodes"] == 20 and first["attempts"] == 1 and first["kappa_rule"] == "duration"
+    assert len(first["eval_returns"]) == 10 and first["train_mean_option_duration"] >= 1.0
+    # Cut the run off after its 256-step checkpoint: as if the process had died there, then ask for more episodes.
+    folder = run_dir / "attempt_0" / "option_critic" / "CartPole-v1_1"
+    for path in [folder / "CartPole-v1.zip", run_dir / "attempt_0" / "steps.txt", result_path, *folder.glob("rl_model_*")]:
+        if path.name != "rl_model_256_steps.zip":
+            path.unlink()
+    fields = ("timestep", "return", "length", "switches")
+    kept = [
+        {k: row[k] for k in fields} for row in _episodes(run_dir / "attempt_0" / "episodes.csv") if int(row["timestep"]) <= 256
+    ]
+    _suite(tmp_path, "--variants", "flexible", "--episodes", "25", "--save-freq", "128")
+    second = json.loads(result_path.read_text())
+    assert second["attempts"] == 2 and second["train_episodes"] == 25
+    rows = _episodes(result_path.with_name("flexible_seed0_episodes.csv"))
+    assert rows[: len(kept)] == kept  # the episodes before the checkpoint, as they were
+    timesteps = [int(row["timestep"]) for row in rows]
+    assert timesteps == sorted(timesteps) and timesteps[len(kept)] > 256
+    assert second["timesteps"] == 256 + int((run_dir / "attempt_1" / "steps.txt").read_text())
+    # a finished run is skipped
+    assert "flexible seed 0" not in _suite(tmp_path, "--variants", "flexible", "--episodes", "25").stdout
+
+
+def test_zoo_suite_rejects_unknown_variants(tmp_path):
+    with pytest.raises(subprocess.CalledProcessError) as error:
+        _suite(tmp_path, "--variants", "flexibel")
+    assert "--variants: unknown ['flexibel']" in error.value.stderr
+
+
+def test_mujoco_runner_and_figures(tmp_path):
+    results, runs = tmp_path / "results", tmp_path / "runs"
+    for variant in ("flexible", "ppo"):
+        command = [sys.executable, str(BENCHMARKS / "mujoco_1m.py"), "--env", "Ant-v5", "--variant", variant]
+        command += ["--timesteps", "1024", "--save-freq", "512", "--eval-episodes", "1", "--results", str(results)]
+        subprocess.run([*command, "--runs", str(runs)], capture_output=True, text=True, timeout=300, check=True)
+    flexible = json.loads((results / "Ant-v5" / "flexible_seed0.json").read_text())
+    assert flexible["timesteps"] == 2048  # whole rollouts of 2048
+    assert len(flexible["train_option_share"]) == 4 and sum(flexible["train_option_share"]) == pytest.approx(1.0, abs=1e-3)
+    assert sum(flexible["eval_option_share"]) == pytest.approx(1.0, abs=1e-3)
+    ppo = json.loads((results / "Ant-v5" / "ppo_seed0.json").read_text())
+    assert "train_option_share" not in ppo and ppo["hyperparameters"]["learning_rate"] == "0.0001"
+    assert "num_options" not in ppo["hyperparameters"]
+    # the figures of these raw results
+    figures = _module("figures")
+    layout = tmp_path / "layout"
+    shutil.copytree(results, layout / "mujoco")
+    written = figures.make_all(layout)
+    assert [path.name for path in written] == ["figure4_mujoco.png"] and written[0].stat().st_size > 0
+
+
+def test_truncate_csv_drops_rows_past_the_checkpoint(tmp_path):
+    mujoco = _module("mujoco_1m")
+    path = tmp_path / "rows.csv"
+    path.write_text("timestep,return\n10,1.0\n20,2.0\n30,3.0\n")
+    mujoco.truncate_csv(path, 20)
+    assert path.read_text().splitlines() == ["timestep,return", "10,1.0", "20,2.0"]
