@@ -251,6 +251,10 @@ class Run:
             lengths_train = np.array([row["length"] for row in episodes], dtype=float)
             result["train_switches_per_episode"] = float(switches.mean())
             result["train_mean_option_duration"] = float(lengths_train.sum() / (switches.sum() + len(episodes)))
+        if self.env_id == "FourRooms-v0":  # the goal moves after 1000 episodes (the env's default)
+            lengths_train = [row["length"] for row in episodes]
+            result["train_steps_before_change"] = float(np.mean(lengths_train[900:1000]))
+            result["train_steps_end"] = float(np.mean(lengths_train[-100:]))
         self.result_path.write_text(json.dumps(result, indent=2) + "\n")
         print(json.dumps({k: v for k, v in result.items() if not isinstance(v, (list, dict))}), flush=True)
 
