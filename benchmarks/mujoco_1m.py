@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 import torch as th
 import yaml
+from rl_zoo3.utils import linear_schedule
 from stable_baselines3 import PPO
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
@@ -38,6 +39,7 @@ from sb3_options.common.resume import NORMALIZE, resumable_learn
 ROOT = Path(__file__).parents[1]
 RESULTS = Path(__file__).parent / "results" / "mujoco"
 RUNS = Path(__file__).parent / "runs" / "mujoco"
+CONF = ROOT / "hyperparams" / "option_critic.yml"
 VARIANTS = ("flexible", "original", "ppo")
 OPTION_KEYS = ("num_options", "epsilon", "termination_coef", "deliberation_cost")
 
@@ -163,14 +165,17 @@ def training_summary(episodes_csv: Path, rollouts_csv: Path) -> dict:
     return summary
 
 
-def hyperparameters(env_id: str, variant: str) -> tuple[dict, int, bool]:
-    """The shipped zoo entry as constructor kwargs (PPO: without the option keys), n_envs, normalize."""
-    entry = dict(yaml.safe_load((ROOT / "hyperparams" / "option_critic.yml").read_text())[env_id])
+def hyperparameters(env_id: str, variant: str, conf: Path = CONF) -> tuple[dict, int, bool]:
+    """The zoo entry as constructor kwargs (PPO: without the option keys), n_envs, normalize."""
+    entry = dict(yaml.safe_load(conf.read_text())[env_id])
     for key in ("n_timesteps", "callback", "policy"):
         entry.pop(key, None)
     n_envs, normalize = entry.pop("n_envs", 1), entry.pop("normalize", False)
     if "policy_kwargs" in entry:
         entry["policy_kwargs"] = eval(entry["policy_kwargs"])  # the zoo's own convention for this field
+    for key in ("learning_rate", "clip_range"):
+        if isinstance(entry.get(key), str) and entry[key].startswith("lin_"):  # the zoo's linear schedules
+            entry[key] = linear_schedule(float(entry[key][len("lin_") :]))
     if variant == "ppo":
         entry = {key: value for key, value in entry.items() if key not in OPTION_KEYS}
     return entry, n_envs, normalize
@@ -186,6 +191,7 @@ def main() -> None:
     parser.add_argument("--eval-episodes", type=int, default=10)
     parser.add_argument("--results", type=Path, default=RESULTS, help="folder of the result files")
     parser.add_argument("--runs", type=Path, default=RUNS, help="folder of the checkpoints")
+    parser.add_argument("--conf", type=Path, default=CONF, help="zoo hyperparameter file (default: the shipped one)")
     args = parser.parse_args()
     th.set_num_threads(1)  # one core per run: two runs share this 2-core machine
     warnings.filterwarnings("ignore", category=DeprecationWarning)
@@ -197,7 +203,7 @@ def main() -> None:
     if result_path.exists():
         print(f"{result_path} exists: skipped")
         return
-    kwargs, n_envs, normalize = hyperparameters(args.env, args.variant)
+    kwargs, n_envs, normalize = hyperparameters(args.env, args.variant, args.conf)
     algo = PPO if args.variant == "ppo" else OptionCritic
     run_dir = args.runs / f"{args.env}_{name}"
     episodes_csv, rollouts_csv = out_dir / f"{name}_episodes.csv", out_dir / f"{name}_rollouts.csv"
@@ -227,6 +233,7 @@ def main() -> None:
         "eval_std": float(np.std(evaluation["eval_returns"])),
         **evaluation,
         **training_summary(episodes_csv, rollouts_csv),
+        "conf": str(args.conf.resolve().relative_to(ROOT)) if args.conf.resolve().is_relative_to(ROOT) else str(args.conf),
         "hyperparameters": {key: str(value) for key, value in kwargs.items()},
         "n_envs": n_envs,
         "normalize": normalize,
