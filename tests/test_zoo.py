@@ -188,6 +188,8 @@ def test_registration(zoo, tmp_path):
     assert experiment(tmp_path).config == zoo_plugin.hyperparams_path()
     custom = str(tmp_path / "custom.yml")
     assert experiment(tmp_path, config=custom).config == custom
+    # a bare name of a shipped file is that file, unless a local file has that name
+    assert experiment(tmp_path, config="option_critic.yml").config == zoo_plugin.hyperparams_path()
     assert ExperimentManager(argparse.Namespace(), "ppo", "CartPole-v1", str(tmp_path)).config.endswith("hyperparams/ppo.yml")
 
 

@@ -5,7 +5,7 @@ What registering ``option_critic`` with rl_zoo3 means, module by module. Importe
   ``FourRooms-v0`` with gymnasium, before the zoo checks ``--env`` against the registry);
 - ``rl_zoo3.hyperparams_opt``: the Optuna sampler and converter of :mod:`zoo_plugin.sampler`;
 - ``rl_zoo3.exp_manager``: ``ExperimentManager`` reads the hyperparameter file shipped with sb3-options when no
-  ``-conf`` is given, turns ``epsilon`` into a schedule like the zoo does for ``learning_rate`` (so ``lin_0.1``
+  ``-conf`` is given (and a shipped file when ``-conf`` is its bare name, e.g. ``-conf option_critic_paper.yml``), turns ``epsilon`` into a schedule like the zoo does for ``learning_rate`` (so ``lin_0.1``
   works and ``-i`` can reload a model), and names the sb3-options extra to install when an environment's
   dependency (MuJoCo, Box2D) is missing.
 
@@ -50,6 +50,18 @@ def preprocess_option_critic(hyperparams: dict[str, Any]) -> dict[str, Any]:
     return hyperparams
 
 
+def shipped_name(config: str) -> bool:
+    """Whether ``-conf`` names one of the files shipped with sb3-options (a bare name that is not a local file)."""
+    import os
+
+    return (
+        isinstance(config, str)
+        and os.path.basename(config) == config
+        and not os.path.isfile(config)
+        and os.path.isfile(hyperparams_path(config))
+    )
+
+
 def patch_utils(module: ModuleType) -> None:
     from sb3_options import OptionCritic
 
@@ -79,9 +91,13 @@ def patch_exp_manager(module: ModuleType) -> None:
     @functools.wraps(original_init)
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         bound = init_signature.bind(self, *args, **kwargs)
-        if bound.arguments.get("algo") == ALGO and not bound.arguments.get("config"):
-            # The zoo's default is <rl_zoo3 package>/hyperparams/<algo>.yml, which sb3-options does not write into.
-            bound.arguments["config"] = hyperparams_path()
+        config = bound.arguments.get("config")
+        if bound.arguments.get("algo") == ALGO:
+            if not config:
+                # The zoo's default is <rl_zoo3 package>/hyperparams/<algo>.yml, which sb3-options does not write into.
+                bound.arguments["config"] = hyperparams_path()
+            elif shipped_name(config):
+                bound.arguments["config"] = hyperparams_path(config)
         original_init(*bound.args, **bound.kwargs)
 
     @functools.wraps(original_preprocess)
