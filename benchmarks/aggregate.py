@@ -15,8 +15,8 @@ def iqm(scores: Sequence[float]) -> float:
     """Interquartile mean: the mean of the middle 50% of the scores (rliable's definition, trimming 25% each side)."""
     values = np.sort(np.asarray(scores, dtype=float))
     n = len(values)
-    if n == 0:
-        raise ValueError("iqm needs at least one score")
+    if n == 0 or not np.all(np.isfinite(values)):
+        raise ValueError(f"iqm needs at least one score, all finite; got {list(values)}")
     if n < 4:
         return float(values.mean())  # nothing to trim with fewer than 4 runs
     # scipy.stats.trim_mean(values, 0.25): drop int(0.25 n) scores at each end
@@ -37,6 +37,8 @@ def bootstrap_ci(
     :return: Lower and upper bounds
     """
     values = np.asarray(scores, dtype=float)
+    if len(values) == 0 or not np.all(np.isfinite(values)):
+        raise ValueError(f"bootstrap_ci needs at least one score, all finite; got {list(values)}")
     rng = np.random.default_rng(seed)
     samples = rng.choice(values, size=(BOOTSTRAP_REPS, len(values)), replace=True)
     stats = np.array([statistic(sample) for sample in samples])
@@ -66,3 +68,11 @@ def curve_band(curves: Sequence[np.ndarray], confidence: float = 0.95) -> tuple[
     means = stack[picks].mean(axis=1)
     alpha = (1.0 - confidence) / 2.0
     return stack.mean(axis=0), np.quantile(means, alpha, axis=0), np.quantile(means, 1.0 - alpha, axis=0)
+
+
+def sensitivity_score(result: dict) -> float:
+    """
+    Score of one run of the sensitivity study: Four-Rooms the mean steps to goal of the 100 training episodes before
+    the goal moves (lower is better; its evaluation env keeps the first goal); otherwise the deterministic evaluation.
+    """
+    return float(result["train_steps_before_change"]) if result["env"] == "FourRooms-v0" else float(result["eval_mean"])

@@ -24,7 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).parent))
-from aggregate import binned, bootstrap_ci, curve_band, iqm  # noqa: E402
+from aggregate import binned, bootstrap_ci, curve_band, iqm, sensitivity_score  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
 COLORS = {"original": "tab:red", "flexible": "tab:blue", "ppo": "tab:green", "a2c": "tab:olive"}
@@ -144,10 +144,6 @@ def figure5(results: Path, out: Path) -> Path | None:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
-
-
-def sensitivity_score(row: dict) -> float:
-    return float(row["train_steps_before_change"]) if row["env"] == "FourRooms-v0" else float(row["eval_mean"])
 
 
 def sensitivity(results: Path, out: Path) -> Path | None:

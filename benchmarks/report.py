@@ -13,7 +13,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 import four_rooms  # noqa: E402
-from aggregate import bootstrap_ci, iqm  # noqa: E402
+from aggregate import bootstrap_ci, iqm, sensitivity_score  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
 OUT = Path(__file__).parent / "RESULTS.md"
@@ -210,7 +210,9 @@ def table1() -> list[str]:
         "Average return of all training episodes of a run; cells: mean +/- std over seeds (number of seeds). "
         "CartPole and LunarLander: `python benchmarks/zoo_suite.py --suite table1 --env ENV` (the paper's episode "
         "budget and learning rate through `rl_zoo3.train`); Ant and HalfCheetah: the 1M-step runs above (the paper's "
-        "HalfCheetah budget, 1000 episodes of 1000 steps; Ant: 1M steps instead of the paper's 4000 episodes).",
+        "HalfCheetah budget, 1000 episodes of 1000 steps; Ant: 1M steps instead of the paper's 4000 episodes). "
+        "PPO and A2C: the zoo's own hyperparameters for CartPole and LunarLander; for MuJoCo, PPO with the "
+        "option-critic entry's shared keys.",
         "",
         "| environment | paper budget | our budget | paper original | paper flexible | ours original | ours flexible "
         "| ours PPO | ours A2C |",
@@ -232,7 +234,7 @@ def zoo_style_table() -> list[str]:
     lines = [
         "## Zoo-style table: deterministic evaluation of the final policies",
         "",
-        "One line per (algo, env): mean and std over all evaluation episodes of all seeds (10 episodes a seed), "
+        "One line per (algo, env): mean and std pooled over all evaluation episodes of all seeds (10 episodes a seed), "
         "mean training timesteps and episodes of a run.",
         "",
         "| algo | env_id | mean_reward | std_reward | n_timesteps | eval_episodes | seeds |",
@@ -288,13 +290,6 @@ def sensitivity_tables() -> list[str]:
             )
         lines.append("")
     return lines
-
-
-def sensitivity_score(row: dict) -> float:
-    """Four-Rooms: mean steps to goal of the 100 training episodes before the goal change; otherwise the eval mean."""
-    if row["env"] != "FourRooms-v0":
-        return row["eval_mean"]
-    return float(row["train_steps_before_change"])
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -31,6 +31,7 @@ import subprocess
 import sys
 import time
 import warnings
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -46,7 +47,8 @@ SENSITIVITY_STEPS = {"CartPole-v1": 100_000, "LunarLander-v3": 300_000}
 SENSITIVITY_EPISODES = {"FourRooms-v0": 2000}
 FIXED_COSTS = (0.0, 0.001, 0.01, 0.1, 1.0)
 KAPPA_RULES = ("duration", "reselect", "literal")
-MAX_EPISODE_STEPS = {"CartPole-v1": 500, "LunarLander-v3": 1000, "FourRooms-v0": 500}
+MAX_EPISODE_STEPS = {"CartPole-v1": 500, "LunarLander-v3": 1000, "FourRooms-v0": 1000}
+DONE = "steps.txt"  # written when an attempt's zoo process returned normally: the steps it trained
 
 
 def variants(suite: str) -> dict[str, dict]:
@@ -111,6 +113,11 @@ def zoo_n_envs(algo: str, env_id: str) -> int:
     return int(yaml.safe_load((folder / f"{algo}.yml").read_text())[env_id].get("n_envs", 1))
 
 
+def readable(path: Path) -> bool:
+    """A model file that a kill during its save did not leave truncated."""
+    return path.exists() and zipfile.is_zipfile(path)
+
+
 def load(algo: str, path: Path):
     from stable_baselines3 import A2C, PPO
 
@@ -137,24 +144,41 @@ class Run:
         found = sorted((attempt / self.spec["algo"]).glob(f"{self.env_id}_*"))
         return found[-1] if found else None
 
-    def history(self) -> tuple[list[dict], int, Path | None]:
-        """Episodes kept from earlier attempts, the steps they cover, and the model to continue from."""
-        episodes, offset, checkpoint = [], 0, None
+    def complete(self, attempt: Path) -> bool:
+        """Whether the zoo process of ``attempt`` returned normally (``steps.txt`` is written only then)."""
+        return (attempt / DONE).exists()
+
+    def history(self) -> tuple[list[dict], int, Path | None, bool]:
+        """
+        Episodes kept from earlier attempts, the steps they cover, the model to continue from (or to evaluate) and
+        whether the last attempt ended normally.
+
+        An attempt cut off continues from its last readable checkpoint; a final model without the marker (the zoo
+        saves one when interrupted by Ctrl-C) counts as a checkpoint. Four-Rooms runs restart instead of resuming: the
+        env counts episodes itself to move the goal, and a fresh env would move it at the wrong episode.
+        """
+        episodes, offset, model_path, complete = [], 0, None, False
         for attempt in self.attempt_dirs():
             folder = self.save_path(attempt)
+            complete = folder is not None and self.complete(attempt)
+            if not complete and self.env_id == "FourRooms-v0":
+                episodes, offset, model_path = [], 0, None
+                continue
             if folder is None:
                 continue
             final = folder / f"{self.env_id}.zip"
-            if final.exists():
-                if not (attempt / "steps.txt").exists():  # cut off between the zoo's end and ours
-                    (attempt / "steps.txt").write_text(str(load(self.spec["algo"], final).num_timesteps))
-                cut_steps, cut_wall, last = int((attempt / "steps.txt").read_text()), float("inf"), final
+            if complete:
+                cut_steps, cut_wall, last = int((attempt / DONE).read_text()), float("inf"), final
             else:
-                ckpts = sorted(folder.glob("rl_model_*_steps.zip"), key=lambda p: int(p.stem.split("_")[2]))
-                if not ckpts:
+                candidates = [final] if readable(final) else []
+                candidates += sorted(
+                    (p for p in folder.glob("rl_model_*_steps.zip") if readable(p)), key=lambda p: -int(p.stem.split("_")[2])
+                )
+                if not candidates:
                     continue  # nothing to continue from: this attempt is lost, the next one restarts from here
-                last = ckpts[-1]
-                cut_steps, cut_wall = int(last.stem.split("_")[2]), last.stat().st_mtime
+                last = candidates[0]
+                cut_wall = last.stat().st_mtime
+                cut_steps = int(load(self.spec["algo"], last).num_timesteps) if last == final else int(last.stem.split("_")[2])
             if self.spec["algo"] == "option_critic":  # the recorder: exact timesteps and the option switches
                 rows = [row for row in read_recorder(attempt / "episodes.csv") if row["timestep"] <= cut_steps]
             else:  # the zoo's Monitor files; timestep = steps of the episodes ended so far (exact for one env)
@@ -165,8 +189,8 @@ class Run:
                 row["timestep"] += offset
             episodes += rows
             offset += cut_steps
-            checkpoint = last
-        return episodes, offset, checkpoint
+            model_path = last
+        return episodes, offset, model_path, complete
 
     def callbacks(self, episodes_csv: Path, remaining_episodes: int | None) -> list:
         callbacks: list = []
@@ -182,11 +206,10 @@ class Run:
         return callbacks
 
     def train(self) -> None:
-        episodes, steps_done, checkpoint = self.history()
+        episodes, steps_done, checkpoint, complete = self.history()
         remaining_steps = self.steps - steps_done
         remaining_episodes = None if self.episodes is None else self.episodes - len(episodes)
-        finished = remaining_steps <= 0 or (remaining_episodes is not None and remaining_episodes <= 0)
-        if finished or (checkpoint is not None and checkpoint.name == f"{self.env_id}.zip"):
+        if complete or remaining_steps <= 0 or (remaining_episodes is not None and remaining_episodes <= 0):
             return
         attempt = self.run_dir / f"attempt_{len(self.attempt_dirs())}"
         attempt.mkdir(parents=True)
@@ -205,7 +228,8 @@ class Run:
         print(f"[{time.strftime('%X')}] {self.suite} {self.env_id} {self.variant} seed {self.seed}: "
               f"{steps_done} steps, {len(episodes)} episodes done", flush=True)  # fmt: skip
         subprocess.run(command, check=True, cwd=attempt, env={**os.environ, "PYTHONWARNINGS": "ignore::DeprecationWarning"})
-        self.history()  # records the steps of the finished attempt
+        final = self.save_path(attempt) / f"{self.env_id}.zip"
+        (attempt / DONE).write_text(str(load(self.spec["algo"], final).num_timesteps))  # the attempt ended normally
 
     def evaluate(self, n_episodes: int) -> None:
         import torch as th
@@ -213,8 +237,8 @@ class Run:
         from stable_baselines3.common.evaluation import evaluate_policy
 
         th.set_num_threads(1)
-        episodes, steps, checkpoint = self.history()
-        assert checkpoint is not None and checkpoint.name == f"{self.env_id}.zip", "the run is not finished"
+        episodes, steps, checkpoint, _ = self.history()
+        assert checkpoint is not None, f"{self.run_dir}: nothing trained"
         if self.episodes is not None:
             episodes = episodes[: self.episodes]  # several envs can end episodes in the step that reaches the budget
         model = load(self.spec["algo"], checkpoint)
@@ -281,6 +305,9 @@ def main() -> None:
                 limit = f"{episodes} episodes" if episodes else f"{steps} steps"
                 print(f"{suite:12s} {env_id:15s} {limit:15s} {' '.join(variants(suite))}")
         return
+    if (args.steps or args.episodes) and (args.results == RESULTS or args.runs == RUNS):
+        parser.error("--steps/--episodes (smoke runs) need --results and --runs outside the benchmark's folders")
+    args.results, args.runs = args.results.resolve(), args.runs.resolve()  # the zoo runs in the attempt's folder
     names = args.variants or list(variants(args.suite))
     unknown = sorted(set(names) - set(variants(args.suite)))
     if unknown:

@@ -41,6 +41,8 @@ def test_iqm_and_bootstrap():
     assert low <= aggregate.iqm(scores) <= high
     assert (low, high) == aggregate.bootstrap_ci(scores)  # seeded
     assert aggregate.bootstrap_ci([5.0, 5.0, 5.0]) == (5.0, 5.0)
+    with pytest.raises(ValueError, match="finite"):
+        aggregate.iqm([1.0, float("nan")])
     np.testing.assert_allclose(aggregate.binned([1, 3, 5, 7, 9], 2), [2.0, 6.0])
     mean, lower, upper = aggregate.curve_band([np.array([0.0, 1.0, 2.0]), np.array([2.0, 3.0])])
     np.testing.assert_allclose(mean, [1.0, 2.0])
@@ -77,8 +79,14 @@ def test_zoo_suite_resumes_from_the_zoo_checkpoint(tmp_path):
     timesteps = [int(row["timestep"]) for row in rows]
     assert timesteps == sorted(timesteps) and timesteps[len(kept)] > 256
     assert second["timesteps"] == 256 + int((run_dir / "attempt_1" / "steps.txt").read_text())
+    # Ctrl-C: the zoo still saves a final model, but the attempt never got its marker; it counts as a checkpoint
+    (run_dir / "attempt_1" / "steps.txt").unlink()
+    result_path.unlink()
+    _suite(tmp_path, "--variants", "flexible", "--episodes", "30", "--save-freq", "128")
+    third = json.loads(result_path.read_text())
+    assert third["attempts"] == 3 and third["train_episodes"] == 30 and third["timesteps"] > second["timesteps"]
     # a finished run is skipped
-    assert "flexible seed 0" not in _suite(tmp_path, "--variants", "flexible", "--episodes", "25").stdout
+    assert "flexible seed 0" not in _suite(tmp_path, "--variants", "flexible", "--episodes", "30").stdout
 
 
 def test_zoo_suite_rejects_unknown_variants(tmp_path):
