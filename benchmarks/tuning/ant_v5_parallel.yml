@@ -3,7 +3,7 @@
 #       --results benchmarks/results/mujoco_tuning/ant_v5_parallel --runs benchmarks/runs/mujoco_tuning/ant_v5_parallel
 # Why: the shipped entry (1 env, lr 1e-4, 256x256, log_std_init -1) works on HalfCheetah (8563 at 1M, seed 0) but
 # its Ant-v5 run was at ~400 training return (below standing still, ~1000) at 450k steps. This candidate follows
-# the PPO settings that reach ~3000 on Ant at 1M in public benchmarks (Tianshou's MuJoCo PPO): 8 parallel envs
+# the settings of Tianshou's MuJoCo PPO benchmark (thu-ml/tianshou examples/mujoco), not SB3's zoo: parallel envs
 # with 2048 steps per rollout, lr 3e-4 decayed linearly to 0, 64x64 networks, unit initial std.
 Ant-v5:
   normalize: true
