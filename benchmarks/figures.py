@@ -45,7 +45,7 @@ def finished_runs(folder: Path) -> dict[str, list[list[dict]]]:
 def band(ax, x: np.ndarray, curves: list[np.ndarray], label: str, color: str) -> None:
     mean, low, high = curve_band(curves)
     x = x[: len(mean)]
-    ax.plot(x, mean, color=color, label=f"{label} ({len(curves)} seeds)")
+    ax.plot(x, mean, color=color, label=f"{label} (n={len(curves)} seeds)" if len(curves) > 1 else f"{label} (1 seed)")
     if len(curves) > 1:
         ax.fill_between(x, low, high, color=color, alpha=0.2)
 
