@@ -1,7 +1,7 @@
 """
 The paper's experiments and the deliberation-cost sensitivity study, run through RL Zoo's own entry point
-(``python -m rl_zoo3.train``) with the shipped ``hyperparams/option_critic.yml``: what is benchmarked is what users
-get. SB3's PPO and A2C run through the same entry point with the zoo's own hyperparameters and the same budget.
+(``python -m rl_zoo3.train``) with the shipped hyperparameter files: what is benchmarked is what users get. SB3's
+PPO and A2C run through the same entry point with the zoo's own hyperparameters and the same budget.
 
     python benchmarks/zoo_suite.py --suite table1 --env CartPole-v1 --variants original flexible --seeds 0 1 2
     python benchmarks/zoo_suite.py --suite sensitivity --env FourRooms-v0 --seeds 0 1 2 3 4
@@ -9,11 +9,12 @@ get. SB3's PPO and A2C run through the same entry point with the zoo's own hyper
 
 Suites:
 
-- ``table1``: the paper's protocol (Section 5.1): its learning rates (those of the shipped entries) and its episode
+- ``table1``: the paper's protocol (Section 5.1): ``-conf option_critic_paper.yml`` (its learning rates) and its episode
   budgets (CartPole-v1 1700 episodes, LunarLander-v3 2000), original option-critic and flexible deliberation cost;
   ``ppo`` and ``a2c`` (the zoo's hyperparameters) on the same episode budget.
-- ``sensitivity``: fixed deliberation costs 0 (the original option-critic), 0.001, 0.01, 0.1 and 1 against the
-  flexible cost with each kappa rule (duration, reselect, literal), on a step budget (--list shows them).
+- ``sensitivity`` (the default ``option_critic.yml``): fixed deliberation costs 0 (the original option-critic),
+  0.001, 0.01, 0.1 and 1 against the flexible cost with each kappa rule (duration, reselect, literal), on a step
+  budget (--list shows them).
 
 One run = one zoo training process (one torch thread). Finished runs (their JSON exists) are skipped; a run cut off
 continues from the zoo's last checkpoint (``--save-freq``; ``-i`` with the remaining budget; the deliberation-cost
@@ -47,6 +48,7 @@ SENSITIVITY_STEPS = {"CartPole-v1": 100_000, "LunarLander-v3": 300_000}
 SENSITIVITY_EPISODES = {"FourRooms-v0": 2000}
 FIXED_COSTS = (0.0, 0.001, 0.01, 0.1, 1.0)
 KAPPA_RULES = ("duration", "reselect", "literal")
+PAPER_CONF = "option_critic_paper.yml"  # the paper's protocol, shipped with sb3-options (-conf takes its bare name)
 MAX_EPISODE_STEPS = {"CartPole-v1": 500, "LunarLander-v3": 1000, "FourRooms-v0": 1000}
 DONE = "steps.txt"  # written when an attempt's zoo process returned normally: the steps it trained
 
@@ -55,8 +57,8 @@ def variants(suite: str) -> dict[str, dict]:
     """Variant name -> algo and zoo ``-params`` (besides the callbacks)."""
     if suite == "table1":
         return {
-            "original": dict(algo="option_critic", flexible=None, params={}),
-            "flexible": dict(algo="option_critic", flexible="duration", params={}),
+            "original": dict(algo="option_critic", flexible=None, params={}, conf=PAPER_CONF),
+            "flexible": dict(algo="option_critic", flexible="duration", params={}, conf=PAPER_CONF),
             "ppo": dict(algo="ppo", flexible=None, params={}),
             "a2c": dict(algo="a2c", flexible=None, params={}),
         }
@@ -104,13 +106,13 @@ def read_recorder(path: Path) -> list[dict]:
         ]
 
 
-def zoo_n_envs(algo: str, env_id: str) -> int:
+def zoo_n_envs(algo: str, env_id: str, conf: str | None) -> int:
     """n_envs of the hyperparameter entry the zoo will use (ours for option_critic, the zoo's own otherwise)."""
     import rl_zoo3
     import yaml
 
     folder = ROOT / "hyperparams" if algo == "option_critic" else Path(rl_zoo3.__file__).parent / "hyperparams"
-    return int(yaml.safe_load((folder / f"{algo}.yml").read_text())[env_id].get("n_envs", 1))
+    return int(yaml.safe_load((folder / (conf or f"{algo}.yml")).read_text())[env_id].get("n_envs", 1))
 
 
 def readable(path: Path) -> bool:
@@ -200,7 +202,7 @@ class Run:
             callbacks.append({"sb3_options.OptionEpisodeRecorder": {"csv_path": str(episodes_csv)}})
         if remaining_episodes is not None:
             # SB3's StopTrainingOnMaxEpisodes counts episodes per env; the extra episodes of the last step are dropped
-            per_env = -(-remaining_episodes // zoo_n_envs(self.spec["algo"], self.env_id))
+            per_env = -(-remaining_episodes // zoo_n_envs(self.spec["algo"], self.env_id, self.spec.get("conf")))
             stop = "stable_baselines3.common.callbacks.StopTrainingOnMaxEpisodes"
             callbacks.append({stop: {"max_episodes": per_env}})
         return callbacks
@@ -221,6 +223,8 @@ class Run:
             "--seed", str(self.seed), "-n", str(remaining_steps), "-f", str(attempt), "--num-threads", "1",
             "--eval-freq", "-1", "--save-freq", str(self.save_freq), "--verbose", "0",
         ]  # fmt: skip
+        if self.spec.get("conf"):
+            command += ["-conf", self.spec["conf"]]
         if checkpoint is not None:
             command += ["-i", str(checkpoint)]
         if params:
@@ -268,6 +272,7 @@ class Run:
             "eval_lengths": [int(n) for n in lengths],
             "attempts": len(self.attempt_dirs()),
             "zoo_params": {key: repr(value) for key, value in self.spec["params"].items()},
+            "zoo_conf": self.spec.get("conf") or "default",
             "kappa_rule": self.spec["flexible"],
         }
         if episodes and episodes[0]["switches"] != "":

@@ -9,10 +9,11 @@
 #   fixed cost (Harb et al. 2018):               -params callback:None deliberation_cost:0.02
 #   flexible, another counting rule:             -params "callback:{'sb3_options.DeliberationCostCallback': dict(kappa_rule='reselect')}"
 #
-# From the paper: the learning rates and the budgets. The paper counts episodes; n_timesteps is its episode budget
-# times the maximum episode length (CartPole 1700 x 500, LunarLander 2000 x 1000, Ant 4000 x 1000,
-# HalfCheetah 1000 x 1000), an upper bound on its protocol. Everything else is not given by the paper and is ours:
-# PPO-style (PPOC) updates, as in the zoo's PPO files.
+# From the paper: the learning rates and the budgets of CartPole, LunarLander and HalfCheetah. The paper counts
+# episodes; n_timesteps is its episode budget times the maximum episode length (CartPole 1700 x 500, LunarLander
+# 2000 x 1000, HalfCheetah 1000 x 1000), an upper bound on its protocol. Ant-v5 is tuned by measurement (below); the
+# paper's Ant entry, and all of the paper's protocol, are in option_critic_paper.yml (-conf option_critic_paper.yml).
+# Everything else is not given by the paper and is ours: PPO-style (PPOC) updates, as in the zoo's PPO files.
 
 CartPole-v1:
   n_envs: 1
@@ -50,13 +51,16 @@ LunarLander-v3:
   deliberation_cost: 0.0
   callback: sb3_options.DeliberationCostCallback
 
+# Tuned (benchmarks/tuning/ant_v5_parallel_lowstd.yml, 1273.7 +/- 477.9 at 1M steps, seed 0, against 647.6 with unit
+# initial std and ~450 at 450k steps for the paper's learning rate with one env): 8 envs, lr 3e-4 decayed linearly,
+# 64x64 networks, initial std exp(-1). The paper's Ant entry (lr 1e-4, 4000 episodes) is in option_critic_paper.yml.
 Ant-v5:
   normalize: true
-  n_envs: 1
-  n_timesteps: !!float 4e6
+  n_envs: 8
+  n_timesteps: !!float 1e6
   policy: 'MlpPolicy'
-  learning_rate: !!float 1e-4  # paper
-  n_steps: 2048
+  learning_rate: lin_3e-4
+  n_steps: 256
   batch_size: 64
   n_epochs: 10
   gamma: 0.99
@@ -68,7 +72,7 @@ Ant-v5:
   epsilon: 0.05
   termination_coef: 1.0
   deliberation_cost: 0.0
-  policy_kwargs: "dict(log_std_init=-1, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
+  policy_kwargs: "dict(log_std_init=-1, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
   callback: sb3_options.DeliberationCostCallback
 
 HalfCheetah-v5:

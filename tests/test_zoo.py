@@ -163,6 +163,7 @@ def test_packaging_ships_hook_and_hyperparams():
     force_include = config["tool"]["hatch"]["build"]["targets"]["wheel"]["force-include"]
     assert force_include["sb3_options_zoo.pth"] == "sb3_options_zoo.pth"
     assert force_include["hyperparams/option_critic.yml"] == "zoo_plugin/hyperparams/option_critic.yml"
+    assert force_include["hyperparams/option_critic_paper.yml"] == "zoo_plugin/hyperparams/option_critic_paper.yml"
     assert PTH_FILE.read_text().startswith("import ")  # site.py only executes lines that start with "import"
     assert Path(zoo_plugin.hyperparams_path()).is_file()
 
@@ -193,26 +194,45 @@ def test_registration(zoo, tmp_path):
     assert ExperimentManager(argparse.Namespace(), "ppo", "CartPole-v1", str(tmp_path)).config.endswith("hyperparams/ppo.yml")
 
 
-@pytest.mark.parametrize("env_id", ["CartPole-v1", "LunarLander-v3", "Ant-v5", "HalfCheetah-v5", "FourRooms-v0"])
-def test_yaml_entry_builds(zoo, tmp_path, env_id):
+TUNED = {"Ant-v5"}  # entries of option_critic.yml tuned away from the paper's settings (option_critic_paper.yml)
+ENTRIES = [("option_critic.yml", env_id) for env_id in [*PAPER, "FourRooms-v0"]]
+ENTRIES += [("option_critic_paper.yml", env_id) for env_id in PAPER]
+
+
+def test_paper_file_agrees_with_the_default_where_not_tuned():
+    default = yaml.safe_load(Path(zoo_plugin.hyperparams_path()).read_text())
+    paper = yaml.safe_load(Path(zoo_plugin.hyperparams_path("option_critic_paper.yml")).read_text())
+    assert set(paper) == set(PAPER)
+    for env_id in PAPER:
+        same = default[env_id] == paper[env_id]
+        assert same == (env_id not in TUNED), (
+            f"{env_id}: option_critic.yml and option_critic_paper.yml "
+            + ("differ: a tuned entry belongs in TUNED" if not same else "agree: drop it from TUNED")
+        )
+
+
+@pytest.mark.parametrize("conf, env_id", ENTRIES)
+def test_yaml_entry_builds(zoo, tmp_path, conf, env_id):
     """Each entry goes through the zoo's own preprocessing and builds an OptionCritic (no training)."""
-    entries = yaml.safe_load(Path(zoo_plugin.hyperparams_path()).read_text())
-    assert set(entries) == {*PAPER, "FourRooms-v0"}
+    entries = yaml.safe_load(Path(zoo_plugin.hyperparams_path(conf)).read_text())
     if not env_available(env_id):
         pytest.skip(f"{env_id}: dependency not installed")
     entry = entries[env_id]
-    if env_id in PAPER:
+    if env_id in PAPER and (conf == "option_critic_paper.yml" or env_id not in TUNED):
         assert (entry["learning_rate"], entry["n_timesteps"]) == PAPER[env_id]
     assert entry["callback"] == "sb3_options.DeliberationCostCallback"
+    learning_rate = entry["learning_rate"]
+    if isinstance(learning_rate, str):  # lin_<initial value>
+        learning_rate = float(learning_rate.split("_")[1])
 
-    exp = experiment(tmp_path, env_id)
+    exp = experiment(tmp_path, env_id, config=conf)
     hyperparams, _ = exp.read_hyperparameters()
     hyperparams, _, callbacks, _ = exp._preprocess_hyperparams(hyperparams)
     env = exp.create_envs(exp.n_envs, no_log=True)
     try:
         model = OptionCritic(env=env, **hyperparams)
         assert [type(callback) for callback in callbacks] == [DeliberationCostCallback]
-        assert model.learning_rate(1.0) == pytest.approx(entry["learning_rate"])
+        assert model.learning_rate(1.0) == pytest.approx(learning_rate)
         assert (model.n_steps, model.batch_size, model.num_options) == (entry["n_steps"], entry["batch_size"], 4)
         assert model.n_envs == entry.get("n_envs", 1)
         assert exp.normalize == entry.get("normalize", False)
