@@ -173,12 +173,18 @@ def hyperparameters(env_id: str, variant: str, conf: Path = CONF) -> tuple[dict,
     n_envs, normalize = entry.pop("n_envs", 1), entry.pop("normalize", False)
     if "policy_kwargs" in entry:
         entry["policy_kwargs"] = eval(entry["policy_kwargs"])  # the zoo's own convention for this field
-    for key in ("learning_rate", "clip_range"):
-        if isinstance(entry.get(key), str) and entry[key].startswith("lin_"):  # the zoo's linear schedules
-            entry[key] = linear_schedule(float(entry[key][len("lin_") :]))
     if variant == "ppo":
         entry = {key: value for key, value in entry.items() if key not in OPTION_KEYS}
     return entry, n_envs, normalize
+
+
+def with_schedules(kwargs: dict) -> dict:
+    """The zoo's ``lin_<value>`` strings as linear schedules."""
+    kwargs = dict(kwargs)
+    for key in ("learning_rate", "clip_range"):
+        if isinstance(kwargs.get(key), str) and kwargs[key].startswith("lin_"):
+            kwargs[key] = linear_schedule(float(kwargs[key][len("lin_") :]))
+    return kwargs
 
 
 def main() -> None:
@@ -212,7 +218,7 @@ def main() -> None:
         return make_vec_env(args.env, n_envs=n_envs, seed=args.seed)
 
     def build(env: VecEnv) -> BaseAlgorithm:
-        return algo("MlpPolicy", VecNormalize(env) if normalize else env, seed=args.seed, **kwargs)
+        return algo("MlpPolicy", VecNormalize(env) if normalize else env, seed=args.seed, **with_schedules(kwargs))
 
     def callbacks() -> list[BaseCallback]:
         recorder = TrainingRecorder(episodes_csv, rollouts_csv)

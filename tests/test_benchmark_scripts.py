@@ -106,8 +106,11 @@ def test_mujoco_runner_and_figures(tmp_path):
     assert len(flexible["train_option_share"]) == 4 and sum(flexible["train_option_share"]) == pytest.approx(1.0, abs=1e-3)
     assert sum(flexible["eval_option_share"]) == pytest.approx(1.0, abs=1e-3)
     ppo = json.loads((results / "Ant-v5" / "ppo_seed0.json").read_text())
-    assert "train_option_share" not in ppo and ppo["hyperparameters"]["learning_rate"] == "0.0001"
-    assert "num_options" not in ppo["hyperparameters"]
+    assert "train_option_share" not in ppo
+    # PPO gets every key of the entry that it shares with OptionCritic, with the same values
+    option_keys = {"num_options", "epsilon", "termination_coef", "deliberation_cost"}
+    assert ppo["hyperparameters"] == {k: v for k, v in flexible["hyperparameters"].items() if k not in option_keys}
+    assert option_keys <= set(flexible["hyperparameters"])
     # the figures of these raw results
     figures = _module("figures")
     layout = tmp_path / "layout"
