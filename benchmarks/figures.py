@@ -176,6 +176,11 @@ def sensitivity(results: Path, out: Path) -> Path | None:
                 ax.set_yscale("log")
             else:
                 ax.set_title(f"{env}: IQM, 95% bootstrap CI, runs")
+                if env == "FourRooms-v0":  # exact optimum for the first goal, by policy iteration
+                    from sb3_options.envs.four_rooms import FourRoomsEnv
+
+                    ax.axhline(FourRoomsEnv().optimal_expected_steps(), color="black", linestyle=":", label="optimal policy")
+                    ax.legend(fontsize=8)
     fig.tight_layout()
     path = out / "sensitivity.png"
     fig.savefig(path, dpi=110)
