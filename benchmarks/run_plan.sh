@@ -11,7 +11,7 @@ PLAN=${1:?usage: run_plan.sh PLAN [WORKERS]}
 WORKERS=${2:-2}
 cd "$(dirname "$0")/.."
 NAME=$(basename "$PLAN" .txt)
-DIR=benchmarks/runs/plan
+DIR=${PLAN_DIR:-benchmarks/runs/plan}
 mkdir -p "$DIR"
 TODO="$DIR/$NAME.todo"
 grep -v '^\s*\(#\|$\)' "$PLAN" > "$TODO"
