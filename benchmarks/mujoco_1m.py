@@ -165,17 +165,17 @@ def training_summary(episodes_csv: Path, rollouts_csv: Path) -> dict:
     return summary
 
 
-def hyperparameters(env_id: str, variant: str, conf: Path = CONF) -> tuple[dict, int, bool]:
-    """The zoo entry as constructor kwargs (PPO: without the option keys), n_envs, normalize."""
+def hyperparameters(env_id: str, variant: str, conf: Path = CONF) -> tuple[dict, int, bool, dict]:
+    """The zoo entry as constructor kwargs (PPO: without the option keys), n_envs, normalize, env_kwargs."""
     entry = dict(yaml.safe_load(conf.read_text())[env_id])
     for key in ("n_timesteps", "callback", "policy"):
         entry.pop(key, None)
-    n_envs, normalize = entry.pop("n_envs", 1), entry.pop("normalize", False)
+    n_envs, normalize, env_kwargs = entry.pop("n_envs", 1), entry.pop("normalize", False), entry.pop("env_kwargs", {})
     if "policy_kwargs" in entry:
         entry["policy_kwargs"] = eval(entry["policy_kwargs"])  # the zoo's own convention for this field
     if variant == "ppo":
         entry = {key: value for key, value in entry.items() if key not in OPTION_KEYS}
-    return entry, n_envs, normalize
+    return entry, n_envs, normalize, env_kwargs
 
 
 def with_schedules(kwargs: dict) -> dict:
@@ -209,13 +209,13 @@ def main() -> None:
     if result_path.exists():
         print(f"{result_path} exists: skipped")
         return
-    kwargs, n_envs, normalize = hyperparameters(args.env, args.variant, args.conf)
+    kwargs, n_envs, normalize, env_kwargs = hyperparameters(args.env, args.variant, args.conf)
     algo = PPO if args.variant == "ppo" else OptionCritic
     run_dir = args.runs / f"{args.env}_{name}"
     episodes_csv, rollouts_csv = out_dir / f"{name}_episodes.csv", out_dir / f"{name}_rollouts.csv"
 
     def make_env() -> VecEnv:
-        return make_vec_env(args.env, n_envs=n_envs, seed=args.seed)
+        return make_vec_env(args.env, n_envs=n_envs, seed=args.seed, env_kwargs=env_kwargs)
 
     def build(env: VecEnv) -> BaseAlgorithm:
         return algo("MlpPolicy", VecNormalize(env) if normalize else env, seed=args.seed, **with_schedules(kwargs))
@@ -225,7 +225,7 @@ def main() -> None:
         return [DeliberationCostCallback(), recorder] if args.variant == "flexible" else [recorder]
 
     model, _ = resumable_learn(algo, build, make_env, args.timesteps, run_dir, args.save_freq, callbacks=callbacks)
-    eval_env = make_vec_env(args.env, n_envs=1, seed=10_000 + args.seed)
+    eval_env = make_vec_env(args.env, n_envs=1, seed=10_000 + args.seed, env_kwargs=env_kwargs)
     if normalize:
         eval_env = VecNormalize.load(str(run_dir / NORMALIZE), eval_env)
         eval_env.training, eval_env.norm_reward = False, False
@@ -243,6 +243,7 @@ def main() -> None:
         "hyperparameters": {key: str(value) for key, value in kwargs.items()},
         "n_envs": n_envs,
         "normalize": normalize,
+        "env_kwargs": env_kwargs,
     }
     result_path.write_text(json.dumps(result, indent=2) + "\n")
     print(json.dumps({key: value for key, value in result.items() if not isinstance(value, list)}, indent=2))
