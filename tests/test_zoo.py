@@ -205,9 +205,8 @@ def test_paper_file_agrees_with_the_default_where_not_tuned():
     assert set(paper) == set(PAPER)
     for env_id in PAPER:
         same = default[env_id] == paper[env_id]
-        assert same == (env_id not in TUNED), (
-            f"{env_id}: option_critic.yml and option_critic_paper.yml "
-            + ("differ: a tuned entry belongs in TUNED" if not same else "agree: drop it from TUNED")
+        assert same == (env_id not in TUNED), f"{env_id}: option_critic.yml and option_critic_paper.yml " + (
+            "differ: a tuned entry belongs in TUNED" if not same else "agree: drop it from TUNED"
         )
 
 
