@@ -51,11 +51,14 @@ LunarLander-v3:
   deliberation_cost: 0.0
   callback: sb3_options.DeliberationCostCallback
 
-# Tuned (benchmarks/tuning/ant_v5_parallel_lowstd.yml, 1273.7 +/- 477.9 at 1M steps, seed 0, against 647.6 with unit
-# initial std and ~450 at 450k steps for the paper's learning rate with one env): 8 envs, lr 3e-4 decayed linearly,
-# 64x64 networks, initial std exp(-1). The paper's Ant entry (lr 1e-4, 4000 episodes) is in option_critic_paper.yml.
+# Tuned (benchmarks/tuning/ant_v5_no_contact_obs.yml: 3127.0 +/- 53.0 at 1M steps, seed 0; the candidates before it
+# are in benchmarks/tuning/ and docs/benchmark.md): 8 envs, lr 3e-4 decayed linearly, 64x64 networks, initial std
+# exp(-1), and the 27 joint observations of Ant-v4 (include_cfrc_ext_in_observation: false drops the 78 contact
+# forces Ant-v5 adds by default). The paper's Ant entry (lr 1e-4, 4000 episodes) is in option_critic_paper.yml.
 Ant-v5:
   normalize: true
+  env_kwargs:
+    include_cfrc_ext_in_observation: false
   n_envs: 8
   n_timesteps: !!float 1e6
   policy: 'MlpPolicy'
