@@ -9,6 +9,9 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 BOOTSTRAP_REPS = 2000
+# Variants of the sensitivity study (benchmarks/zoo_suite.py), in the order tables and figures show them
+SENSITIVITY_ORDER = ("fixed_0", "fixed_0.001", "fixed_0.01", "fixed_0.1", "fixed_1", "flexible_duration",
+                     "flexible_reselect", "flexible_literal")  # fmt: skip
 
 
 def iqm(scores: Sequence[float]) -> float:

@@ -24,12 +24,17 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).parent))
-from aggregate import binned, bootstrap_ci, curve_band, iqm, sensitivity_score  # noqa: E402
+from aggregate import SENSITIVITY_ORDER, binned, bootstrap_ci, curve_band, iqm, sensitivity_score  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
 COLORS = {"original": "tab:red", "flexible": "tab:blue", "ppo": "tab:green", "a2c": "tab:olive"}
-SENSITIVITY_ORDER = ("fixed_0", "fixed_0.001", "fixed_0.01", "fixed_0.1", "fixed_1", "flexible_duration",
-                     "flexible_reselect", "flexible_literal")  # fmt: skip
+
+
+def save(fig, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
 
 
 def finished_runs(folder: Path) -> dict[str, list[list[dict]]]:
@@ -95,11 +100,7 @@ def figure3(results: Path, out: Path) -> Path | None:
         per_episode_panel(ax, data[env], "return", width)
         ax.set(title=f"{env}: training return (mean of {width}-episode bins)", xlabel="episode", ylabel="return")
         ax.legend(fontsize=8)
-    fig.tight_layout()
-    path = out / "figure3_discrete.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save(fig, out / "figure3_discrete.png")
 
 
 def figure4(results: Path, out: Path) -> Path | None:
@@ -111,11 +112,7 @@ def figure4(results: Path, out: Path) -> Path | None:
         per_timestep_panel(ax, finished_runs(results / "mujoco" / env), "return", 25_000, 1_000_000)
         ax.set(title=f"{env}: training return (episodes ending in 25k-step bins)", xlabel="timesteps", ylabel="return")
         ax.legend(fontsize=8)
-    fig.tight_layout()
-    path = out / "figure4_mujoco.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save(fig, out / "figure4_mujoco.png")
 
 
 def figure5(results: Path, out: Path) -> Path | None:
@@ -139,11 +136,7 @@ def figure5(results: Path, out: Path) -> Path | None:
         ax.set(title=f"{env}: option changes per training episode", ylabel="switches / episode")
         ax.set_yscale("symlog", linthresh=1.0)
         ax.legend(fontsize=8)
-    fig.tight_layout()
-    path = out / "figure5_switches.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save(fig, out / "figure5_switches.png")
 
 
 def sensitivity(results: Path, out: Path) -> Path | None:
@@ -181,11 +174,7 @@ def sensitivity(results: Path, out: Path) -> Path | None:
 
                     ax.axhline(FourRoomsEnv().optimal_expected_steps(), color="black", linestyle=":", label="optimal policy")
                     ax.legend(fontsize=8)
-    fig.tight_layout()
-    path = out / "sensitivity.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save(fig, out / "sensitivity.png")
 
 
 def make_all(results: Path = RESULTS) -> list[Path]:

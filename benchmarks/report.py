@@ -13,7 +13,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 import four_rooms  # noqa: E402
-from aggregate import bootstrap_ci, iqm, sensitivity_score  # noqa: E402
+from aggregate import SENSITIVITY_ORDER, bootstrap_ci, iqm, sensitivity_score  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
 OUT = Path(__file__).parent / "RESULTS.md"
@@ -141,8 +141,6 @@ PAPER_TABLE1 = {
 }
 PAPER_BUDGET = {"CartPole-v1": "1700 episodes", "LunarLander-v3": "2000 episodes", "Ant-v5": "4000 episodes",
                 "HalfCheetah-v5": "1000 episodes"}  # fmt: skip
-SENSITIVITY_ORDER = ("fixed_0", "fixed_0.001", "fixed_0.01", "fixed_0.1", "fixed_1", "flexible_duration",
-                     "flexible_reselect", "flexible_literal")  # fmt: skip
 
 
 def _mean_std(values: list[float], digits: int = 1) -> str:
