@@ -33,12 +33,14 @@ CartPole-v1:
   deliberation_cost: 0.0
   callback: sb3_options.DeliberationCostCallback
 
+# 8 x 256 steps a rollout: the paper's budget is 2000 episodes (~170k steps while the lander still crashes), and
+# 16 x 1024 steps a rollout gave only 10 updates in it (average training return -171.9, seed 0).
 LunarLander-v3:
-  n_envs: 16
+  n_envs: 8
   n_timesteps: !!float 2e6
   policy: 'MlpPolicy'
   learning_rate: !!float 7e-4  # paper
-  n_steps: 1024
+  n_steps: 256
   batch_size: 64
   n_epochs: 4
   gamma: 0.999
