@@ -50,6 +50,9 @@ FIXED_COSTS = (0.0, 0.001, 0.01, 0.1, 1.0)
 KAPPA_RULES = ("duration", "reselect", "literal")
 PAPER_CONF = "option_critic_paper.yml"  # the paper's protocol, shipped with sb3-options (-conf takes its bare name)
 MAX_EPISODE_STEPS = {"CartPole-v1": 500, "LunarLander-v3": 1000, "FourRooms-v0": 1000}
+# PPO's zoo entry for LunarLander collects 16 x 1024 steps a rollout: about 10 updates in the paper's 2000 episodes. On
+# an episode budget it gets the rollout shape (n_envs, n_steps) of the option-critic entry instead; the rest stays the zoo's.
+MATCHED_ROLLOUT = {("ppo", "LunarLander-v3")}
 DONE = "steps.txt"  # written when an attempt's zoo process returned normally: the steps it trained
 
 
@@ -106,13 +109,25 @@ def read_recorder(path: Path) -> list[dict]:
         ]
 
 
-def zoo_n_envs(algo: str, env_id: str, conf: str | None) -> int:
-    """n_envs of the hyperparameter entry the zoo will use (ours for option_critic, the zoo's own otherwise)."""
+def zoo_n_envs(algo: str, env_id: str, conf: str | None, params: dict) -> int:
+    """n_envs the zoo will use: ``params`` (-params) over the entry (ours for option_critic, the zoo's own otherwise)."""
+    if "n_envs" in params:
+        return int(params["n_envs"])
     import rl_zoo3
     import yaml
 
     folder = ROOT / "hyperparams" if algo == "option_critic" else Path(rl_zoo3.__file__).parent / "hyperparams"
     return int(yaml.safe_load((folder / (conf or f"{algo}.yml")).read_text())[env_id].get("n_envs", 1))
+
+
+def matched_rollout(algo: str, env_id: str) -> dict:
+    """The -params giving ``algo`` the option-critic paper entry's rollout shape on ``env_id`` (if it is matched)."""
+    import yaml
+
+    if (algo, env_id) not in MATCHED_ROLLOUT:
+        return {}
+    entry = yaml.safe_load((ROOT / "hyperparams" / PAPER_CONF).read_text())[env_id]
+    return {"n_envs": int(entry.get("n_envs", 1)), "n_steps": int(entry["n_steps"])}
 
 
 def readable(path: Path) -> bool:
@@ -134,6 +149,8 @@ class Run:
     def __init__(self, suite: str, env_id: str, variant: str, seed: int, save_freq: int, results: Path, runs: Path):
         self.suite, self.env_id, self.variant, self.seed, self.save_freq = suite, env_id, variant, seed, save_freq
         self.spec = variants(suite)[variant]
+        if suite == "table1":
+            self.spec["params"] = {**self.spec["params"], **matched_rollout(self.spec["algo"], env_id)}
         self.run_dir = runs / suite / env_id / f"{variant}_seed{seed}"
         self.out_dir = results / suite / env_id
         self.result_path = self.out_dir / f"{variant}_seed{seed}.json"
@@ -202,7 +219,7 @@ class Run:
             callbacks.append({"sb3_options.OptionEpisodeRecorder": {"csv_path": str(episodes_csv)}})
         if remaining_episodes is not None:
             # SB3's StopTrainingOnMaxEpisodes counts episodes per env; the extra episodes of the last step are dropped
-            per_env = -(-remaining_episodes // zoo_n_envs(self.spec["algo"], self.env_id, self.spec.get("conf")))
+            per_env = -(-remaining_episodes // zoo_n_envs(self.spec["algo"], self.env_id, self.spec.get("conf"), self.spec["params"]))
             stop = "stable_baselines3.common.callbacks.StopTrainingOnMaxEpisodes"
             callbacks.append({stop: {"max_episodes": per_env}})
         return callbacks

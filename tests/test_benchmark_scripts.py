@@ -95,6 +95,16 @@ def test_zoo_suite_rejects_unknown_variants(tmp_path):
     assert "--variants: unknown ['flexibel']" in error.value.stderr
 
 
+def test_table1_ppo_gets_the_option_critic_rollout_on_lunarlander(tmp_path):
+    zoo_suite = _module("zoo_suite")
+    ppo = zoo_suite.Run("table1", "LunarLander-v3", "ppo", 0, 1000, tmp_path, tmp_path)
+    assert ppo.spec["params"] == {"n_envs": 8, "n_steps": 256}  # option_critic_paper.yml, not the zoo's 16 x 1024
+    assert zoo_suite.zoo_n_envs("ppo", "LunarLander-v3", None, ppo.spec["params"]) == 8
+    assert zoo_suite.zoo_n_envs("ppo", "LunarLander-v3", None, {}) == 16
+    for env_id, variant in [("CartPole-v1", "ppo"), ("LunarLander-v3", "a2c"), ("LunarLander-v3", "flexible")]:
+        assert zoo_suite.Run("table1", env_id, variant, 0, 1000, tmp_path, tmp_path).spec["params"] == {}
+
+
 def test_mujoco_runner_and_figures(tmp_path):
     results, runs = tmp_path / "results", tmp_path / "runs"
     for variant in ("flexible", "ppo"):
