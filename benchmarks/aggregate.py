@@ -76,6 +76,7 @@ def curve_band(curves: Sequence[np.ndarray], confidence: float = 0.95) -> tuple[
 def sensitivity_score(result: dict) -> float:
     """
     Score of one run of the sensitivity study: Four-Rooms the mean steps to goal of the 100 training episodes before
-    the goal moves (lower is better; its evaluation env keeps the first goal); otherwise the deterministic evaluation.
+    the goal moves (lower is better; its evaluation env keeps the first goal); otherwise the average training return
+    (Table 1's measure: how fast it learns, where the final policies of CartPole all reach 500 and cannot be told apart).
     """
-    return float(result["train_steps_before_change"]) if result["env"] == "FourRooms-v0" else float(result["eval_mean"])
+    return float(result["train_steps_before_change"]) if result["env"] == "FourRooms-v0" else float(result["train_average_return"])

@@ -150,7 +150,7 @@ def sensitivity(results: Path, out: Path) -> Path | None:
         variants = [v for v in SENSITIVITY_ORDER if any(r["variant"] == v for r in rows)]
         for row_idx, (getter, label) in enumerate(
             [
-                (sensitivity_score, "steps to goal (lower is better)" if env == "FourRooms-v0" else "eval return"),
+                (sensitivity_score, "steps to goal (lower is better)" if env == "FourRooms-v0" else "average training return"),
                 (lambda r: float(r["train_mean_option_duration"]), "mean option duration (steps)"),
             ]
         ):

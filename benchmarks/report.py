@@ -295,7 +295,8 @@ def sensitivity_tables() -> list[str]:
         "",
         "`python benchmarks/zoo_suite.py --suite sensitivity --env ENV` (shipped zoo entry, `deliberation_cost` or "
         "the `DeliberationCostCallback` rule changed with `-params`). Score per run: CartPole-v1 and LunarLander-v3 "
-        "the deterministic evaluation of the final policy; Four-Rooms the mean steps to the goal of the last 100 training "
+        "the average training return (the final policies of CartPole all evaluate at 500, so the evaluation cannot tell the "
+        "costs apart; the eval column keeps it); Four-Rooms the mean steps to the goal of the last 100 training "
         "episodes before the goal moves (lower is better; the evaluation env keeps the first goal, so it is not used). "
         "IQM and 95% percentile-bootstrap interval over seeds; option statistics averaged over all training episodes.",
         "",
@@ -305,8 +306,9 @@ def sensitivity_tables() -> list[str]:
         lines += [
             f"### {env_id[0]}",
             "",
-            f"| variant | seeds | {'steps to goal' if four_rooms_env else 'eval return'} IQM [95% CI] | per seed "
-            "| train average return | switches / episode | mean option duration |",
+            f"| variant | seeds | {'steps to goal' if four_rooms_env else 'average training return'} IQM [95% CI] "
+            f"| per seed | {'train average return' if four_rooms_env else 'eval return'} | switches / episode "
+            "| mean option duration |",
             "| --- | --- | --- | --- | --- | --- | --- |",
         ]
         groups = _by(env_rows, "variant")
@@ -317,7 +319,7 @@ def sensitivity_tables() -> list[str]:
             lines.append(
                 f"| {variant[0]} | {len(group)} | {iqm(scores):.1f} [{low:.1f}, {high:.1f}] | "
                 + ", ".join(f"{score:.1f}" for score in scores)
-                + f" | {_mean_std([r['train_average_return'] for r in group], 2)} "
+                + f" | {_mean_std([r['train_average_return' if four_rooms_env else 'eval_mean'] for r in group], 2)} "
                 f"| {_mean_std([r['train_switches_per_episode'] for r in group], 2)} "
                 f"| {_mean_std([r['train_mean_option_duration'] for r in group])} |"
             )
