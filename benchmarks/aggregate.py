@@ -79,4 +79,5 @@ def sensitivity_score(result: dict) -> float:
     the goal moves (lower is better; its evaluation env keeps the first goal); otherwise the average training return
     (Table 1's measure: how fast it learns, where the final policies of CartPole all reach 500 and cannot be told apart).
     """
-    return float(result["train_steps_before_change"]) if result["env"] == "FourRooms-v0" else float(result["train_average_return"])
+    key = "train_steps_before_change" if result["env"] == "FourRooms-v0" else "train_average_return"
+    return float(result[key])

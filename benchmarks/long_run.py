@@ -14,12 +14,12 @@ import argparse
 import csv
 import json
 import math
+import sys
 import time
 import warnings
 from pathlib import Path
 
 import torch as th
-import yaml
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
@@ -28,7 +28,9 @@ from stable_baselines3.common.vec_env import VecNormalize
 from sb3_options import DeliberationCostCallback, OptionCritic
 from sb3_options.common.resume import resumable_learn
 
-ROOT = Path(__file__).parents[1]
+sys.path.insert(0, str(Path(__file__).parent))
+from zoo_entry import hyperparameters, with_schedules  # noqa: E402
+
 RESULTS = Path(__file__).parent / "results" / "long_run"
 RUNS = Path(__file__).parent / "runs"
 KEYS = ("train/loss", "train/value_loss", "train/policy_gradient_loss", "train/termination_loss", "train/approx_kl")
@@ -70,12 +72,7 @@ def main() -> None:
     args = parser.parse_args()
     th.set_num_threads(1)  # one core per run: two runs share this 2-core machine
     warnings.filterwarnings("ignore", category=DeprecationWarning)
-    entry = dict(yaml.safe_load((ROOT / "hyperparams" / "option_critic.yml").read_text())[args.env])
-    for key in ("n_timesteps", "callback", "policy"):
-        entry.pop(key, None)
-    n_envs, normalize = entry.pop("n_envs", 1), entry.pop("normalize", False)
-    if "policy_kwargs" in entry:
-        entry["policy_kwargs"] = eval(entry["policy_kwargs"])  # the zoo's own convention for this field
+    entry, n_envs, normalize, env_kwargs = hyperparameters(args.env)
 
     name = f"{args.env}_seed{args.seed}"
     RESULTS.mkdir(parents=True, exist_ok=True)
@@ -85,10 +82,10 @@ def main() -> None:
         return
 
     def make_env():
-        return make_vec_env(args.env, n_envs=n_envs, seed=args.seed)
+        return make_vec_env(args.env, n_envs=n_envs, seed=args.seed, env_kwargs=env_kwargs)
 
     def build(env):
-        return OptionCritic("MlpPolicy", VecNormalize(env) if normalize else env, seed=args.seed, **entry)
+        return OptionCritic("MlpPolicy", VecNormalize(env) if normalize else env, seed=args.seed, **with_schedules(entry))
 
     start = time.time()
     csv_path = RESULTS / f"{name}.csv"
@@ -101,7 +98,7 @@ def main() -> None:
         args.save_freq,
         callbacks=lambda: [DeliberationCostCallback(), FinitenessMonitor(csv_path)],
     )
-    eval_env = make_vec_env(args.env, n_envs=1, seed=10_000 + args.seed)
+    eval_env = make_vec_env(args.env, n_envs=1, seed=10_000 + args.seed, env_kwargs=env_kwargs)
     if normalize:
         eval_env = VecNormalize.load(str(RUNS / name / "vecnormalize.pkl"), eval_env)
         eval_env.training, eval_env.norm_reward = False, False

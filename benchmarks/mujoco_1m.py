@@ -19,14 +19,13 @@ Writes, under benchmarks/results/mujoco/{env}/:
 import argparse
 import csv
 import json
+import sys
 import time
 import warnings
 from pathlib import Path
 
 import numpy as np
 import torch as th
-import yaml
-from rl_zoo3.utils import linear_schedule
 from stable_baselines3 import PPO
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
@@ -36,12 +35,13 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from sb3_options import DeliberationCostCallback, OptionCritic
 from sb3_options.common.resume import NORMALIZE, resumable_learn
 
+sys.path.insert(0, str(Path(__file__).parent))
+from zoo_entry import CONF, hyperparameters, with_schedules  # noqa: E402
+
 ROOT = Path(__file__).parents[1]
 RESULTS = Path(__file__).parent / "results" / "mujoco"
 RUNS = Path(__file__).parent / "runs" / "mujoco"
-CONF = ROOT / "hyperparams" / "option_critic.yml"
 VARIANTS = ("flexible", "original", "ppo")
-OPTION_KEYS = ("num_options", "epsilon", "termination_coef", "deliberation_cost")
 
 
 def truncate_csv(path: Path, timestep: int) -> None:
@@ -163,28 +163,6 @@ def training_summary(episodes_csv: Path, rollouts_csv: Path) -> dict:
         steps = np.array([[int(row[key]) for key in row if key.startswith("steps_option_")] for row in rollouts]).sum(axis=0)
         summary["train_option_share"] = (steps / steps.sum()).round(4).tolist()
     return summary
-
-
-def hyperparameters(env_id: str, variant: str, conf: Path = CONF) -> tuple[dict, int, bool, dict]:
-    """The zoo entry as constructor kwargs (PPO: without the option keys), n_envs, normalize, env_kwargs."""
-    entry = dict(yaml.safe_load(conf.read_text())[env_id])
-    for key in ("n_timesteps", "callback", "policy"):
-        entry.pop(key, None)
-    n_envs, normalize, env_kwargs = entry.pop("n_envs", 1), entry.pop("normalize", False), entry.pop("env_kwargs", {})
-    if "policy_kwargs" in entry:
-        entry["policy_kwargs"] = eval(entry["policy_kwargs"])  # the zoo's own convention for this field
-    if variant == "ppo":
-        entry = {key: value for key, value in entry.items() if key not in OPTION_KEYS}
-    return entry, n_envs, normalize, env_kwargs
-
-
-def with_schedules(kwargs: dict) -> dict:
-    """The zoo's ``lin_<value>`` strings as linear schedules."""
-    kwargs = dict(kwargs)
-    for key in ("learning_rate", "clip_range"):
-        if isinstance(kwargs.get(key), str) and kwargs[key].startswith("lin_"):
-            kwargs[key] = linear_schedule(float(kwargs[key][len("lin_") :]))
-    return kwargs
 
 
 def main() -> None:

@@ -219,7 +219,8 @@ class Run:
             callbacks.append({"sb3_options.OptionEpisodeRecorder": {"csv_path": str(episodes_csv)}})
         if remaining_episodes is not None:
             # SB3's StopTrainingOnMaxEpisodes counts episodes per env; the extra episodes of the last step are dropped
-            per_env = -(-remaining_episodes // zoo_n_envs(self.spec["algo"], self.env_id, self.spec.get("conf"), self.spec["params"]))
+            n_envs = zoo_n_envs(self.spec["algo"], self.env_id, self.spec.get("conf"), self.spec["params"])
+            per_env = -(-remaining_episodes // n_envs)
             stop = "stable_baselines3.common.callbacks.StopTrainingOnMaxEpisodes"
             callbacks.append({stop: {"max_episodes": per_env}})
         return callbacks

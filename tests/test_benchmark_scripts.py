@@ -105,6 +105,17 @@ def test_table1_ppo_gets_the_option_critic_rollout_on_lunarlander(tmp_path):
         assert zoo_suite.Run("table1", env_id, variant, 0, 1000, tmp_path, tmp_path).spec["params"] == {}
 
 
+def test_zoo_entry_as_constructor_arguments():
+    zoo_entry = _module("zoo_entry")
+    kwargs, n_envs, normalize, env_kwargs = zoo_entry.hyperparameters("Ant-v5")
+    assert (n_envs, normalize, env_kwargs) == (8, True, {"include_cfrc_ext_in_observation": False})
+    assert kwargs["learning_rate"] == "lin_3e-4" and kwargs["num_options"] == 4
+    schedule = zoo_entry.with_schedules(kwargs)["learning_rate"]
+    assert schedule(1.0) == pytest.approx(3e-4) and schedule(0.5) == pytest.approx(1.5e-4)
+    ppo_kwargs, *_ = zoo_entry.hyperparameters("Ant-v5", "ppo")
+    assert not set(zoo_entry.OPTION_KEYS) & set(ppo_kwargs) and ppo_kwargs["n_steps"] == kwargs["n_steps"]
+
+
 def test_mujoco_runner_and_figures(tmp_path):
     results, runs = tmp_path / "results", tmp_path / "runs"
     for variant in ("flexible", "ppo"):
