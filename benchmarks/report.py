@@ -268,10 +268,11 @@ def zoo_style_table() -> list[str]:
         "## Zoo-style table: deterministic evaluation of the final policies",
         "",
         "One line per (algo, env): mean and std pooled over all evaluation episodes of all seeds (10 episodes a seed), "
-        "mean training timesteps and episodes of a run.",
+        "mean training timesteps, training episodes and wall time of a run (one core; '-' where the result file predates "
+        "the wall-time field).",
         "",
-        "| algo | env_id | mean_reward | std_reward | n_timesteps | eval_episodes | seeds |",
-        "| --- | --- | --- | --- | --- | --- | --- |",
+        "| algo | env_id | mean_reward | std_reward | n_timesteps | train_episodes | eval_episodes | seeds | train minutes |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for (env_id, variant), group in _by(rows, "env", "variant").items():
         algo = (
@@ -281,7 +282,11 @@ def zoo_style_table() -> list[str]:
         )
         returns = [value for row in group for value in row["eval_returns"]]
         steps = np.mean([row["timesteps"] for row in group])
-        cells = [algo, env_id, f"{np.mean(returns):.1f}", f"{np.std(returns):.1f}", f"{steps:.0f}", len(returns), len(group)]
+        train_episodes = np.mean([row["train_episodes"] for row in group])
+        seconds = [row.get("wall_seconds", row.get("train_wall_seconds")) for row in group]
+        minutes = "-" if None in seconds else f"{np.mean(seconds) / 60:.0f}"
+        cells = [algo, env_id, f"{np.mean(returns):.1f}", f"{np.std(returns):.1f}", f"{steps:.0f}", f"{train_episodes:.0f}"]
+        cells += [len(returns), len(group), minutes]
         lines.append("| " + " | ".join(map(str, cells)) + " |")
     return [*lines, ""]
 

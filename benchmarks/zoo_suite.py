@@ -211,6 +211,19 @@ class Run:
             model_path = last
         return episodes, offset, model_path, complete
 
+    def train_seconds(self) -> float:
+        """Wall time of all attempts (work redone after a cut included), from their Monitor files."""
+        seconds = 0.0
+        for attempt in self.attempt_dirs():
+            folder = self.save_path(attempt)
+            paths = sorted(folder.glob("*.monitor.csv")) if folder is not None else []
+            if paths:
+                with paths[0].open() as file:
+                    t_start = json.loads(file.readline()[1:])["t_start"]
+                episodes = read_monitor(folder)
+                seconds += episodes[-1]["wall"] - t_start if episodes else 0.0
+        return seconds
+
     def callbacks(self, episodes_csv: Path, remaining_episodes: int | None) -> list:
         callbacks: list = []
         if self.spec["flexible"] is not None:
@@ -289,6 +302,7 @@ class Run:
             "eval_returns": [float(r) for r in returns],
             "eval_lengths": [int(n) for n in lengths],
             "attempts": len(self.attempt_dirs()),
+            "train_wall_seconds": round(self.train_seconds(), 1),
             "zoo_params": {key: repr(value) for key, value in self.spec["params"].items()},
             "zoo_conf": self.spec.get("conf") or "default",
             "kappa_rule": self.spec["flexible"],

@@ -85,6 +85,7 @@ def test_zoo_suite_resumes_from_the_zoo_checkpoint(tmp_path):
     _suite(tmp_path, "--variants", "flexible", "--episodes", "30", "--save-freq", "128")
     third = json.loads(result_path.read_text())
     assert third["attempts"] == 3 and third["train_episodes"] == 30 and third["timesteps"] > second["timesteps"]
+    assert third["train_wall_seconds"] > second["train_wall_seconds"] > first["train_wall_seconds"] > 0
     # a finished run is skipped
     assert "flexible seed 0" not in _suite(tmp_path, "--variants", "flexible", "--episodes", "30").stdout
 
