@@ -221,11 +221,44 @@ def test_predict_carries_options():
         (dict(clip_range=-0.1), "clip_range"),
         (dict(termination_coef=float("nan")), "termination_coef"),
         (dict(num_options=3, policy_kwargs=dict(num_options=2)), "num_options"),
+        (dict(policy_kwargs=dict(shared_net_arch=[64, 0])), "shared_net_arch"),
+        (dict(policy_kwargs=dict(shared_net_arch=64)), "shared_net_arch"),
     ],
 )
 def test_bad_hyperparameters(kwargs, message):
     with pytest.raises((ValueError, TypeError), match=message):
         OptionCritic("MlpPolicy", "CartPole-v1", **kwargs)
+
+
+def _head_gradients(policy, obs: th.Tensor, head: str) -> dict[str, bool]:
+    """Which parameter groups a head's output reaches with its gradient."""
+    policy.zero_grad(set_to_none=True)
+    getattr(policy.forward_heads(obs), head).sum().backward()
+    reached = {}
+    for group, module in [("shared", policy.shared_net), ("pi", policy.mlp_extractor.policy_net),
+                          ("vf", policy.mlp_extractor.value_net)]:  # fmt: skip
+        grads = [p.grad for p in module.parameters()]
+        reached[group] = any(g is not None and bool(g.abs().sum() > 0) for g in grads)
+    return reached
+
+
+def test_shared_trunk_feeds_every_head(tmp_path):
+    obs = th.randn(5, 3)
+    separate = OptionCritic("MlpPolicy", "Pendulum-v1", seed=0, policy_kwargs=dict(net_arch=[16]))
+    assert _head_gradients(separate.policy, obs, "option_values") == {"shared": False, "pi": False, "vf": True}
+    assert _head_gradients(separate.policy, obs, "action_params") == {"shared": False, "pi": True, "vf": False}
+
+    kwargs = dict(shared_net_arch=[16, 8], net_arch=dict(pi=[], vf=[]))
+    shared = OptionCritic("MlpPolicy", "Pendulum-v1", seed=0, n_steps=32, batch_size=32, policy_kwargs=kwargs)
+    assert [layer.out_features for layer in shared.policy.shared_net if isinstance(layer, th.nn.Linear)] == [16, 8]
+    for head in ("option_values", "termination_probs", "action_params"):
+        assert _head_gradients(shared.policy, obs, head)["shared"], head
+    shared.learn(64)
+    shared.save(tmp_path / "shared.zip")
+    loaded = OptionCritic.load(tmp_path / "shared.zip")
+    assert loaded.policy.shared_net_arch == [16, 8]
+    for name, value in shared.policy.state_dict().items():
+        th.testing.assert_close(value, loaded.policy.state_dict()[name])
 
 
 def test_unsupported_spaces():

@@ -22,6 +22,21 @@ from sb3_options.common.deliberation import check_finite_float
 SUPPORTED_ACTION_SPACES = (spaces.Discrete, spaces.Box)
 
 
+def check_layer_sizes(name: str, sizes: list[int] | None) -> list[int]:
+    """
+    :param name: Parameter name, for the error message
+    :param sizes: Hidden layer sizes, or None for none
+    :return: The sizes as a list of ints
+    """
+    if sizes is None:
+        return []
+    if not isinstance(sizes, (list, tuple)) or not all(
+        isinstance(size, (int, np.integer)) and not isinstance(size, bool) and size >= 1 for size in sizes
+    ):
+        raise ValueError(f"{name} must be a list of layer sizes (integers >= 1), got {sizes!r}")
+    return [int(size) for size in sizes]
+
+
 def scale_learning_rates(optimizer: th.optim.Optimizer) -> None:
     """
     Multiply each parameter group's learning rate by its ``lr_scale`` (after SB3 set them all to the schedule's value).
@@ -108,8 +123,9 @@ class OptionCriticPolicy(BasePolicy):
     """
     Policy of the option-critic architecture (Bacon et al. 2017).
 
-    Shared features (an SB3 features extractor followed by :class:`MlpExtractor`), then three heads computed for
-    all options in one batched forward:
+    Shared features (an SB3 features extractor, then the hidden layers ``shared_net_arch`` that every head shares,
+    then :class:`MlpExtractor`'s separate policy and value layers), then three heads computed for all options in one
+    batched forward:
 
     - option values ``Q_Omega(s, .)`` (on the value latent),
     - terminations ``beta(s, .)``, sigmoid (on the policy latent),
@@ -126,6 +142,9 @@ class OptionCriticPolicy(BasePolicy):
     :param epsilon: Initial exploration rate of the policy over options, in [0, 1]
     :param net_arch: Hidden layers, as for SB3's ``ActorCriticPolicy`` (a list shared by the policy and value
         latents, or ``dict(pi=[...], vf=[...])``); ``[]`` gives linear heads on the features
+    :param shared_net_arch: Hidden layers shared by all heads, before ``net_arch`` (e.g. ``[64, 64]`` with
+        ``net_arch=dict(pi=[], vf=[])`` for one trunk under the option values, terminations and intra-option policies,
+        as in Bacon et al.); ``None`` or ``[]``: none, the policy and value latents are separate networks as in PPO
     :param activation_fn: Activation function
     :param ortho_init: Whether to use orthogonal initialisation
     :param log_std_init: Initial log standard deviation of the Gaussian intra-option policies
@@ -146,6 +165,7 @@ class OptionCriticPolicy(BasePolicy):
         num_options: int = 4,
         epsilon: float = 0.05,
         net_arch: list[int] | dict[str, list[int]] | None = None,
+        shared_net_arch: list[int] | None = None,
         activation_fn: type[nn.Module] = nn.Tanh,
         ortho_init: bool = True,
         log_std_init: float = 0.0,
@@ -183,6 +203,7 @@ class OptionCriticPolicy(BasePolicy):
             net_arch = [] if features_extractor_class == NatureCNN else dict(pi=[64, 64], vf=[64, 64])
         self.num_options = int(num_options)
         self.net_arch = net_arch
+        self.shared_net_arch = check_layer_sizes("shared_net_arch", shared_net_arch)
         self.activation_fn = activation_fn
         self.ortho_init = ortho_init
         self.log_std_init = log_std_init
@@ -199,6 +220,7 @@ class OptionCriticPolicy(BasePolicy):
                 num_options=self.num_options,
                 epsilon=float(self.epsilon),
                 net_arch=self.net_arch,
+                shared_net_arch=self.shared_net_arch,
                 activation_fn=self.activation_fn,
                 ortho_init=self.ortho_init,
                 log_std_init=self.log_std_init,
@@ -220,7 +242,12 @@ class OptionCriticPolicy(BasePolicy):
     def _build(self, lr_schedule: Schedule) -> None:
         self.features_extractor = self.make_features_extractor()
         self.features_dim = self.features_extractor.features_dim
-        self.mlp_extractor = MlpExtractor(self.features_dim, self.net_arch, self.activation_fn, device=self.device)
+        layers, shared_dim = [], self.features_dim
+        for size in self.shared_net_arch:
+            layers += [nn.Linear(shared_dim, size), self.activation_fn()]
+            shared_dim = size
+        self.shared_net = nn.Sequential(*layers).to(self.device)
+        self.mlp_extractor = MlpExtractor(shared_dim, self.net_arch, self.activation_fn, device=self.device)
         latent_pi, latent_vf = self.mlp_extractor.latent_dim_pi, self.mlp_extractor.latent_dim_vf
         self.option_value_net = nn.Linear(latent_vf, self.num_options)
         self.termination_net = nn.Linear(latent_pi, self.num_options)
@@ -232,6 +259,7 @@ class OptionCriticPolicy(BasePolicy):
             # Same gains as SB3's ActorCriticPolicy: small output layers keep the initial policy close to uniform.
             gains = {
                 self.features_extractor: np.sqrt(2),
+                self.shared_net: np.sqrt(2),
                 self.mlp_extractor: np.sqrt(2),
                 self.action_net: 0.01,
                 self.termination_net: 0.01,
@@ -255,7 +283,7 @@ class OptionCriticPolicy(BasePolicy):
         :return: Option values, termination probabilities and action parameters for every option
         """
         features = self.extract_features(obs, self.features_extractor)
-        latent_pi, latent_vf = self.mlp_extractor(features)
+        latent_pi, latent_vf = self.mlp_extractor(self.shared_net(features))
         batch = latent_pi.shape[0]
         return OptionHeads(
             option_values=self.option_value_net(latent_vf),
