@@ -207,7 +207,7 @@ def mujoco_tuning_table() -> list[str]:
     if not rows:
         return []
     lines = [
-        "## MuJoCo tuning candidates (1M steps, one seed each)",
+        "## MuJoCo tuning candidates (1M steps, a row per seed)",
         "",
         "`python benchmarks/mujoco_1m.py --conf benchmarks/tuning/CANDIDATE.yml ...` (the command and the reason for "
         "each candidate are in its file); deterministic evaluation over 10 episodes.",
