@@ -28,7 +28,23 @@ def hyperparameters(env_id: str, variant: str = "flexible", conf: Path = CONF) -
         entry["policy_kwargs"] = eval(entry["policy_kwargs"])  # the zoo's own convention for this field
     if variant == "ppo":
         entry = {key: value for key, value in entry.items() if key not in OPTION_KEYS}
+        if "shared_net_arch" in entry.get("policy_kwargs", {}):
+            entry["policy_kwargs"] = ppo_net_arch(entry["policy_kwargs"])
     return entry, n_envs, normalize, env_kwargs
+
+
+def ppo_net_arch(policy_kwargs: dict) -> dict:
+    """
+    PPO's policy has no layers shared by its heads (SB3 >= 1.8): an option-critic trunk ``shared_net_arch`` becomes the
+    first layers of PPO's separate policy and value networks, so both learners get networks of the same shape.
+    """
+    kwargs = dict(policy_kwargs)
+    shared = list(kwargs.pop("shared_net_arch"))
+    net_arch = kwargs.get("net_arch", dict(pi=[64, 64], vf=[64, 64]))
+    if isinstance(net_arch, list):
+        net_arch = dict(pi=net_arch, vf=net_arch)
+    kwargs["net_arch"] = dict(pi=shared + list(net_arch.get("pi", [])), vf=shared + list(net_arch.get("vf", [])))
+    return kwargs
 
 
 def with_schedules(kwargs: dict) -> dict:

@@ -115,6 +115,9 @@ def test_zoo_entry_as_constructor_arguments():
     assert schedule(1.0) == pytest.approx(3e-4) and schedule(0.5) == pytest.approx(1.5e-4)
     ppo_kwargs, *_ = zoo_entry.hyperparameters("Ant-v5", "ppo")
     assert not set(zoo_entry.OPTION_KEYS) & set(ppo_kwargs) and ppo_kwargs["n_steps"] == kwargs["n_steps"]
+    # a trunk shared by the option-critic's heads: PPO gets the same layers, as the start of its two networks
+    shared = dict(log_std_init=-1, shared_net_arch=[64, 64], net_arch=dict(pi=[], vf=[32]))
+    assert zoo_entry.ppo_net_arch(shared) == dict(log_std_init=-1, net_arch=dict(pi=[64, 64], vf=[64, 64, 32]))
 
 
 def test_mujoco_runner_and_figures(tmp_path):
