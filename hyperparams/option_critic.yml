@@ -53,10 +53,12 @@ LunarLander-v3:
   deliberation_cost: 0.0
   callback: sb3_options.DeliberationCostCallback
 
-# Tuned (benchmarks/tuning/ant_v5_no_contact_obs.yml: 3127.0 +/- 53.0 at 1M steps, seed 0; the candidates before it
-# are in benchmarks/tuning/ and docs/benchmark.md): 8 envs, lr 3e-4 decayed linearly, 64x64 networks, initial std
-# exp(-1), and the 27 joint observations of Ant-v4 (include_cfrc_ext_in_observation: false drops the 78 contact
-# forces Ant-v5 adds by default). The paper's Ant entry (lr 1e-4, 4000 episodes) is in option_critic_paper.yml.
+# Tuned (benchmarks/tuning/ant_v5_shared_trunk.yml: evaluation 4055 / 2744 / 4674 on seeds 0-2 at 1M steps, against
+# 3127 / 1950 / 3739 with separate 64x64 value and policy networks, ant_v5_no_contact_obs.yml; the candidates before
+# it are in benchmarks/tuning/ and docs/benchmark.md): 8 envs, lr 3e-4 decayed linearly, one 64x64 trunk shared by
+# the option values, terminations and intra-option policies (linear heads on it), initial std exp(-1), and the 27
+# joint observations of Ant-v4 (include_cfrc_ext_in_observation: false drops the 78 contact forces Ant-v5 adds by
+# default). The paper's Ant entry (lr 1e-4, 4000 episodes) is in option_critic_paper.yml.
 Ant-v5:
   normalize: true
   env_kwargs:
@@ -77,7 +79,7 @@ Ant-v5:
   epsilon: 0.05
   termination_coef: 1.0
   deliberation_cost: 0.0
-  policy_kwargs: "dict(log_std_init=-1, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  policy_kwargs: "dict(log_std_init=-1, shared_net_arch=[64, 64], net_arch=dict(pi=[], vf=[]))"
   callback: sb3_options.DeliberationCostCallback
 
 HalfCheetah-v5:

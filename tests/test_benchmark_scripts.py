@@ -134,7 +134,12 @@ def test_mujoco_runner_and_figures(tmp_path):
     assert "train_option_share" not in ppo
     # PPO gets every key of the entry that it shares with OptionCritic, with the same values
     option_keys = {"num_options", "epsilon", "termination_coef", "deliberation_cost"}
-    assert ppo["hyperparameters"] == {k: v for k, v in flexible["hyperparameters"].items() if k not in option_keys}
+    # ...and the option-critic's shared trunk as the first layers of its own two networks
+    shared = {k: v for k, v in flexible["hyperparameters"].items() if k not in option_keys | {"policy_kwargs"}}
+    assert {k: v for k, v in ppo["hyperparameters"].items() if k != "policy_kwargs"} == shared
+    zoo_entry = _module("zoo_entry")
+    option_policy = eval(flexible["hyperparameters"]["policy_kwargs"])
+    assert ppo["hyperparameters"]["policy_kwargs"] == str(zoo_entry.ppo_net_arch(option_policy))
     assert option_keys <= set(flexible["hyperparameters"])
     # the figures of these raw results
     figures = _module("figures")

@@ -4,6 +4,9 @@
 # Base: ant_v5_parallel_lowstd.yml (the shipped Ant-v5 entry: 1273.7 +/- 477.9 at 1M, seed 0, still rising; 256x256
 # networks were worse: ant_v5_parallel_lowstd_256.yml). This one: without the contact forces in the
 # observation (Ant-v5 adds 78 cfrc_ext values by default; v4 left them out), so 27 inputs instead of 105.
+# It was the shipped Ant-v5 entry until ant_v5_shared_trunk.yml beat it; seeds 1-2 of the flexible cost and seeds 0-2
+# of the original option-critic in the results folder were run then, by `mujoco_1m.py` on the shipped entry (their
+# "conf" field says hyperparams/option_critic.yml), and moved here when the entry changed.
 Ant-v5:
   normalize: true
   env_kwargs:
