@@ -25,6 +25,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).parent))
 from aggregate import SENSITIVITY_ORDER, binned, bootstrap_ci, curve_band, iqm, sensitivity_score  # noqa: E402
+from zoo_suite import SENSITIVITY_ENVS, suite_results  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
 COLORS = {"original": "tab:red", "flexible": "tab:blue", "ppo": "tab:green", "a2c": "tab:olive"}
@@ -140,13 +141,11 @@ def figure5(results: Path, out: Path) -> Path | None:
 
 
 def sensitivity(results: Path, out: Path) -> Path | None:
-    folder = results / "zoo" / "sensitivity"
-    envs = sorted(p.name for p in folder.glob("*") if list(p.glob("*.json"))) if folder.exists() else []
-    if not envs:
+    by_env = {env: rows for env in SENSITIVITY_ENVS if (rows := suite_results(results / "zoo", "sensitivity", env))}
+    if not by_env:
         return None
-    fig, axes = plt.subplots(2, len(envs), figsize=(4.6 * len(envs), 6.4), squeeze=False)
-    for col, env in enumerate(envs):
-        rows = [json.loads(p.read_text()) for p in sorted((folder / env).glob("*.json"))]
+    fig, axes = plt.subplots(2, len(by_env), figsize=(4.6 * len(by_env), 6.4), squeeze=False)
+    for col, (env, rows) in enumerate(by_env.items()):
         variants = [v for v in SENSITIVITY_ORDER if any(r["variant"] == v for r in rows)]
         for row_idx, (getter, label) in enumerate(
             [

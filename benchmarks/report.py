@@ -14,6 +14,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 import four_rooms  # noqa: E402
 from aggregate import SENSITIVITY_ORDER, bootstrap_ci, iqm, sensitivity_score  # noqa: E402
+from zoo_suite import SENSITIVITY_ENVS, suite_results  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
 OUT = Path(__file__).parent / "RESULTS.md"
@@ -161,7 +162,8 @@ def mujoco_rows() -> list[dict]:
 
 
 def zoo_rows(suite: str) -> list[dict]:
-    return [row for folder in sorted((RESULTS / "zoo" / suite).glob("*")) if folder.is_dir() for row in _load(folder)]
+    envs = SENSITIVITY_ENVS if suite == "sensitivity" else sorted(p.name for p in (RESULTS / "zoo" / suite).glob("*"))
+    return [row for env_id in envs for row in suite_results(RESULTS / "zoo", suite, env_id)]
 
 
 def mujoco_table() -> list[str]:

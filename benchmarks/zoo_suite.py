@@ -43,9 +43,12 @@ RUNS = Path(__file__).parent / "runs" / "zoo"
 
 # Section 5.1 of the paper: episodes per run.
 PAPER_EPISODES = {"CartPole-v1": 1700, "LunarLander-v3": 2000}
-# Sensitivity study budgets (ours): steps for the control tasks; Four-Rooms runs the entry's 2000 episodes.
-SENSITIVITY_STEPS = {"CartPole-v1": 100_000, "LunarLander-v3": 300_000}
-SENSITIVITY_EPISODES = {"FourRooms-v0": 2000}
+# Sensitivity study budgets: CartPole the paper's 1700 episodes (at its learning rate 100k steps were 49 updates, too
+# few for the terminations to move: every cost gave options of 4-6 steps); LunarLander 300k steps (ours, about a
+# quarter of the paper's episodes); Four-Rooms the entry's 2000 episodes.
+SENSITIVITY_STEPS = {"LunarLander-v3": 300_000}
+SENSITIVITY_EPISODES = {"CartPole-v1": 1700, "FourRooms-v0": 2000}
+SENSITIVITY_ENVS = ("CartPole-v1", "LunarLander-v3", "FourRooms-v0")
 FIXED_COSTS = (0.0, 0.001, 0.01, 0.1, 1.0)
 KAPPA_RULES = ("duration", "reselect", "literal")
 PAPER_CONF = "option_critic_paper.yml"  # the paper's protocol, shipped with sb3-options (-conf takes its bare name)
@@ -54,6 +57,9 @@ MAX_EPISODE_STEPS = {"CartPole-v1": 500, "LunarLander-v3": 1000, "FourRooms-v0":
 # an episode budget it gets the rollout shape (n_envs, n_steps) of the option-critic entry instead; the rest stays the zoo's.
 MATCHED_ROLLOUT = {("ppo", "LunarLander-v3")}
 DONE = "steps.txt"  # written when an attempt's zoo process returned normally: the steps it trained
+# Sensitivity variants that are the very runs of Table 1 (the default and the paper's CartPole entries agree,
+# tests/test_zoo.py; the same budget, cost and callbacks): trained and stored once, under table1.
+TABLE1_TWINS = {("CartPole-v1", "fixed_0"): "original", ("CartPole-v1", "flexible_duration"): "flexible"}
 
 
 def variants(suite: str) -> dict[str, dict]:
@@ -79,6 +85,31 @@ def budget(suite: str, env_id: str) -> tuple[int, int | None]:
     if episodes is not None:
         return episodes * MAX_EPISODE_STEPS[env_id], episodes
     return SENSITIVITY_STEPS[env_id], None
+
+
+def trained_as(suite: str, env_id: str, variant: str) -> tuple[str, str]:
+    """The (suite, variant) whose run gives ``variant``'s results: itself, or its Table 1 twin."""
+    if suite == "sensitivity" and (env_id, variant) in TABLE1_TWINS:
+        return "table1", TABLE1_TWINS[(env_id, variant)]
+    return suite, variant
+
+
+def suite_results(results: Path, suite: str, env_id: str) -> list[dict]:
+    """
+    The result files of ``suite`` on ``env_id`` under ``results`` (the zoo folder). The sensitivity study's Table 1
+    twins come from table1, named as in the study and restricted to the seeds the study ran.
+    """
+    rows = [json.loads(path.read_text()) for path in sorted((results / suite / env_id).glob("*.json"))]
+    if suite == "sensitivity" and rows:
+        seeds = {row["seed"] for row in rows}
+        for (twin_env, variant), twin in TABLE1_TWINS.items():
+            if twin_env == env_id:
+                rows += [
+                    {**row, "suite": suite, "variant": variant, "stored_as": f"table1/{twin}"}
+                    for row in suite_results(results, "table1", env_id)
+                    if row["variant"] == twin and row["seed"] in seeds
+                ]
+    return rows
 
 
 def read_monitor(folder: Path) -> list[dict]:
@@ -337,7 +368,7 @@ def main() -> None:
     warnings.filterwarnings("ignore", category=DeprecationWarning)
     if args.list:
         for suite in ("table1", "sensitivity"):
-            for env_id in PAPER_EPISODES if suite == "table1" else (*SENSITIVITY_STEPS, *SENSITIVITY_EPISODES):
+            for env_id in PAPER_EPISODES if suite == "table1" else SENSITIVITY_ENVS:
                 steps, episodes = budget(suite, env_id)
                 limit = f"{episodes} episodes" if episodes else f"{steps} steps"
                 print(f"{suite:12s} {env_id:15s} {limit:15s} {' '.join(variants(suite))}")
@@ -353,7 +384,8 @@ def main() -> None:
         parser.error(f"--env: suite table1 covers {list(PAPER_EPISODES)} (MuJoCo: benchmarks/mujoco_1m.py)")
     for seed in args.seeds:
         for variant in names:
-            run = Run(args.suite, args.env, variant, seed, args.save_freq, args.results, args.runs)
+            suite, trained = trained_as(args.suite, args.env, variant)
+            run = Run(suite, args.env, trained, seed, args.save_freq, args.results, args.runs)
             run.steps = args.steps or run.steps
             run.episodes = args.episodes or run.episodes
             if run.result_path.exists():

@@ -167,3 +167,33 @@ def test_run_plan_runs_every_command_once(tmp_path):
     assert sorted(out.read_text().split()) == ["0", "1", "2", "3", "4"]
     log = (tmp_path / "logs" / "plan.log").read_text()
     assert log.count(" start: ") == 5 and log.count(" exit 0: ") == 5
+
+
+def test_sensitivity_reads_its_table1_twins(tmp_path):
+    import yaml
+
+    zoo_suite = _module("zoo_suite")
+    default = yaml.safe_load((ROOT / "hyperparams" / "option_critic.yml").read_text())
+    paper = yaml.safe_load((ROOT / "hyperparams" / zoo_suite.PAPER_CONF).read_text())
+    for (env_id, variant), twin in zoo_suite.TABLE1_TWINS.items():
+        # the same run: the same entry, budget, algorithm, cost and kappa rule
+        assert default[env_id] == paper[env_id]
+        assert zoo_suite.budget("sensitivity", env_id) == zoo_suite.budget("table1", env_id)
+        study, table1 = zoo_suite.variants("sensitivity")[variant], zoo_suite.variants("table1")[twin]
+        assert (study["algo"], study["flexible"]) == (table1["algo"], table1["flexible"])
+        assert study["params"].get("deliberation_cost", 0.0) == default[env_id]["deliberation_cost"] == 0.0
+        assert zoo_suite.trained_as("sensitivity", env_id, variant) == ("table1", twin)
+    assert zoo_suite.trained_as("sensitivity", "LunarLander-v3", "fixed_0") == ("sensitivity", "fixed_0")
+    assert zoo_suite.trained_as("table1", "CartPole-v1", "original") == ("table1", "original")
+    for suite, variant, seed in [("table1", "original", 0), ("table1", "original", 5), ("table1", "ppo", 0),
+                                 ("sensitivity", "fixed_1", 0)]:  # fmt: skip
+        folder = tmp_path / suite / "CartPole-v1"
+        folder.mkdir(parents=True, exist_ok=True)
+        row = {"suite": suite, "env": "CartPole-v1", "variant": variant, "seed": seed}
+        (folder / f"{variant}_seed{seed}.json").write_text(json.dumps(row))
+    rows = zoo_suite.suite_results(tmp_path, "sensitivity", "CartPole-v1")
+    # named as in the study, only the seeds the study ran
+    assert sorted((row["variant"], row["seed"]) for row in rows) == [("fixed_0", 0), ("fixed_1", 0)]
+    assert {row["suite"] for row in rows} == {"sensitivity"}
+    assert len(zoo_suite.suite_results(tmp_path, "table1", "CartPole-v1")) == 3
+    assert zoo_suite.suite_results(tmp_path, "sensitivity", "LunarLander-v3") == []
