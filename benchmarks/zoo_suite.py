@@ -112,16 +112,19 @@ def suite_results(results: Path, suite: str, env_id: str) -> list[dict]:
     return rows
 
 
-def read_monitor(folder: Path) -> list[dict]:
-    """Episodes of the zoo's Monitor files of one attempt, in the order they ended, with their wall time."""
-    rows = []
+def read_monitor(folder: Path) -> tuple[float | None, list[dict]]:
+    """
+    The zoo's Monitor files of one attempt: the time the first env started (None without files) and the episodes in
+    the order they ended, with their wall time.
+    """
+    starts, rows = [], []
     for path in sorted(folder.glob("*.monitor.csv")):
         with path.open() as file:
-            t_start = json.loads(file.readline()[1:])["t_start"]
+            starts.append(t_start := json.loads(file.readline()[1:])["t_start"])
             rows += [
                 {"return": float(r["r"]), "length": int(r["l"]), "wall": t_start + float(r["t"])} for r in csv.DictReader(file)
             ]
-    return sorted(rows, key=lambda row: row["wall"])
+    return min(starts, default=None), sorted(rows, key=lambda row: row["wall"])
 
 
 def read_recorder(path: Path) -> list[dict]:
@@ -232,7 +235,7 @@ class Run:
             if self.spec["algo"] == "option_critic":  # the recorder: exact timesteps and the option switches
                 rows = [row for row in read_recorder(attempt / "episodes.csv") if row["timestep"] <= cut_steps]
             else:  # the zoo's Monitor files; timestep = steps of the episodes ended so far (exact for one env)
-                rows = [row for row in read_monitor(folder) if row["wall"] <= cut_wall]
+                rows = [row for row in read_monitor(folder)[1] if row["wall"] <= cut_wall]
                 for row, ended in zip(rows, np.cumsum([row["length"] for row in rows]), strict=True):
                     row["timestep"], row["switches"] = int(ended), ""
             for row in rows:
@@ -247,12 +250,8 @@ class Run:
         seconds = 0.0
         for attempt in self.attempt_dirs():
             folder = self.save_path(attempt)
-            paths = sorted(folder.glob("*.monitor.csv")) if folder is not None else []
-            if paths:
-                with paths[0].open() as file:
-                    t_start = json.loads(file.readline()[1:])["t_start"]
-                episodes = read_monitor(folder)
-                seconds += episodes[-1]["wall"] - t_start if episodes else 0.0
+            t_start, episodes = read_monitor(folder) if folder is not None else (None, [])
+            seconds += episodes[-1]["wall"] - t_start if episodes else 0.0
         return seconds
 
     def callbacks(self, episodes_csv: Path, remaining_episodes: int | None) -> list:
