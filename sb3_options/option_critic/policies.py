@@ -13,6 +13,7 @@ from stable_baselines3.common.torch_layers import (
     FlattenExtractor,
     MlpExtractor,
     NatureCNN,
+    create_mlp,
 )
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from torch import nn
@@ -242,11 +243,10 @@ class OptionCriticPolicy(BasePolicy):
     def _build(self, lr_schedule: Schedule) -> None:
         self.features_extractor = self.make_features_extractor()
         self.features_dim = self.features_extractor.features_dim
-        layers, shared_dim = [], self.features_dim
-        for size in self.shared_net_arch:
-            layers += [nn.Linear(shared_dim, size), self.activation_fn()]
-            shared_dim = size
-        self.shared_net = nn.Sequential(*layers).to(self.device)
+        # output_dim=-1: hidden layers only, ending in an activation like MlpExtractor's latents
+        self.shared_net = nn.Sequential(*create_mlp(self.features_dim, -1, self.shared_net_arch, self.activation_fn))
+        self.shared_net.to(self.device)
+        shared_dim = self.shared_net_arch[-1] if self.shared_net_arch else self.features_dim
         self.mlp_extractor = MlpExtractor(shared_dim, self.net_arch, self.activation_fn, device=self.device)
         latent_pi, latent_vf = self.mlp_extractor.latent_dim_pi, self.mlp_extractor.latent_dim_vf
         self.option_value_net = nn.Linear(latent_vf, self.num_options)
