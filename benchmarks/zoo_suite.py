@@ -100,15 +100,14 @@ def suite_results(results: Path, suite: str, env_id: str) -> list[dict]:
     twins come from table1, named as in the study and restricted to the seeds the study ran.
     """
     rows = [json.loads(path.read_text()) for path in sorted((results / suite / env_id).glob("*.json"))]
-    if suite == "sensitivity" and rows:
+    twins = {twin: variant for (twin_env, variant), twin in TABLE1_TWINS.items() if twin_env == env_id}
+    if suite == "sensitivity" and rows and twins:
         seeds = {row["seed"] for row in rows}
-        for (twin_env, variant), twin in TABLE1_TWINS.items():
-            if twin_env == env_id:
-                rows += [
-                    {**row, "suite": suite, "variant": variant, "stored_as": f"table1/{twin}"}
-                    for row in suite_results(results, "table1", env_id)
-                    if row["variant"] == twin and row["seed"] in seeds
-                ]
+        rows += [
+            {**row, "suite": suite, "variant": twins[row["variant"]], "stored_as": f"table1/{row['variant']}"}
+            for row in suite_results(results, "table1", env_id)
+            if row["variant"] in twins and row["seed"] in seeds
+        ]
     return rows
 
 
