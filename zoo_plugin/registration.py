@@ -5,8 +5,9 @@ What registering ``option_critic`` with rl_zoo3 means, module by module. Importe
   ``FourRooms-v0`` with gymnasium, before the zoo checks ``--env`` against the registry);
 - ``rl_zoo3.hyperparams_opt``: the Optuna sampler and converter of :mod:`zoo_plugin.sampler`;
 - ``rl_zoo3.exp_manager``: ``ExperimentManager`` reads the hyperparameter file shipped with sb3-options when no
-  ``-conf`` is given (and a shipped file when ``-conf`` is its bare name, e.g. ``-conf option_critic_paper.yml``), turns ``epsilon`` into a schedule like the zoo does for ``learning_rate`` (so ``lin_0.1``
-  works and ``-i`` can reload a model), and names the sb3-options extra to install when an environment's
+  ``-conf`` is given (and a shipped file when ``-conf`` is its bare name, e.g. ``-conf option_critic_paper.yml``),
+  turns ``epsilon`` into a schedule like the zoo does for ``learning_rate`` (so ``lin_0.1`` works and ``-i`` can
+  reload a model), and names the sb3-options extra to install when an environment's
   dependency (MuJoCo, Box2D) is missing.
 
 Every patch is idempotent and leaves the other algorithms alone.
