@@ -234,9 +234,10 @@ def mujoco_tuning_table() -> list[str]:
 
 
 def table1() -> list[str]:
-    table = {}
+    table, by_seed = {}, {}
     for row in zoo_rows("table1") + mujoco_rows():
         table.setdefault((row["env"], row["variant"]), []).append(row["train_average_return"])
+        by_seed.setdefault((row["env"], row["variant"]), {})[row["seed"]] = row["train_average_return"]
     if not any(variant in ("original", "flexible") for _, variant in table):
         return []
     lines = [
@@ -259,6 +260,17 @@ def table1() -> list[str]:
         lines.append(
             f"| {env_id} | {PAPER_BUDGET[env_id]} | {ours} | {paper_original} | {paper_flexible} | " + " | ".join(cells) + " |"
         )
+    # the seeds may differ between the two variants while runs are pending: compare them on the seeds both have
+    lines += ["", "Paired, on the seeds both option-critic variants have:", ""]
+    for env_id in PAPER_TABLE1:
+        original, flexible = by_seed.get((env_id, "original"), {}), by_seed.get((env_id, "flexible"), {})
+        seeds = sorted(set(original) & set(flexible))
+        if seeds:
+            wins = sum(flexible[seed] > original[seed] for seed in seeds)
+            lines.append(
+                f"- {env_id}: original {np.mean([original[s] for s in seeds]):.1f}, flexible "
+                f"{np.mean([flexible[s] for s in seeds]):.1f} over {len(seeds)} seeds; flexible higher on {wins}"
+            )
     return [*lines, ""]
 
 
