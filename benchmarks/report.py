@@ -261,15 +261,23 @@ def table1() -> list[str]:
             f"| {env_id} | {PAPER_BUDGET[env_id]} | {ours} | {paper_original} | {paper_flexible} | " + " | ".join(cells) + " |"
         )
     # the seeds may differ between the two variants while runs are pending: compare them on the seeds both have
-    lines += ["", "Paired, on the seeds both option-critic variants have:", ""]
+    lines += [
+        "",
+        "Paired, on the seeds both option-critic variants have (difference: flexible minus original, mean over seeds "
+        "with a 95% percentile-bootstrap interval over seeds):",
+        "",
+    ]
     for env_id in PAPER_TABLE1:
         original, flexible = by_seed.get((env_id, "original"), {}), by_seed.get((env_id, "flexible"), {})
         seeds = sorted(set(original) & set(flexible))
         if seeds:
             wins = sum(flexible[seed] > original[seed] for seed in seeds)
+            differences = [flexible[seed] - original[seed] for seed in seeds]
+            low, high = bootstrap_ci(differences, statistic=np.mean)
             lines.append(
                 f"- {env_id}: original {np.mean([original[s] for s in seeds]):.1f}, flexible "
-                f"{np.mean([flexible[s] for s in seeds]):.1f} over {len(seeds)} seeds; flexible higher on {wins}"
+                f"{np.mean([flexible[s] for s in seeds]):.1f} over {len(seeds)} seeds; flexible higher on {wins}; "
+                f"difference {np.mean(differences):+.1f} [{low:+.1f}, {high:+.1f}]"
             )
     return [*lines, ""]
 
