@@ -14,7 +14,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 import four_rooms  # noqa: E402
 from aggregate import SENSITIVITY_ORDER, bootstrap_ci, iqm, sensitivity_score  # noqa: E402
-from zoo_suite import SENSITIVITY_ENVS, suite_results  # noqa: E402
+from zoo_suite import PAPER_EPISODES, SENSITIVITY_ENVS, suite_results  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
 OUT = Path(__file__).parent / "RESULTS.md"
@@ -255,7 +255,7 @@ def table1() -> list[str]:
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for env_id, (paper_original, paper_flexible) in PAPER_TABLE1.items():
-        ours = "1M steps" if env_id in ("Ant-v5", "HalfCheetah-v5") else PAPER_BUDGET[env_id]
+        ours = f"{PAPER_EPISODES[env_id]} episodes" if env_id in PAPER_EPISODES else "1M steps"  # MuJoCo: mujoco_1m.py
         cells = [_mean_std(table.get((env_id, variant), [])) for variant in ("original", "flexible", "ppo", "a2c")]
         lines.append(
             f"| {env_id} | {PAPER_BUDGET[env_id]} | {ours} | {paper_original} | {paper_flexible} | " + " | ".join(cells) + " |"
