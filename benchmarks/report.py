@@ -234,11 +234,10 @@ def mujoco_tuning_table() -> list[str]:
 
 
 def table1() -> list[str]:
-    table, by_seed = {}, {}
+    by_seed = {}  # (env, variant) -> {seed: average training return}; one result file per seed
     for row in zoo_rows("table1") + mujoco_rows():
-        table.setdefault((row["env"], row["variant"]), []).append(row["train_average_return"])
         by_seed.setdefault((row["env"], row["variant"]), {})[row["seed"]] = row["train_average_return"]
-    if not any(variant in ("original", "flexible") for _, variant in table):
+    if not any(variant in ("original", "flexible") for _, variant in by_seed):
         return []
     lines = [
         "## Table 1 of the paper side by side: average training return",
@@ -256,7 +255,9 @@ def table1() -> list[str]:
     ]
     for env_id, (paper_original, paper_flexible) in PAPER_TABLE1.items():
         ours = f"{PAPER_EPISODES[env_id]} episodes" if env_id in PAPER_EPISODES else "1M steps"  # MuJoCo: mujoco_1m.py
-        cells = [_mean_std(table.get((env_id, variant), [])) for variant in ("original", "flexible", "ppo", "a2c")]
+        cells = [
+            _mean_std(list(by_seed.get((env_id, variant), {}).values())) for variant in ("original", "flexible", "ppo", "a2c")
+        ]
         lines.append(
             f"| {env_id} | {PAPER_BUDGET[env_id]} | {ours} | {paper_original} | {paper_flexible} | " + " | ".join(cells) + " |"
         )
