@@ -14,7 +14,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 import four_rooms  # noqa: E402
 from aggregate import SENSITIVITY_ORDER, bootstrap_ci, iqm, sensitivity_score  # noqa: E402
-from zoo_suite import PAPER_EPISODES, SENSITIVITY_ENVS, suite_results  # noqa: E402
+from zoo_suite import PAPER_EPISODES, SENSITIVITY_ENVS, STEP_BUDGETS, suite_results  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
 OUT = Path(__file__).parent / "RESULTS.md"
@@ -269,17 +269,99 @@ def table1() -> list[str]:
         "",
     ]
     for env_id in PAPER_TABLE1:
-        original, flexible = by_seed.get((env_id, "original"), {}), by_seed.get((env_id, "flexible"), {})
-        seeds = sorted(set(original) & set(flexible))
-        if seeds:
-            wins = sum(flexible[seed] > original[seed] for seed in seeds)
-            differences = [flexible[seed] - original[seed] for seed in seeds]
-            low, high = bootstrap_ci(differences, statistic=np.mean)
-            lines.append(
-                f"- {env_id}: original {np.mean([original[s] for s in seeds]):.1f}, flexible "
-                f"{np.mean([flexible[s] for s in seeds]):.1f} over {len(seeds)} seeds; flexible higher on {wins}; "
-                f"difference {np.mean(differences):+.1f} [{low:+.1f}, {high:+.1f}]"
-            )
+        line = _paired(env_id, by_seed, "original", "flexible")
+        lines += [line] if line else []
+    return [*lines, ""]
+
+
+def _paired(env_id: str, by_seed: dict, base: str, other: str) -> str | None:
+    """
+    ``other`` against ``base`` on the seeds both have: their means, how often ``other`` is higher, and the mean
+    difference (other minus base) with a 95% percentile-bootstrap interval over seeds; None without common seeds.
+    """
+    first, second = by_seed.get((env_id, base), {}), by_seed.get((env_id, other), {})
+    seeds = sorted(set(first) & set(second))
+    if not seeds:
+        return None
+    wins = sum(second[seed] > first[seed] for seed in seeds)
+    differences = [second[seed] - first[seed] for seed in seeds]
+    low, high = bootstrap_ci(differences, statistic=np.mean)
+    return (
+        f"- {env_id}: {base} {np.mean([first[s] for s in seeds]):.1f}, {other} "
+        f"{np.mean([second[s] for s in seeds]):.1f} over {len(seeds)} seeds; {other} higher on {wins}; "
+        f"difference {np.mean(differences):+.1f} [{low:+.1f}, {high:+.1f}]"
+    )
+
+
+def table1_tuned() -> list[str]:
+    """Table 1's protocol with the tuned entries, beside the same PPO and A2C runs as the paper-protocol block."""
+    by_seed: dict[tuple, dict] = {}
+    evals: dict[tuple, list[float]] = defaultdict(list)
+    for row in zoo_rows("table1_tuned") + [row for row in zoo_rows("table1") if row["variant"] in ("ppo", "a2c")]:
+        by_seed.setdefault((row["env"], row["variant"]), {})[row["seed"]] = row["train_average_return"]
+        evals[(row["env"], row["variant"])] += row["eval_returns"]
+    if not any(variant == "flexible" for _, variant in by_seed):
+        return []
+    variants = ("original", "flexible", "one_option", "ppo", "a2c")
+    lines = [
+        "## Table 1 with the tuned entries: average training return",
+        "",
+        "The paper's protocol (its episode budgets) with the default `option_critic.yml`, whose CartPole-v1 and "
+        "LunarLander-v3 entries come from the Optuna studies in `benchmarks/tuning/studies/` (each entry's comment names "
+        "its study): `python benchmarks/zoo_suite.py --suite table1_tuned --env ENV`. flexible: the entry as shipped; "
+        "original: the same entry without deliberation cost; one option: the entry with `num_options=1` (the price of "
+        "options). PPO and A2C: the runs of the block above. Cells: mean +/- std over seeds (number of seeds); under "
+        "them, the deterministic evaluation of the final policies (10 episodes a seed, pooled).",
+        "",
+        "| environment | budget | paper original | paper flexible | tuned original | tuned flexible | tuned, one option "
+        "| PPO | A2C |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for env_id in PAPER_EPISODES:
+        if not any((env_id, variant) in by_seed for variant in variants[:3]):
+            continue
+        paper_original, paper_flexible = PAPER_TABLE1[env_id]
+        cells = [_mean_std(list(by_seed.get((env_id, variant), {}).values())) for variant in variants]
+        head = f"| {env_id} | {PAPER_EPISODES[env_id]} episodes | {paper_original} | {paper_flexible} | "
+        lines.append(head + " | ".join(cells) + " |")
+        cells = [f"{np.mean(evals[(env_id, v)]):.1f}" if evals[(env_id, v)] else "-" for v in variants]
+        lines.append("| (final evaluation) | | | | " + " | ".join(cells) + " |")
+    lines += ["", "Paired on common seeds (mean difference, 95% percentile-bootstrap interval over seeds):", ""]
+    for env_id in PAPER_EPISODES:
+        for base, other in (("original", "flexible"), ("ppo", "flexible"), ("ppo", "one_option"), ("one_option", "flexible")):
+            line = _paired(env_id, by_seed, base, other)
+            lines += [line] if line else []
+    return [*lines, ""]
+
+
+def steps_table() -> list[str]:
+    """The tuned entry against PPO's zoo entry at a fixed step budget, seed for seed."""
+    rows = zoo_rows("steps")
+    if not rows:
+        return []
+    lines = [
+        "## Tuned entry against PPO's zoo entry at a fixed step budget",
+        "",
+        "`python benchmarks/zoo_suite.py --suite steps --env ENV` (CartPole-v1 150k steps, LunarLander-v3 300k): "
+        "the shipped option_critic entry (flexible cost) and the zoo's own PPO entry, same seeds. Average training "
+        "return and deterministic evaluation of the final policy (10 episodes).",
+        "",
+        "| environment | seed | option_critic training | PPO training | option_critic evaluation | PPO evaluation |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    by = {(row["env"], row["variant"], row["seed"]): row for row in rows}
+    for env_id, seed in sorted({(row["env"], row["seed"]) for row in rows}):
+        oc, ppo = by.get((env_id, "flexible", seed)), by.get((env_id, "ppo", seed))
+        cells = [f"{r['train_average_return']:.1f}" if r else "-" for r in (oc, ppo)]
+        cells += [f"{r['eval_mean']:.1f}" if r else "-" for r in (oc, ppo)]
+        lines.append(f"| {env_id} | {seed} | " + " | ".join(cells) + " |")
+    by_seed: dict[tuple, dict] = {}
+    for row in rows:
+        by_seed.setdefault((row["env"], row["variant"]), {})[row["seed"]] = row["train_average_return"]
+    lines += [""]
+    for env_id in STEP_BUDGETS:
+        line = _paired(env_id, by_seed, "ppo", "flexible")
+        lines += [line] if line else []
     return [*lines, ""]
 
 
@@ -362,7 +444,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--no-figures", action="store_true", help="tables only")
     args = parser.parse_args(argv)
     lines = ["# Benchmark results", "", "Generated by `python benchmarks/report.py` from `benchmarks/results/`.", ""]
-    lines += table1() + mujoco_table() + mujoco_tuning_table() + zoo_style_table() + sensitivity_tables()
+    lines += table1() + table1_tuned() + steps_table()
+    lines += mujoco_table() + mujoco_tuning_table() + zoo_style_table() + sensitivity_tables()
     lines += cartpole_table() + defaults_tables() + four_rooms_table() + long_run_table() + throughput_table()
     OUT.write_text("\n".join(lines))
     print(OUT.read_text())

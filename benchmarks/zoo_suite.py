@@ -12,6 +12,12 @@ Suites:
 - ``table1``: the paper's protocol (Section 5.1): ``-conf option_critic_paper.yml`` (its learning rates) and its episode
   budgets (CartPole-v1 1700 episodes, LunarLander-v3 2000), original option-critic and flexible deliberation cost;
   ``ppo`` and ``a2c`` (the zoo's hyperparameters) on the same episode budget.
+- ``table1_tuned``: the same protocol (episode budgets) with the default ``option_critic.yml``, whose CartPole and
+  LunarLander entries come from the Optuna studies of ``benchmarks/tune.py``: ``flexible`` (the entry as shipped,
+  its tuned callback included), ``original`` (the entry with no deliberation cost) and ``one_option`` (the entry
+  with ``num_options=1``: the price of options). Its PPO and A2C rows are table1's (the same protocol).
+- ``steps``: the tuned entry (``flexible``) against PPO's zoo entry (``ppo``) at a fixed step budget (CartPole-v1 150k,
+  LunarLander-v3 300k), seed for seed.
 - ``sensitivity`` (the default ``option_critic.yml``): fixed deliberation costs 0 (the original option-critic),
   0.001, 0.01, 0.1 and 1 against the flexible cost with each kappa rule (duration, reselect, literal), on a step
   budget (--list shows them).
@@ -49,6 +55,8 @@ PAPER_EPISODES = {"CartPole-v1": 1700, "LunarLander-v3": 2000}
 SENSITIVITY_STEPS = {"LunarLander-v3": 300_000}
 SENSITIVITY_EPISODES = {"CartPole-v1": 1700, "FourRooms-v0": 2000}
 SENSITIVITY_ENVS = ("CartPole-v1", "LunarLander-v3", "FourRooms-v0")
+STEP_BUDGETS = {"CartPole-v1": 150_000, "LunarLander-v3": 300_000}  # suite "steps"
+SUITES = ("table1", "table1_tuned", "steps", "sensitivity")
 FIXED_COSTS = (0.0, 0.001, 0.01, 0.1, 1.0)
 KAPPA_RULES = ("duration", "reselect", "literal")
 PAPER_CONF = "option_critic_paper.yml"  # the paper's protocol, shipped with sb3-options (-conf takes its bare name)
@@ -56,6 +64,7 @@ MAX_EPISODE_STEPS = {"CartPole-v1": 500, "LunarLander-v3": 1000, "FourRooms-v0":
 # PPO's zoo entry for LunarLander collects 16 x 1024 steps a rollout: about 10 updates in the paper's 2000 episodes. On
 # an episode budget it gets the rollout shape (n_envs, n_steps) of the option-critic entry instead; the rest stays the zoo's.
 MATCHED_ROLLOUT = {("ppo", "LunarLander-v3")}
+ENTRY = "entry"  # variants(): the flexible cost as the hyperparameter file's entry configures it
 DONE = "steps.txt"  # written when an attempt's zoo process returned normally: the steps it trained
 # Sensitivity variants that are the very runs of Table 1 (the default and the paper's CartPole entries agree,
 # tests/test_zoo.py; the same budget, cost and callbacks): trained and stored once, under table1.
@@ -71,6 +80,17 @@ def variants(suite: str) -> dict[str, dict]:
             "ppo": dict(algo="ppo", flexible=None, params={}),
             "a2c": dict(algo="a2c", flexible=None, params={}),
         }
+    if suite == "table1_tuned":  # flexible=ENTRY: the entry's own DeliberationCostCallback arguments
+        return {
+            "original": dict(algo="option_critic", flexible=None, params={}),
+            "flexible": dict(algo="option_critic", flexible=ENTRY, params={}),
+            "one_option": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1}),
+        }
+    if suite == "steps":
+        return {
+            "flexible": dict(algo="option_critic", flexible=ENTRY, params={}),
+            "ppo": dict(algo="ppo", flexible=None, params={}),
+        }
     table = {
         f"fixed_{cost:g}": dict(algo="option_critic", flexible=None, params={"deliberation_cost": cost})
         for cost in FIXED_COSTS
@@ -81,10 +101,31 @@ def variants(suite: str) -> dict[str, dict]:
 
 def budget(suite: str, env_id: str) -> tuple[int, int | None]:
     """(steps passed as -n, episodes or None)."""
-    episodes = PAPER_EPISODES.get(env_id) if suite == "table1" else SENSITIVITY_EPISODES.get(env_id)
+    if suite == "steps":
+        return STEP_BUDGETS[env_id], None
+    episodes = PAPER_EPISODES.get(env_id) if suite.startswith("table1") else SENSITIVITY_EPISODES.get(env_id)
     if episodes is not None:
         return episodes * MAX_EPISODE_STEPS[env_id], episodes
     return SENSITIVITY_STEPS[env_id], None
+
+
+def entry_of(env_id: str, conf: str | None) -> dict:
+    """The option_critic entry of ``env_id`` in ``conf`` (the default file when None)."""
+    import yaml
+
+    return yaml.safe_load((ROOT / "hyperparams" / (conf or "option_critic.yml")).read_text())[env_id]
+
+
+def entry_deliberation_kwargs(env_id: str, conf: str | None) -> dict:
+    """The ``DeliberationCostCallback`` arguments of the option_critic entry (``{}`` for the callback's defaults)."""
+    entry = entry_of(env_id, conf)
+    callbacks = entry.get("callback")
+    for item in callbacks if isinstance(callbacks, list) else [callbacks]:
+        if item == "sb3_options.DeliberationCostCallback":
+            return {}
+        if isinstance(item, dict) and "sb3_options.DeliberationCostCallback" in item:
+            return dict(item["sb3_options.DeliberationCostCallback"] or {})
+    raise ValueError(f"the {env_id} entry of {conf or 'option_critic.yml'} has no DeliberationCostCallback: {callbacks!r}")
 
 
 def trained_as(suite: str, env_id: str, variant: str) -> tuple[str, str]:
@@ -184,6 +225,15 @@ class Run:
         self.spec = variants(suite)[variant]
         if suite == "table1":
             self.spec["params"] = {**self.spec["params"], **matched_rollout(self.spec["algo"], env_id)}
+        if suite == "sensitivity" and env_id in PAPER_EPISODES:
+            # The study ran on the default entries while they were the paper's; the paper file keeps them so, now that
+            # the default CartPole and LunarLander entries are tuned
+            self.spec["conf"] = PAPER_CONF
+        self.deliberation_kwargs = None  # the flexible cost's arguments, recorded in the result file
+        if self.spec["flexible"] == ENTRY:
+            self.deliberation_kwargs = entry_deliberation_kwargs(env_id, self.spec.get("conf"))
+        elif self.spec["flexible"] is not None:
+            self.deliberation_kwargs = {"kappa_rule": self.spec["flexible"]}
         self.run_dir = runs / suite / env_id / f"{variant}_seed{seed}"
         self.out_dir = results / suite / env_id
         self.result_path = self.out_dir / f"{variant}_seed{seed}.json"
@@ -255,8 +305,8 @@ class Run:
 
     def callbacks(self, episodes_csv: Path, remaining_episodes: int | None) -> list:
         callbacks: list = []
-        if self.spec["flexible"] is not None:
-            callbacks.append({"sb3_options.DeliberationCostCallback": {"kappa_rule": self.spec["flexible"]}})
+        if self.deliberation_kwargs is not None:
+            callbacks.append({"sb3_options.DeliberationCostCallback": self.deliberation_kwargs})
         if self.spec["algo"] == "option_critic":
             callbacks.append({"sb3_options.OptionEpisodeRecorder": {"csv_path": str(episodes_csv)}})
         if remaining_episodes is not None:
@@ -334,8 +384,12 @@ class Run:
             "train_wall_seconds": round(self.train_seconds(), 1),
             "zoo_params": {key: repr(value) for key, value in self.spec["params"].items()},
             "zoo_conf": self.spec.get("conf") or "default",
-            "kappa_rule": self.spec["flexible"],
+            "kappa_rule": None if self.deliberation_kwargs is None else self.deliberation_kwargs.get("kappa_rule", "duration"),
         }
+        if self.suite in ("table1_tuned", "steps"):  # the entry changes with the studies: keep the one this run used
+            result["deliberation_kwargs"] = self.deliberation_kwargs
+            if self.spec["algo"] == "option_critic":
+                result["entry"] = {key: repr(value) for key, value in entry_of(self.env_id, self.spec.get("conf")).items()}
         if episodes and episodes[0]["switches"] != "":
             switches = np.array([row["switches"] for row in episodes], dtype=float)
             lengths_train = np.array([row["length"] for row in episodes], dtype=float)
@@ -351,7 +405,7 @@ class Run:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--suite", choices=["table1", "sensitivity"], default="table1")
+    parser.add_argument("--suite", choices=SUITES, default="table1")
     parser.add_argument("--env", default="CartPole-v1", choices=["CartPole-v1", "LunarLander-v3", "FourRooms-v0"])
     parser.add_argument("--variants", nargs="+", help="default: every variant of the suite")
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
@@ -365,8 +419,8 @@ def main() -> None:
     args = parser.parse_args()
     warnings.filterwarnings("ignore", category=DeprecationWarning)
     if args.list:
-        for suite in ("table1", "sensitivity"):
-            for env_id in PAPER_EPISODES if suite == "table1" else SENSITIVITY_ENVS:
+        for suite in SUITES:
+            for env_id in SENSITIVITY_ENVS if suite == "sensitivity" else PAPER_EPISODES:
                 steps, episodes = budget(suite, env_id)
                 limit = f"{episodes} episodes" if episodes else f"{steps} steps"
                 print(f"{suite:12s} {env_id:15s} {limit:15s} {' '.join(variants(suite))}")
@@ -378,7 +432,7 @@ def main() -> None:
     unknown = sorted(set(names) - set(variants(args.suite)))
     if unknown:
         parser.error(f"--variants: unknown {unknown} for suite {args.suite}; accepted: {list(variants(args.suite))}")
-    if args.suite == "table1" and args.env not in PAPER_EPISODES:
+    if args.suite != "sensitivity" and args.env not in PAPER_EPISODES:
         parser.error(f"--env: suite table1 covers {list(PAPER_EPISODES)} (MuJoCo: benchmarks/mujoco_1m.py)")
     for seed in args.seeds:
         for variant in names:

@@ -173,15 +173,16 @@ def test_sensitivity_reads_its_table1_twins(tmp_path):
     import yaml
 
     zoo_suite = _module("zoo_suite")
-    default = yaml.safe_load((ROOT / "hyperparams" / "option_critic.yml").read_text())
     paper = yaml.safe_load((ROOT / "hyperparams" / zoo_suite.PAPER_CONF).read_text())
     for (env_id, variant), twin in zoo_suite.TABLE1_TWINS.items():
-        # the same run: the same entry, budget, algorithm, cost and kappa rule
-        assert default[env_id] == paper[env_id]
+        # the same run: the same entry (the paper file's), budget, algorithm, cost and kappa rule
+        runs = [zoo_suite.Run(suite, env_id, name, 0, 1, tmp_path, tmp_path) for suite, name in
+                [("sensitivity", variant), ("table1", twin)]]  # fmt: skip
+        assert [run.spec["conf"] for run in runs] == [zoo_suite.PAPER_CONF] * 2
         assert zoo_suite.budget("sensitivity", env_id) == zoo_suite.budget("table1", env_id)
         study, table1 = zoo_suite.variants("sensitivity")[variant], zoo_suite.variants("table1")[twin]
         assert (study["algo"], study["flexible"]) == (table1["algo"], table1["flexible"])
-        assert study["params"].get("deliberation_cost", 0.0) == default[env_id]["deliberation_cost"] == 0.0
+        assert study["params"].get("deliberation_cost", 0.0) == paper[env_id]["deliberation_cost"] == 0.0
         assert zoo_suite.trained_as("sensitivity", env_id, variant) == ("table1", twin)
     assert zoo_suite.trained_as("sensitivity", "LunarLander-v3", "fixed_0") == ("sensitivity", "fixed_0")
     assert zoo_suite.trained_as("table1", "CartPole-v1", "original") == ("table1", "original")

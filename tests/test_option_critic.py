@@ -216,7 +216,6 @@ def test_predict_carries_options():
         (dict(gamma=1.5), "gamma"),
         (dict(n_steps=0), "n_steps"),
         (dict(batch_size=0), "batch_size"),
-        (dict(batch_size=10_000), "batch_size"),
         (dict(learning_rate="fast"), "learning_rate"),
         (dict(clip_range=-0.1), "clip_range"),
         (dict(termination_coef=float("nan")), "termination_coef"),

@@ -290,11 +290,36 @@ def test_sampler_and_converter(zoo):
     for n_actions, env_id in [(0, "CartPole-v1")] * 6 + [(1, "Pendulum-v1")] * 2:
         trial = study.ask()
         params = sample_option_critic_params(trial, n_actions, 1, {})
-        assert convert_option_critic_params(trial.params) == params  # what load_trial replays
-        assert params["batch_size"] <= params["n_steps"]
+        # what load_trial replays (the zoo's linear schedules compare by their repr, their initial value)
+        assert repr(convert_option_critic_params(trial.params)) == repr(params)
         assert ("log_std_init" in params["policy_kwargs"]) == (n_actions > 0)
+        assert trial.user_attrs["worker"].endswith(f":{os.getpid()}")
         model = OptionCritic("MlpPolicy", env_id, **params)
         assert model.num_options == params["num_options"]
+        shared = params["policy_kwargs"].get("shared_net_arch")
+        assert model.policy.shared_net_arch == (shared or [])
+
+
+def test_tuned_callbacks_draw_the_flexible_cost(zoo):
+    import optuna
+
+    from zoo_plugin.registration import tuned_callbacks
+    from zoo_plugin.sampler import convert_option_critic_params
+
+    trial = optuna.trial.FixedTrial({"kappa_rule": "reselect", "flexible_scale": 0.5})
+    name = "sb3_options.DeliberationCostCallback"
+    drawn = {"kappa_rule": "reselect", "scale": 0.5}
+    assert tuned_callbacks(name, trial) == [{name: drawn}]
+    # The entry's other arguments and other callbacks are kept; the draw wins over the entry's own values
+    other = {"stable_baselines3.common.callbacks.StopTrainingOnMaxEpisodes": {"max_episodes": 3}}
+    entry = [{name: {"smoothing": 0.5, "scale": 2.0}}, other]
+    assert tuned_callbacks(entry, trial) == [{name: {"smoothing": 0.5, **drawn}}, other]
+    # No flexible cost (original option-critic, fixed cost): nothing drawn, the callbacks as they were
+    for callbacks in (None, [], [other]):
+        assert tuned_callbacks(callbacks, trial) is callbacks
+    # Replaying the trial (--trial-id) trains with the same callback
+    params = convert_option_critic_params({"one_minus_gamma": 0.01, "one_minus_gae_lambda": 0.05, **trial.params})
+    assert params == {"gamma": 0.99, "gae_lambda": 0.95, "callback": [{name: drawn}]}
 
 
 # --- The literal zoo commands, end to end ---------------------------------------------------------------------------
@@ -334,25 +359,6 @@ def test_train_enjoy_continue_plots(tmp_path):
     proc = run(["-m", "rl_zoo3.plots.plot_train", "-a", "option_critic", "-e", "CartPole-v1", "-f", "logs/", "-w", "2"],
                tmp_path)  # fmt: skip
     assert "No data available" not in proc.stdout
-
-
-def test_optimize_shared_study(zoo, tmp_path):
-    import optuna
-
-    storage = f"sqlite:///{tmp_path / 'study.db'}"
-    base = ["-m", "rl_zoo3.train", "--algo", "option_critic", "--env", "CartPole-v1", "-optimize", "--n-jobs", "1",
-            "--sampler", "random", "--pruner", "none", "-n", "300", "--storage", storage, "--study-name", "oc",
-            "--eval-episodes", "2", "--no-optim-plots", "--num-threads", "1", "-f", "logs"]  # fmt: skip
-    run([*base, "--n-trials", "2", "--seed", "0"], tmp_path)
-    run([*base, "--n-trials", "1", "--seed", "1"], tmp_path)  # a second process joins the same study
-    study = optuna.load_study(study_name="oc", storage=storage)
-    assert [trial.state for trial in study.trials] == [optuna.trial.TrialState.COMPLETE] * 3
-    assert {"num_options", "epsilon", "termination_coef"} <= set(study.trials[0].params)
-    # What `--storage ... --study-name oc --trial-id 1` trains with: the converted parameters of that trial
-    exp = experiment(tmp_path)
-    params = exp.load_trial(storage, "oc", trial_id=1)
-    model = OptionCritic("MlpPolicy", "CartPole-v1", **params)
-    assert model.num_options == study.trials[1].params["num_options"]
 
 
 def test_wrapper_without_hook_and_fixed_cost(tmp_path):

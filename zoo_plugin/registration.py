@@ -8,7 +8,8 @@ What registering ``option_critic`` with rl_zoo3 means, module by module. Importe
   ``-conf`` is given (and a shipped file when ``-conf`` is its bare name, e.g. ``-conf option_critic_paper.yml``),
   turns ``epsilon`` into a schedule like the zoo does for ``learning_rate`` (so ``lin_0.1`` works and ``-i`` can
   reload a model), and names the sb3-options extra to install when an environment's
-  dependency (MuJoCo, Box2D) is missing.
+  dependency (MuJoCo, Box2D) is missing; under ``-optimize``, when the entry's callback is the flexible deliberation
+  cost, each trial's callback gets the ``kappa_rule`` and ``scale`` that the trial drew (:func:`tuned_callbacks`).
 
 Every patch is idempotent and leaves the other algorithms alone.
 """
@@ -51,6 +52,28 @@ def preprocess_option_critic(hyperparams: dict[str, Any]) -> dict[str, Any]:
     return hyperparams
 
 
+def tuned_callbacks(callbacks: Any, trial: Any) -> Any:
+    """
+    The zoo's ``callback:`` value for one ``-optimize`` trial: every ``DeliberationCostCallback`` in it gets the
+    trial's ``kappa_rule`` and ``scale`` (:func:`zoo_plugin.sampler.sample_deliberation_params`); ``callbacks`` itself
+    when there is none (the original option-critic, a fixed cost), and nothing is drawn then.
+
+    :param callbacks: The entry's ``callback:`` value (a name, a ``{name: kwargs}`` dict, or a list of them)
+    :param trial: The Optuna trial
+    """
+    from zoo_plugin.sampler import sample_deliberation_params
+
+    items = callbacks if isinstance(callbacks, list) else [callbacks]
+    tuned, found = [], False
+    for item in items:
+        name = item if isinstance(item, str) else next(iter(item)) if isinstance(item, dict) and len(item) == 1 else None
+        if name is not None and name.rsplit(".", 1)[-1] == "DeliberationCostCallback":
+            kwargs = dict(item[name] or {}) if isinstance(item, dict) else {}
+            item, found = {name: {**kwargs, **sample_deliberation_params(trial)}}, True
+        tuned.append(item)
+    return tuned if found else callbacks
+
+
 def shipped_name(config: str) -> bool:
     """Whether ``-conf`` names one of the files shipped with sb3-options (a bare name that is not a local file)."""
     import os
@@ -87,6 +110,7 @@ def patch_exp_manager(module: ModuleType) -> None:
     original_init = cls.__init__
     original_preprocess = cls._preprocess_hyperparams
     original_create_envs = cls.create_envs
+    original_objective = cls.objective
     init_signature = inspect.signature(original_init)
 
     @functools.wraps(original_init)
@@ -117,7 +141,26 @@ def patch_exp_manager(module: ModuleType) -> None:
                 raise
             raise DependencyNotInstalled(f"{exc}\n{hint}") from exc
 
+    @functools.wraps(original_objective)
+    def objective(self, trial: Any) -> float:
+        callbacks = self.specified_callbacks
+        tuned = tuned_callbacks(callbacks, trial) if self.algo == ALGO else callbacks
+        if tuned is callbacks:
+            return original_objective(self, trial)
+        if self.n_jobs > 1:
+            # Trials of one process run in threads that share the manager's callbacks
+            raise ValueError(
+                f"--n-jobs {self.n_jobs}: tuning the flexible deliberation cost needs --n-jobs 1; run several worker "
+                "processes on one --storage instead (docs/zoo.md, 'Tuning across machines')"
+            )
+        self.specified_callbacks = tuned
+        try:
+            return original_objective(self, trial)
+        finally:
+            self.specified_callbacks = callbacks
+
     cls.__init__ = __init__
+    cls.objective = objective
     cls._preprocess_hyperparams = _preprocess_hyperparams
     cls.create_envs = create_envs
     setattr(cls, _PATCHED, True)

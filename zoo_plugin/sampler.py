@@ -3,15 +3,23 @@ Optuna sampler and converter of OptionCritic hyperparameters for ``python -m rl_
 
 In the style of ``rl_zoo3/hyperparams_opt.py``: the sampler draws raw parameters (``trial.params``), the converter
 turns them into constructor arguments; ``ExperimentManager.load_trial`` applies the converter to replay a trial
-(``--storage ... --study-name ... --trial-id N``). The PPO part of the search space is the zoo's PPO one (with
-minibatches of at least 32, never larger than the rollout); the option-critic part is the number of options, the
-exploration rate of the policy over options and the weight of the termination loss; for ``Box`` actions, also the
-initial log-std of the intra-option policies.
+(``--storage ... --study-name ... --trial-id N``).
 
-Whether the deliberation cost is flexible, fixed or none is not searched: it is the ``callback:`` /
-``deliberation_cost`` of the hyperparameter file or of ``-params``, used as is by every trial.
+The search space: PPO's (learning rate and its schedule, n_steps, batch_size, n_epochs, gamma, gae_lambda, ent_coef,
+clip_range, max_grad_norm, network and activation), the networks including one trunk shared by every head
+(``shared_*``), and the option-critic part: number of options, exploration rate of the policy over options and its
+schedule, weight of the termination loss and learning rate of the termination head. For ``Box`` actions, the
+initial log-std of the intra-option policies. When the entry's ``callback:`` is the flexible deliberation cost
+(``DeliberationCostCallback``), each trial also draws its ``kappa_rule`` and ``scale``
+(:func:`sample_deliberation_params`, applied to the trial's callback by the zoo plugin).
+
+Not searched: ``n_envs``. The zoo builds the trial's envs before it calls the sampler, so a sampled ``n_envs`` could
+not take effect; sweep it with one study per value (``-params n_envs:8``). Each trial records the worker that ran it
+(``trial.user_attrs["worker"]``: host and process id), which is how a study shared by many machines is audited.
 """
 
+import os
+import socket
 from typing import TYPE_CHECKING, Any
 
 from torch import nn
@@ -19,18 +27,37 @@ from torch import nn
 if TYPE_CHECKING:
     import optuna
 
-NET_ARCH = {
-    "tiny": dict(pi=[64], vf=[64]),
-    "small": dict(pi=[64, 64], vf=[64, 64]),
-    "medium": dict(pi=[256, 256], vf=[256, 256]),
+#: Net architectures: ``net_arch`` (policy and value latents), and ``shared_net_arch`` (a trunk under every head)
+NET_ARCH: dict[str, dict[str, Any]] = {
+    "tiny": dict(net_arch=dict(pi=[64], vf=[64])),
+    "small": dict(net_arch=dict(pi=[64, 64], vf=[64, 64])),
+    "medium": dict(net_arch=dict(pi=[256, 256], vf=[256, 256])),
+    "shared_small": dict(shared_net_arch=[64, 64], net_arch=dict(pi=[], vf=[])),
+    "shared_medium": dict(shared_net_arch=[256, 256], net_arch=dict(pi=[], vf=[])),
 }
 ACTIVATION_FN = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU, "leaky_relu": nn.LeakyReLU}
+KAPPA_RULES = ("duration", "reselect", "literal")
+#: Raw parameters of the deliberation-cost callback: they go to the callback, not to OptionCritic
+DELIBERATION_PARAMS = {"kappa_rule": "kappa_rule", "flexible_scale": "scale"}
+
+
+def _schedule(schedule: str, initial_value: float) -> Any:
+    """A constant, or the zoo's linear schedule (picklable, as the zoo's ``lin_`` values are)."""
+    if schedule == "constant":
+        return initial_value
+    if schedule == "linear":
+        from rl_zoo3.utils import linear_schedule
+
+        return linear_schedule(initial_value)
+    raise ValueError(f"Unknown schedule {schedule!r}: accepted are 'constant' and 'linear'")
 
 
 def convert_option_critic_params(sampled_params: dict[str, Any]) -> dict[str, Any]:
     """
     :param sampled_params: Raw parameters, as drawn by :func:`sample_option_critic_params` (``trial.params``)
-    :return: Keyword arguments of :class:`~sb3_options.OptionCritic`
+    :return: Keyword arguments of :class:`~sb3_options.OptionCritic`; when the trial drew deliberation-cost
+        parameters, also ``callback`` (the flexible cost with them), so that replaying a trial with ``--trial-id``
+        trains what the trial trained
     """
     hyperparams = dict(sampled_params)
     policy_kwargs: dict[str, Any] = {}
@@ -40,18 +67,38 @@ def convert_option_critic_params(sampled_params: dict[str, Any]) -> dict[str, An
     for name in ("n_steps", "batch_size"):
         if f"{name}_pow" in hyperparams:
             hyperparams[name] = 2 ** hyperparams.pop(f"{name}_pow")
-    if "batch_size" in hyperparams and "n_steps" in hyperparams:
-        # A minibatch never exceeds the rollout (n_steps * n_envs >= n_steps), which OptionCritic would reject.
-        hyperparams["batch_size"] = min(hyperparams["batch_size"], hyperparams["n_steps"])
+    if "lr_schedule" in hyperparams:
+        hyperparams["learning_rate"] = _schedule(hyperparams.pop("lr_schedule"), hyperparams["learning_rate"])
+    if "epsilon_schedule" in hyperparams:
+        hyperparams["epsilon"] = _schedule(hyperparams.pop("epsilon_schedule"), hyperparams["epsilon"])
     if "net_arch" in hyperparams:
-        policy_kwargs["net_arch"] = NET_ARCH[hyperparams.pop("net_arch")]
+        policy_kwargs.update(NET_ARCH[hyperparams.pop("net_arch")])
     if "activation_fn" in hyperparams:
         policy_kwargs["activation_fn"] = ACTIVATION_FN[hyperparams.pop("activation_fn")]
-    if "log_std_init" in hyperparams:
-        policy_kwargs["log_std_init"] = hyperparams.pop("log_std_init")
+    for name in ("log_std_init", "termination_lr_scale"):
+        if name in hyperparams:
+            policy_kwargs[name] = hyperparams.pop(name)
     if policy_kwargs:
         hyperparams["policy_kwargs"] = policy_kwargs
+    deliberation = {DELIBERATION_PARAMS[key]: hyperparams.pop(key) for key in list(hyperparams) if key in DELIBERATION_PARAMS}
+    if deliberation:
+        hyperparams["callback"] = [{"sb3_options.DeliberationCostCallback": deliberation}]
     return hyperparams
+
+
+def sample_deliberation_params(trial: "optuna.Trial") -> dict[str, Any]:
+    """
+    The flexible deliberation cost's parameters of a trial: ``kappa_rule`` and ``scale`` (``eta = scale / (1 + kappa)``,
+    in reward units).
+
+    :param trial: Optuna trial
+    :return: Keyword arguments of :class:`~sb3_options.DeliberationCostCallback`
+    """
+    sampled = {
+        "kappa_rule": trial.suggest_categorical("kappa_rule", list(KAPPA_RULES)),
+        "flexible_scale": trial.suggest_float("flexible_scale", 0.01, 3.0, log=True),
+    }
+    return {DELIBERATION_PARAMS[key]: value for key, value in sampled.items()}
 
 
 def sample_option_critic_params(
@@ -66,23 +113,27 @@ def sample_option_critic_params(
     :param additional_args: Unused (off-policy specific in the zoo)
     :return: Keyword arguments of :class:`~sb3_options.OptionCritic`
     """
-    # From 2**5=32 to 2**10=1024, capped by the rollout size
+    trial.set_user_attr("worker", f"{socket.gethostname()}:{os.getpid()}")
+    # From 2**5=32 to 2**10=1024; a mini-batch larger than the rollout is the whole rollout, as in PPO
     batch_size_pow = trial.suggest_int("batch_size_pow", 5, 10)
-    # From 2**5=32 to 2**11=2048
-    n_steps_pow = trial.suggest_int("n_steps_pow", 5, 11)
+    # From 2**3=8 to 2**11=2048 steps per env
+    n_steps_pow = trial.suggest_int("n_steps_pow", 3, 11)
     one_minus_gamma = trial.suggest_float("one_minus_gamma", 0.0001, 0.03, log=True)
-    one_minus_gae_lambda = trial.suggest_float("one_minus_gae_lambda", 0.0001, 0.1, log=True)
-    learning_rate = trial.suggest_float("learning_rate", 1e-5, 0.002, log=True)
+    one_minus_gae_lambda = trial.suggest_float("one_minus_gae_lambda", 0.0001, 0.3, log=True)
+    learning_rate = trial.suggest_float("learning_rate", 1e-5, 0.003, log=True)
+    lr_schedule = trial.suggest_categorical("lr_schedule", ["constant", "linear"])
     ent_coef = trial.suggest_float("ent_coef", 0.00000001, 0.1, log=True)
     clip_range = trial.suggest_categorical("clip_range", [0.1, 0.2, 0.3, 0.4])
     n_epochs = trial.suggest_categorical("n_epochs", [1, 5, 10, 20])
     max_grad_norm = trial.suggest_float("max_grad_norm", 0.3, 2)
-    net_arch = trial.suggest_categorical("net_arch", ["tiny", "small", "medium"])
+    net_arch = trial.suggest_categorical("net_arch", list(NET_ARCH))
     activation_fn = trial.suggest_categorical("activation_fn", ["tanh", "relu"])
     # Option-critic
     num_options = trial.suggest_categorical("num_options", [2, 4, 8])
     epsilon = trial.suggest_float("epsilon", 0.005, 0.2, log=True)
+    epsilon_schedule = trial.suggest_categorical("epsilon_schedule", ["constant", "linear"])
     termination_coef = trial.suggest_float("termination_coef", 0.1, 10.0, log=True)
+    termination_lr_scale = trial.suggest_float("termination_lr_scale", 0.1, 10.0, log=True)
 
     sampled_params = {
         "n_steps_pow": n_steps_pow,
@@ -90,6 +141,7 @@ def sample_option_critic_params(
         "one_minus_gamma": one_minus_gamma,
         "one_minus_gae_lambda": one_minus_gae_lambda,
         "learning_rate": learning_rate,
+        "lr_schedule": lr_schedule,
         "ent_coef": ent_coef,
         "clip_range": clip_range,
         "n_epochs": n_epochs,
@@ -98,7 +150,9 @@ def sample_option_critic_params(
         "activation_fn": activation_fn,
         "num_options": num_options,
         "epsilon": epsilon,
+        "epsilon_schedule": epsilon_schedule,
         "termination_coef": termination_coef,
+        "termination_lr_scale": termination_lr_scale,
     }
     if n_actions > 0:
         sampled_params["log_std_init"] = trial.suggest_float("log_std_init", -3.0, 0.0)

@@ -1,5 +1,6 @@
 """OptionCritic: the option-critic architecture with (fixed or flexible) deliberation cost, for SB3."""
 
+import warnings
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
@@ -171,7 +172,6 @@ class OptionCritic(OnPolicyAlgorithm):
                 f"num_options={num_options} and policy_kwargs['num_options']={policy_kwargs['num_options']} differ: "
                 "set num_options only"
             )
-        policy_kwargs["num_options"] = num_options
 
         super().__init__(
             policy,
@@ -212,10 +212,15 @@ class OptionCritic(OnPolicyAlgorithm):
 
         if self.env is not None:
             self._check_spaces(self.observation_space, self.action_space)
-            if batch_size is not None and batch_size > 1 and self.n_steps * self.env.num_envs < batch_size:
-                raise ValueError(
-                    f"batch_size={batch_size} is larger than the rollout size n_steps * n_envs = "
-                    f"{self.n_steps} * {self.env.num_envs}"
+            buffer_size = self.n_steps * self.env.num_envs
+            if batch_size is not None and buffer_size % batch_size > 0:
+                # As PPO: warn and train on the truncated mini-batch (the whole rollout when batch_size exceeds it)
+                warnings.warn(
+                    f"You have specified a mini-batch size of {batch_size}, but because the rollout buffer is of size "
+                    f"n_steps * n_envs = {buffer_size}, after every {buffer_size // batch_size} untruncated "
+                    f"mini-batches, there will be a truncated mini-batch of size {buffer_size % batch_size}\n"
+                    "We recommend using a batch_size that is a factor of n_steps * n_envs.\n"
+                    f"Info: (n_steps={self.n_steps} and n_envs={self.env.num_envs})"
                 )
         if _init_setup_model:
             self._setup_model()
@@ -257,7 +262,8 @@ class OptionCritic(OnPolicyAlgorithm):
             self.action_space,
             self.lr_schedule,
             epsilon=self.epsilon(1.0),
-            **self.policy_kwargs,
+            # Not stored in policy_kwargs, so that load(path, policy_kwargs=<the ones given>) compares equal, as in SB3
+            **{**self.policy_kwargs, "num_options": self.num_options},
         )
         self.policy = self.policy.to(self.device)
         self._maybe_recommend_cpu("OptionCriticPolicy")

@@ -1,5 +1,6 @@
 """Option-critic policies: option values, terminations and intra-option policies over all options in one forward."""
 
+import warnings
 from functools import partial
 from typing import Any, NamedTuple
 
@@ -151,6 +152,9 @@ class OptionCriticPolicy(BasePolicy):
     :param log_std_init: Initial log standard deviation of the Gaussian intra-option policies
     :param features_extractor_class: Features extractor to use
     :param features_extractor_kwargs: Keyword arguments to pass to the features extractor
+    :param share_features_extractor: If True (default), one features extractor under every head; if False, as in
+        SB3's ``ActorCriticPolicy``, the option values get their own (the terminations and intra-option policies share
+        the other). Needs ``shared_net_arch`` empty, since a shared trunk would join the two again
     :param normalize_images: Whether to normalize images or not, dividing by 255.0
     :param optimizer_class: The optimizer to use, ``th.optim.Adam`` by default
     :param optimizer_kwargs: Additional keyword arguments, excluding the learning rate, to pass to the optimizer
@@ -172,6 +176,7 @@ class OptionCriticPolicy(BasePolicy):
         log_std_init: float = 0.0,
         features_extractor_class: type[BaseFeaturesExtractor] = FlattenExtractor,
         features_extractor_kwargs: dict[str, Any] | None = None,
+        share_features_extractor: bool = True,
         normalize_images: bool = True,
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
@@ -200,8 +205,21 @@ class OptionCriticPolicy(BasePolicy):
             optimizer_kwargs=optimizer_kwargs,
             normalize_images=normalize_images,
         )
+        if isinstance(net_arch, list) and len(net_arch) > 0 and isinstance(net_arch[0], dict):
+            warnings.warn(
+                "As shared layers in the mlp_extractor are removed since SB3 v1.8.0, you should now pass directly a "
+                "dictionary and not a list (net_arch=dict(pi=..., vf=...) instead of net_arch=[dict(pi=..., vf=...)]); "
+                "for layers shared by every head, use shared_net_arch"
+            )
+            net_arch = net_arch[0]
         if net_arch is None:
             net_arch = [] if features_extractor_class == NatureCNN else dict(pi=[64, 64], vf=[64, 64])
+        self.share_features_extractor = bool(share_features_extractor)
+        if not self.share_features_extractor and shared_net_arch:
+            raise ValueError(
+                f"share_features_extractor=False and shared_net_arch={shared_net_arch!r} contradict each other: a trunk "
+                "shared by every head sits on one features extractor; set shared_net_arch=None or share it"
+            )
         self.num_options = int(num_options)
         self.net_arch = net_arch
         self.shared_net_arch = check_layer_sizes("shared_net_arch", shared_net_arch)
@@ -228,6 +246,7 @@ class OptionCriticPolicy(BasePolicy):
                 lr_schedule=self._dummy_schedule,  # dummy lr schedule, not needed for loading policy alone
                 features_extractor_class=self.features_extractor_class,
                 features_extractor_kwargs=self.features_extractor_kwargs,
+                share_features_extractor=self.share_features_extractor,
                 normalize_images=self.normalize_images,
                 optimizer_class=self.optimizer_class,
                 optimizer_kwargs=self.optimizer_kwargs,
@@ -243,6 +262,10 @@ class OptionCriticPolicy(BasePolicy):
     def _build(self, lr_schedule: Schedule) -> None:
         self.features_extractor = self.make_features_extractor()
         self.features_dim = self.features_extractor.features_dim
+        if not self.share_features_extractor:
+            # The option values read their own extractor (SB3's vf_features_extractor); registered only then, so that
+            # the parameters of models saved with a shared extractor keep their names
+            self.vf_features_extractor = self.make_features_extractor()
         # output_dim=-1: hidden layers only, ending in an activation like MlpExtractor's latents
         self.shared_net = nn.Sequential(*create_mlp(self.features_dim, -1, self.shared_net_arch, self.activation_fn))
         self.shared_net.to(self.device)
@@ -265,6 +288,8 @@ class OptionCriticPolicy(BasePolicy):
                 self.termination_net: 0.01,
                 self.option_value_net: 1.0,
             }
+            if not self.share_features_extractor:
+                gains[self.vf_features_extractor] = np.sqrt(2)
             for module, gain in gains.items():
                 module.apply(partial(self.init_weights, gain=gain))
         # The termination head gets its own parameter group: with Adam, scaling its loss would not change its step size
@@ -283,7 +308,11 @@ class OptionCriticPolicy(BasePolicy):
         :return: Option values, termination probabilities and action parameters for every option
         """
         features = self.extract_features(obs, self.features_extractor)
-        latent_pi, latent_vf = self.mlp_extractor(self.shared_net(features))
+        if self.share_features_extractor:
+            latent_pi, latent_vf = self.mlp_extractor(self.shared_net(features))
+        else:
+            latent_pi = self.mlp_extractor.forward_actor(features)
+            latent_vf = self.mlp_extractor.forward_critic(self.extract_features(obs, self.vf_features_extractor))
         batch = latent_pi.shape[0]
         return OptionHeads(
             option_values=self.option_value_net(latent_vf),
@@ -408,6 +437,14 @@ class OptionCriticPolicy(BasePolicy):
         :return: The actions and the active option of each env (the next ``state``)
         """
         self.set_training_mode(False)
+        if isinstance(observation, tuple) and len(observation) == 2 and isinstance(observation[1], dict):
+            raise ValueError(
+                "You have passed a tuple to the predict() function instead of a Numpy array or a Dict. "
+                "You are probably mixing Gym API with SB3 VecEnv API: `obs, info = env.reset()` (Gym) "
+                "vs `obs = vec_env.reset()` (SB3 VecEnv). "
+                "See related issue https://github.com/DLR-RM/stable-baselines3/issues/1694 "
+                "and documentation for more information: https://stable-baselines3.readthedocs.io/en/master/guide/vec_envs.html#vecenv-api-vs-gym-api"
+            )
         obs_tensor, vectorized_env = self.obs_to_tensor(observation)
         n_envs = (next(iter(obs_tensor.values())) if isinstance(obs_tensor, dict) else obs_tensor).shape[0]
         if state is None:

@@ -1,0 +1,171 @@
+"""
+Tune an ``option_critic`` entry the way a cluster does: N workers run the literal zoo command
+
+    python -m rl_zoo3.train --algo option_critic --env ENV -optimize --storage URL --study-name NAME ...
+
+at the same time against one Optuna study on a PostgreSQL server (here a local one, ``zoo_plugin.postgres_server``;
+on a cluster each machine runs the same command against the cluster's server). When the workers are done the study
+is copied into a SQLite file under benchmarks/tuning/studies/ (loadable with ``optuna.load_study`` without a server),
+with a CSV of its trials and a JSON summary: the command, the best trial, and the selected trial (the best final
+evaluation, ties broken by the mean of the trial's evaluations, i.e. by how early it got there) with the entry it
+converts to.
+
+    python benchmarks/tune.py --env CartPole-v1 --study oc-cartpole --trials 120 -n 30000 -params n_envs:8
+
+Resumable: the server's data directory (benchmarks/runs/postgres) keeps the study; running the same command again
+continues it up to ``--trials`` finished trials (the zoo's ``--max-total-trials``); on a machine without the data
+directory, the committed SQLite copy is loaded into the server first. Trials left RUNNING by workers
+that were killed are marked FAIL first, so that every trial of the study is accounted for.
+"""
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).parents[1]
+STUDIES = Path(__file__).parent / "tuning" / "studies"
+RUNS = Path(__file__).parent / "runs" / "tuning"
+
+
+def fail_orphaned_trials(url: str, study_name: str) -> int:
+    """Mark the trials that no worker is running any more (left RUNNING by a kill) as FAIL; return how many."""
+    import optuna
+
+    storage = optuna.storages.RDBStorage(url)
+    try:
+        study_id = storage.get_study_id_from_name(study_name)
+    except KeyError:
+        return 0
+    orphans = [t for t in storage.get_all_trials(study_id, deepcopy=False) if t.state == optuna.trial.TrialState.RUNNING]
+    for trial in orphans:
+        storage.set_trial_state_values(trial._trial_id, optuna.trial.TrialState.FAIL)
+    return len(orphans)
+
+
+def restore_study(url: str, study_name: str, out_dir: Path) -> bool:
+    """Copy the committed SQLite copy of a study into the server when the server does not have it (a new machine)."""
+    import optuna
+
+    db = out_dir / f"{study_name}.db"
+    if not db.exists() or study_name in optuna.get_all_study_names(storage=url):
+        return False
+    optuna.copy_study(from_study_name=study_name, from_storage=f"sqlite:///{db}", to_storage=url)
+    return True
+
+
+def selection_key(trial) -> tuple[float, float]:
+    """The final evaluation (the zoo's objective), then the mean of the trial's evaluations: among trials that end at
+    the same value (CartPole's 500), the one that got there first."""
+    intermediate = list(trial.intermediate_values.values())
+    return trial.value, (sum(intermediate) / len(intermediate) if intermediate else trial.value)
+
+
+def select_trial(study):
+    """The trial whose parameters become the entry (:func:`selection_key`)."""
+    import optuna
+
+    return max(study.get_trials(states=[optuna.trial.TrialState.COMPLETE]), key=selection_key)
+
+
+def export_study(url: str, study_name: str, out_dir: Path) -> dict:
+    """Copy the study into ``{out_dir}/{study_name}.db`` (SQLite) and write its trials (CSV) and a summary (JSON)."""
+    import optuna
+
+    from zoo_plugin.sampler import convert_option_critic_params
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    db = out_dir / f"{study_name}.db"
+    db.unlink(missing_ok=True)
+    optuna.copy_study(from_study_name=study_name, from_storage=url, to_storage=f"sqlite:///{db}")
+    study = optuna.load_study(study_name=study_name, storage=url)
+    study.trials_dataframe().to_csv(out_dir / f"{study_name}_trials.csv", index=False)
+    states: dict[str, int] = {}
+    workers: dict[str, int] = {}
+    for trial in study.trials:
+        states[trial.state.name] = states.get(trial.state.name, 0) + 1
+        worker = trial.user_attrs.get("worker", "?")
+        workers[worker] = workers.get(worker, 0) + 1
+    best = study.best_trial
+    selected = select_trial(study)
+    summary = {
+        "study": study_name,
+        "command": study.user_attrs.get("command"),
+        "trials": len(study.trials),
+        "states": states,
+        "trials_per_worker": workers,
+        "best_trial": best.number,
+        "best_value": best.value,
+        "best_params": best.params,
+        "selected_trial": selected.number,
+        "selected_value": selected.value,
+        "selected_intermediate_values": selected.intermediate_values,
+        "selected_params": selected.params,
+        "selected_entry": {key: repr(value) for key, value in convert_option_critic_params(selected.params).items()},
+        "top5": [
+            {"number": t.number, "value": t.value, "intermediate_values": t.intermediate_values, "params": t.params}
+            for t in sorted(study.get_trials(states=[optuna.trial.TrialState.COMPLETE]), key=selection_key, reverse=True)[:5]
+        ],
+    }
+    (out_dir / f"{study_name}.json").write_text(json.dumps(summary, indent=2) + "\n")
+    return summary
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--env", required=True)
+    parser.add_argument("--study", required=True, help="Optuna study name")
+    parser.add_argument("--trials", type=int, default=100, help="finished trials in the study (--max-total-trials)")
+    parser.add_argument("--workers", type=int, default=2, help="worker processes (one per core)")
+    parser.add_argument("-n", "--n-timesteps", type=int, required=True, help="steps of each trial")
+    parser.add_argument("--n-evaluations", type=int, default=3)
+    parser.add_argument("--eval-episodes", type=int, default=10)
+    parser.add_argument("--port", type=int, default=54329)
+    parser.add_argument("--data-dir", type=Path, default=Path("/tmp/sb3-options-postgres"), help="the server's data")
+    parser.add_argument("-params", nargs="*", default=[], help="passed to the zoo as -params")
+    parser.add_argument("--keep-server", action="store_true", help="leave the server running at the end")
+    args = parser.parse_args()
+
+    from zoo_plugin.postgres_server import LocalPostgres
+
+    server = LocalPostgres(args.data_dir, args.port)
+    url = server.start()
+    print(f"storage: {url}", flush=True)
+    if restore_study(url, args.study, STUDIES):
+        print(f"study {args.study} restored from {STUDIES / args.study}.db", flush=True)
+    orphans = fail_orphaned_trials(url, args.study)
+    if orphans:
+        print(f"{orphans} trial(s) left RUNNING by an earlier cut marked FAIL", flush=True)
+    command = [
+        sys.executable, "-m", "rl_zoo3.train", "--algo", "option_critic", "--env", args.env, "-optimize",
+        "--storage", url, "--study-name", args.study, "--max-total-trials", str(args.trials), "--n-trials",
+        str(args.trials), "--n-jobs", "1", "--sampler", "tpe", "--pruner", "median", "-n", str(args.n_timesteps),
+        "--n-evaluations", str(args.n_evaluations), "--eval-episodes", str(args.eval_episodes), "--no-optim-plots",
+        "--num-threads", "1", "--verbose", "0",
+    ]  # fmt: skip
+    if args.params:
+        command += ["-params", *args.params]
+    run_dir = RUNS / args.study
+    workers = []
+    for index in range(args.workers):
+        folder = run_dir / f"worker{index}"
+        folder.mkdir(parents=True, exist_ok=True)
+        log = (folder / f"worker_{int(time.time())}.log").open("w")
+        env = {**os.environ, "OMP_NUM_THREADS": "1", "PYTHONWARNINGS": "ignore"}
+        workers.append(subprocess.Popen([*command, "-f", "logs"], cwd=folder, env=env, stdout=log, stderr=subprocess.STDOUT))
+        print(f"worker {index}: pid {workers[-1].pid}, log {log.name}", flush=True)
+    codes = [worker.wait() for worker in workers]
+    summary = export_study(url, args.study, STUDIES)
+    print(json.dumps({k: summary[k] for k in ("trials", "states", "trials_per_worker", "best_trial", "selected_trial")}))
+    print(json.dumps(summary["selected_entry"], indent=2))
+    if not args.keep_server:
+        server.stop()
+    if any(codes):
+        sys.exit(f"worker exit codes {codes}")
+
+
+if __name__ == "__main__":
+    main()

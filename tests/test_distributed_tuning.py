@@ -1,0 +1,109 @@
+"""
+Distributed tuning: two literal ``python -m rl_zoo3.train -optimize`` workers at the same time on one Optuna study
+stored in a real PostgreSQL server (``zoo_plugin.postgres_server``), as on a cluster where each machine runs the same
+command against the same ``--storage``.
+"""
+
+import os
+import socket
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import pytest
+
+from zoo_plugin.postgres_server import LocalPostgres, postgres_bin, storage_url
+
+N_TRIALS = 2  # per worker
+
+
+def free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+@pytest.fixture
+def server():
+    # Under /tmp (not pytest's tmp_path, mode 0700 and root's): the server's unprivileged user must reach its folder
+    with tempfile.TemporaryDirectory(prefix="sb3-options-pg-") as folder:
+        os.chmod(folder, 0o755)
+        with LocalPostgres(Path(folder) / "data", port=free_port(), database="studies") as pg:
+            yield pg
+
+
+def test_server_programs_and_url():
+    assert Path(postgres_bin("initdb")).name == "initdb"
+    with pytest.raises(FileNotFoundError, match="not_a_postgres_program"):
+        postgres_bin("not_a_postgres_program")
+    assert storage_url(5432, "db", "me") == "postgresql+psycopg://me@127.0.0.1:5432/db"
+    with pytest.raises(ValueError, match="port"):
+        LocalPostgres("/tmp/unused", port=80)
+
+
+def test_two_workers_share_one_postgres_study(server, tmp_path):
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    command = [
+        sys.executable, "-m", "rl_zoo3.train", "--algo", "option_critic", "--env", "CartPole-v1", "-optimize",
+        "--storage", server.url, "--study-name", "oc-cartpole", "--n-trials", str(N_TRIALS), "--n-jobs", "1",
+        "--sampler", "random", "--pruner", "none", "-n", "600", "--n-evaluations", "1", "--eval-episodes", "2",
+        "--no-optim-plots", "--num-threads", "1", "--verbose", "0",
+    ]  # fmt: skip
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "MPLBACKEND": "Agg"}
+    workers = []
+    for index in range(2):  # started together, not one after the other
+        folder = tmp_path / f"worker{index}"
+        folder.mkdir()
+        workers.append(
+            subprocess.Popen(
+                [*command, "--seed", str(index), "-f", "logs"],
+                cwd=folder,
+                env=env,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.STDOUT,
+                text=True,
+            )
+        )
+    outputs = [worker.communicate(timeout=600)[0] for worker in workers]
+    for worker, output in zip(workers, outputs, strict=True):
+        assert worker.returncode == 0, output[-3000:]
+
+    study = optuna.load_study(study_name="oc-cartpole", storage=server.url)
+    trials = study.get_trials(deepcopy=False)
+    assert len(trials) == 2 * N_TRIALS
+    assert sorted(trial.number for trial in trials) == list(range(2 * N_TRIALS))
+    assert all(trial.state == optuna.trial.TrialState.COMPLETE for trial in trials)
+    # Each worker's trials, exactly once each: the worker records itself (host:pid) on every trial it runs
+    by_worker = sorted(trial.user_attrs["worker"] for trial in trials)
+    host = socket.gethostname()
+    assert by_worker == sorted(f"{host}:{worker.pid}" for worker in workers for _ in range(N_TRIALS))
+    # The flexible cost of the CartPole entry is tuned too: every trial drew its kappa rule and scale
+    assert all({"kappa_rule", "flexible_scale", "num_options", "termination_lr_scale"} <= set(t.params) for t in trials)
+
+    # The best trial reads back, and converts to the hyperparameters that `--trial-id` would train with
+    from zoo_plugin.sampler import convert_option_critic_params
+
+    best = study.best_trial
+    assert best.value == max(trial.value for trial in trials)
+    params = convert_option_critic_params(best.params)
+    callback_kwargs = params["callback"][0]["sb3_options.DeliberationCostCallback"]
+    assert callback_kwargs == {"kappa_rule": best.params["kappa_rule"], "scale": best.params["flexible_scale"]}
+
+    # Stopped and started again, the server still has the study: it can be resumed
+    server.stop()
+    assert not server.running()
+    server.start()
+    assert len(optuna.load_study(study_name="oc-cartpole", storage=server.url).trials) == 2 * N_TRIALS
+
+
+def test_server_refuses_a_busy_port(server, tmp_path):
+    folder = Path(tempfile.mkdtemp(prefix="sb3-options-pg-"))
+    os.chmod(folder, 0o755)
+    try:
+        with pytest.raises(RuntimeError, match=f"did not start on port {server.port}"):
+            LocalPostgres(folder / "data", port=server.port).start(timeout=20)
+    finally:
+        subprocess.run(["rm", "-rf", str(folder)], check=True)
