@@ -107,3 +107,49 @@ def test_server_refuses_a_busy_port(server, tmp_path):
             LocalPostgres(folder / "data", port=server.port).start(timeout=20)
     finally:
         subprocess.run(["rm", "-rf", str(folder)], check=True)
+
+
+def test_tune_selects_exports_and_accounts_for_cut_trials(tmp_path, monkeypatch):
+    import importlib.util
+    import json
+
+    import optuna
+
+    spec = importlib.util.spec_from_file_location("tune", Path(__file__).parents[1] / "benchmarks" / "tune.py")
+    tune = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tune)
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    url = f"sqlite:///{tmp_path / 'study.db'}"
+    study = optuna.create_study(study_name="s", storage=url, direction="maximize")
+    params = {"one_minus_gamma": 0.01, "one_minus_gae_lambda": 0.05, "kappa_rule": "duration", "flexible_scale": 0.3}
+    distributions = {
+        "one_minus_gamma": optuna.distributions.FloatDistribution(0.0001, 0.03, log=True),
+        "one_minus_gae_lambda": optuna.distributions.FloatDistribution(0.0001, 0.3, log=True),
+        "kappa_rule": optuna.distributions.CategoricalDistribution(["duration", "reselect", "literal"]),
+        "flexible_scale": optuna.distributions.FloatDistribution(0.01, 3.0, log=True),
+    }
+    for curve in ([100.0, 500.0, 500.0], [500.0, 500.0, 500.0], [300.0, 400.0, 480.0]):
+        trial = optuna.trial.create_trial(
+            params=params, distributions=distributions, value=curve[-1], intermediate_values=dict(enumerate(curve))
+        )
+        study.add_trial(trial)
+    study.ask()  # a trial that a killed worker left RUNNING
+    # The same final value: the trial that got there first is selected
+    assert tune.select_trial(study).number == 1
+    assert tune.fail_orphaned_trials(url, "s") == 1
+    assert [t.state.name for t in study.trials] == ["COMPLETE"] * 3 + ["FAIL"]
+    assert tune.fail_orphaned_trials(url, "missing-study") == 0
+
+    summary = tune.export_study(url, "s", tmp_path / "out")
+    copy = optuna.load_study(study_name="s", storage=f"sqlite:///{tmp_path / 'out' / 's.db'}")
+    assert len(copy.trials) == 4 and copy.best_value == 500.0
+    assert summary["states"] == {"COMPLETE": 3, "FAIL": 1} and summary["selected_trial"] == 1
+    assert json.loads((tmp_path / "out" / "s.json").read_text())["selected_entry"]["callback"] == repr(
+        [{"sb3_options.DeliberationCostCallback": {"kappa_rule": "duration", "scale": 0.3}}]
+    )
+    assert (tmp_path / "out" / "s_trials.csv").read_text().count("\n") == 5
+    # A new machine: the committed copy goes into an empty server before the workers start
+    empty = f"sqlite:///{tmp_path / 'server.db'}"
+    assert tune.restore_study(empty, "s", tmp_path / "out")
+    assert len(optuna.load_study(study_name="s", storage=empty).trials) == 4
+    assert not tune.restore_study(empty, "s", tmp_path / "out")  # already there
