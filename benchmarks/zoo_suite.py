@@ -178,9 +178,15 @@ def read_recorder(path: Path) -> list[dict]:
                 "return": float(r["return"]),
                 "length": int(r["length"]),
                 "switches": int(r["switches"]),
+                # steps in each option (recorders since the option-structure columns; absent in older files)
+                "option_steps": [int(r[key]) for key in sorted((k for k in r if k.startswith("option_")), key=_option_index)],
             }
             for r in csv.DictReader(file)
         ]
+
+
+def _option_index(column: str) -> int:
+    return int(column.split("_")[1])
 
 
 def zoo_n_envs(algo: str, env_id: str, conf: str | None, params: dict) -> int:
@@ -350,6 +356,8 @@ class Run:
         from stable_baselines3.common.env_util import make_vec_env
         from stable_baselines3.common.evaluation import evaluate_policy
 
+        from sb3_options.common.statistics import option_structure
+
         th.set_num_threads(1)
         episodes, steps, checkpoint, _ = self.history()
         assert checkpoint is not None, f"{self.run_dir}: nothing trained"
@@ -357,8 +365,14 @@ class Run:
             episodes = episodes[: self.episodes]  # several envs can end episodes in the step that reaches the budget
         model = load(self.spec["algo"], checkpoint)
         env = make_vec_env(self.env_id, n_envs=1, seed=10_000 + self.seed)
+        eval_option_steps = np.zeros(getattr(model, "num_options", 1), dtype=np.int64)
+
+        def count_options(local_vars: dict, _) -> None:  # the state predict returned: each env's option
+            if self.spec["algo"] == "option_critic":
+                eval_option_steps[int(local_vars["states"][local_vars["i"]])] += 1
+
         returns, lengths = evaluate_policy(
-            model, env, n_eval_episodes=n_episodes, deterministic=True, return_episode_rewards=True
+            model, env, n_eval_episodes=n_episodes, deterministic=True, return_episode_rewards=True, callback=count_options
         )
         self.out_dir.mkdir(parents=True, exist_ok=True)
         episodes_csv = self.out_dir / f"{self.variant}_seed{self.seed}_episodes.csv"
@@ -386,6 +400,13 @@ class Run:
             "zoo_conf": self.spec.get("conf") or "default",
             "kappa_rule": None if self.deliberation_kwargs is None else self.deliberation_kwargs.get("kappa_rule", "duration"),
         }
+        train_option_steps = [row.get("option_steps") for row in episodes]
+        if self.spec["algo"] == "option_critic" and train_option_steps and all(train_option_steps):
+            for where, counts in (("train", np.sum(train_option_steps, axis=0)), ("eval", eval_option_steps)):
+                structure = option_structure(counts)
+                result[f"{where}_option_shares"] = [round(share, 4) for share in structure["shares"]]
+                result[f"{where}_option_entropy"] = round(structure["entropy"], 4)
+                result[f"{where}_live_options"] = structure["live_options"]
         if self.suite in ("table1_tuned", "steps"):  # the entry changes with the studies: keep the one this run used
             result["deliberation_kwargs"] = self.deliberation_kwargs
             if self.spec["algo"] == "option_critic":

@@ -98,6 +98,8 @@ def test_option_statistics_are_logged(recording_logger):
         assert key in last, key
     usage = [last[f"options/usage_{k}"] for k in range(3)]
     assert np.isclose(sum(usage), 1.0)
+    assert last["options/live_options"] == sum(share >= 0.1 for share in usage)
+    assert 0.0 <= last["options/usage_entropy"] <= 1.0
     assert 0.0 <= last["options/termination_prob"] <= 1.0
     assert last["options/mean_duration"] >= 1.0
 
@@ -123,5 +125,25 @@ def test_episode_recorder_counts_switches(tmp_path):
     assert any(row["switches"] > 0 for row in recorder.episodes)
     assert all(0 <= row["switches"] < row["length"] for row in recorder.episodes)
     assert list(model.option_stats.episode_switches)[-1] == recorder.episodes[-1]["switches"]
+    # Every step of an episode is in exactly one option
+    assert all(sum(row[f"option_{k}"] for k in range(3)) == row["length"] for row in recorder.episodes)
     lines = (tmp_path / "episodes.csv").read_text().splitlines()
-    assert lines[0] == "timestep,env,return,length,switches" and len(lines) == len(recorder.episodes) + 1
+    assert lines[0] == "timestep,env,return,length,switches,option_0,option_1,option_2"
+    assert len(lines) == len(recorder.episodes) + 1
+    # A resumed run appends to the file with the columns it has (older files have no option columns)
+    old = tmp_path / "old.csv"
+    old.write_text("timestep,env,return,length,switches\n")
+    model.learn(128, callback=OptionEpisodeRecorder(old), reset_num_timesteps=False)
+    assert all(line.count(",") == 4 for line in old.read_text().splitlines())
+
+
+def test_option_structure():
+    from sb3_options.common.statistics import option_structure
+
+    assert option_structure(np.array([5, 5, 5, 5])) == {"shares": [0.25] * 4, "entropy": 1.0, "live_options": 4}
+    one = option_structure(np.array([0, 10, 0, 0]))
+    assert one["entropy"] == 0.0 and one["live_options"] == 1
+    skewed = option_structure(np.array([91, 9]))  # 9% is not live
+    assert skewed["live_options"] == 1 and 0.0 < skewed["entropy"] < 1.0
+    assert option_structure(np.array([7]))["entropy"] == 0.0
+    assert option_structure(np.zeros(3))["live_options"] == 0

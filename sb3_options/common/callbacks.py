@@ -89,9 +89,10 @@ class DeliberationCostCallback(BaseCallback):
 
 class OptionEpisodeRecorder(BaseCallback):
     """
-    Record one row per finished training episode: timestep, env index, return, length and number of option switches
-    (the quantity of the paper's Figure 5). Needs the envs to be wrapped in SB3's ``Monitor`` (``make_vec_env`` and
-    the zoo do it).
+    Record one row per finished training episode: timestep, env index, return, length, number of option switches
+    (the quantity of the paper's Figure 5) and the steps spent in each option (``option_0``, ``option_1``, ...). Needs
+    the envs to be wrapped in SB3's ``Monitor`` (``make_vec_env`` and the zoo do it). A CSV that exists keeps its
+    columns (a resumed run appends to it).
 
     :param csv_path: Where to append the rows as CSV as they come (optional); the rows are also kept in ``episodes``
     :param verbose: Verbosity level
@@ -109,10 +110,14 @@ class OptionEpisodeRecorder(BaseCallback):
 
         if not isinstance(self.model, OptionCritic):
             raise TypeError(f"OptionEpisodeRecorder needs an OptionCritic model, got {type(self.model).__name__}")
-        if self.csv_path is not None and not self.csv_path.exists():
+        self.fields = [*self.FIELDS, *(f"option_{k}" for k in range(self.model.num_options))]
+        if self.csv_path is not None and self.csv_path.exists():
+            with self.csv_path.open() as file:
+                self.fields = next(csv.reader(file), self.fields)
+        elif self.csv_path is not None:
             self.csv_path.parent.mkdir(parents=True, exist_ok=True)
             with self.csv_path.open("w", newline="") as file:
-                csv.writer(file).writerow(self.FIELDS)
+                csv.writer(file).writerow(self.fields)
 
     def _on_step(self) -> bool:
         # Called after env.step and before the statistics close the episode: the switch counters are still complete.
@@ -128,12 +133,13 @@ class OptionEpisodeRecorder(BaseCallback):
                         "return": float(episode["r"]),
                         "length": int(episode["l"]),
                         "switches": int(stats.current_switches[idx]),
+                        **{f"option_{k}": int(n) for k, n in enumerate(stats.current_option_steps[idx])},
                     }
                 )
         if rows:
             self.episodes.extend(rows)
             if self.csv_path is not None:
                 with self.csv_path.open("a", newline="") as file:
-                    writer = csv.DictWriter(file, fieldnames=self.FIELDS)
+                    writer = csv.DictWriter(file, fieldnames=self.fields, extrasaction="ignore")
                     writer.writerows(rows)
         return True

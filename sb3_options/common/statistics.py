@@ -4,6 +4,26 @@ from collections import deque
 
 import numpy as np
 
+#: An option is *live* when it takes at least this share of the steps
+LIVE_SHARE = 0.1
+
+
+def option_structure(step_counts: np.ndarray) -> dict[str, float | list[float]]:
+    """
+    How the steps are spread over the options.
+
+    :param step_counts: Steps spent in each option, shape (num_options,)
+    :return: ``shares`` (of the steps, per option), ``entropy`` (of the shares, normalised by ``log(num_options)``:
+        1 when every option has the same share, 0 when one option has them all; 0 with a single option) and
+        ``live_options`` (options with at least :data:`LIVE_SHARE` of the steps)
+    """
+    counts = np.asarray(step_counts, dtype=np.float64)
+    total = counts.sum()
+    shares = counts / total if total > 0 else np.zeros_like(counts)
+    nonzero = shares[shares > 0]
+    entropy = float(-(nonzero * np.log(nonzero)).sum() / np.log(len(counts))) if len(counts) > 1 else 0.0
+    return {"shares": shares.tolist(), "entropy": entropy, "live_options": int((shares >= LIVE_SHARE).sum())}
+
 
 class OptionStatistics:
     """
@@ -26,6 +46,7 @@ class OptionStatistics:
         self._current_length = np.zeros(n_envs, dtype=np.int64)
         self._current_switches = np.zeros(n_envs, dtype=np.int64)
         self._previous_options = np.zeros(n_envs, dtype=np.int64)
+        self._current_option_steps = np.zeros((n_envs, num_options), dtype=np.int64)
         self.reset_counters()
 
     def reset_counters(self) -> None:
@@ -51,6 +72,8 @@ class OptionStatistics:
         self._current_length[restart] = 1
         self._current_switches += switched
         self._current_switches[episode_starts] = 0
+        self._current_option_steps[episode_starts] = 0
+        self._current_option_steps[np.arange(self.n_envs), options] += 1
         self._previous_options = options
 
     def on_rollout(
@@ -75,6 +98,11 @@ class OptionStatistics:
         """Option switches of each env's current episode so far."""
         return self._current_switches
 
+    @property
+    def current_option_steps(self) -> np.ndarray:
+        """Steps of each env's current episode so far in each option, shape (n_envs, num_options)."""
+        return self._current_option_steps
+
     def on_dones(self, dones: np.ndarray) -> None:
         """
         Close the segments and episodes of the envs whose episode just ended.
@@ -95,8 +123,10 @@ class OptionStatistics:
         if self._termination_samples:
             out["options/termination_prob"] = self._termination_prob_sum / self._termination_samples
             out["options/termination_rate"] = self._termination_count / self._termination_samples
-        total = self.usage.sum()
-        if total:
-            for option, count in enumerate(self.usage):
-                out[f"options/usage_{option}"] = float(count / total)
+        if self.usage.sum():
+            structure = option_structure(self.usage)
+            for option, share in enumerate(structure["shares"]):
+                out[f"options/usage_{option}"] = share
+            out["options/usage_entropy"] = structure["entropy"]
+            out["options/live_options"] = float(structure["live_options"])
         return out
