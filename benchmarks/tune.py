@@ -15,12 +15,15 @@ converts to.
 Resumable: the server's data directory (benchmarks/runs/postgres) keeps the study; running the same command again
 continues it up to ``--trials`` finished trials (the zoo's ``--max-total-trials``); on a machine without the data
 directory, the committed SQLite copy is loaded into the server first. Trials left RUNNING by workers
-that were killed are marked FAIL first, so that every trial of the study is accounted for.
+that were killed are marked FAIL first, so that every trial of the study is accounted for. ``kill -INT`` or ``-TERM``
+of this script stops its workers cleanly (the zoo ends their running trials as FAIL) and exports the study;
+``--export-only`` exports a study without running a worker.
 """
 
 import argparse
 import json
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -127,6 +130,7 @@ def main() -> None:
     parser.add_argument("--data-dir", type=Path, default=Path("/tmp/sb3-options-postgres"), help="the server's data")
     parser.add_argument("-params", nargs="*", default=[], help="passed to the zoo as -params")
     parser.add_argument("--keep-server", action="store_true", help="leave the server running at the end")
+    parser.add_argument("--export-only", action="store_true", help="run no worker: account for cut trials and export")
     args = parser.parse_args()
 
     from zoo_plugin.postgres_server import LocalPostgres
@@ -148,6 +152,9 @@ def main() -> None:
     ]  # fmt: skip
     if args.params:
         command += ["-params", *args.params]
+    if args.export_only:
+        finish(server, url, args, codes=[])
+        return
     run_dir = RUNS / args.study
     workers = []
     for index in range(args.workers):
@@ -155,9 +162,31 @@ def main() -> None:
         folder.mkdir(parents=True, exist_ok=True)
         log = (folder / f"worker_{int(time.time())}.log").open("w")
         env = {**os.environ, "OMP_NUM_THREADS": "1", "PYTHONWARNINGS": "ignore"}
-        workers.append(subprocess.Popen([*command, "-f", "logs"], cwd=folder, env=env, stdout=log, stderr=subprocess.STDOUT))
+        workers.append(
+            subprocess.Popen(
+                [*command, "-f", "logs"], cwd=folder, env=env, stdout=log, stderr=subprocess.STDOUT,
+                # A worker started in the background inherits an ignored SIGINT; the zoo stops cleanly on it
+                preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+            )
+        )  # fmt: skip
         print(f"worker {index}: pid {workers[-1].pid}, log {log.name}", flush=True)
+
+    def stop_workers(signum: int, _frame) -> None:
+        print(f"signal {signum}: stopping the workers (their running trials end as FAIL)", flush=True)
+        for worker in workers:
+            worker.send_signal(signal.SIGINT)
+
+    signal.signal(signal.SIGTERM, stop_workers)
+    signal.signal(signal.SIGINT, stop_workers)
     codes = [worker.wait() for worker in workers]
+    finish(server, url, args, codes)
+
+
+def finish(server, url: str, args: argparse.Namespace, codes: list[int]) -> None:
+    """Once no worker runs: account for the trials they left RUNNING, export the study, stop the server."""
+    orphans = fail_orphaned_trials(url, args.study)
+    if orphans:
+        print(f"{orphans} trial(s) left RUNNING marked FAIL", flush=True)
     summary = export_study(url, args.study, STUDIES)
     print(json.dumps({k: summary[k] for k in ("trials", "states", "trials_per_worker", "best_trial", "selected_trial")}))
     print(json.dumps(summary["selected_entry"], indent=2))

@@ -9,29 +9,40 @@
 #   fixed cost (Harb et al. 2018):               -params callback:None deliberation_cost:0.02
 #   flexible, another counting rule:             -params "callback:{'sb3_options.DeliberationCostCallback': dict(kappa_rule='reselect')}"
 #
-# From the paper: the learning rates and the budgets of CartPole, LunarLander and HalfCheetah. The paper counts
+# From the paper: the budgets, and the learning rates of LunarLander and HalfCheetah. The paper counts
 # episodes; n_timesteps is its episode budget times the maximum episode length (CartPole 1700 x 500, LunarLander
-# 2000 x 1000, HalfCheetah 1000 x 1000), an upper bound on its protocol. Ant-v5 is tuned by measurement (below); the
-# paper's Ant entry, and all of the paper's protocol, are in option_critic_paper.yml (-conf option_critic_paper.yml).
+# 2000 x 1000, HalfCheetah 1000 x 1000), an upper bound on its protocol. CartPole-v1 and Ant-v5 are tuned (below); the
+# paper's entries, and all of the paper's protocol, are in option_critic_paper.yml (-conf option_critic_paper.yml).
 # Everything else is not given by the paper and is ours: PPO-style (PPOC) updates, as in the zoo's PPO files.
 
+# Tuned: trial 19 of the Optuna study oc-cartpole-v1 (benchmarks/tuning/studies/oc-cartpole-v1.db, .json), 72 trials
+# run by two `rl_zoo3.train -optimize` workers at once on one PostgreSQL study (`python benchmarks/tune.py --env
+# CartPole-v1 --study oc-cartpole-v1 --trials 120 -n 30000 -params n_envs:8`, stopped after 72), 30k steps a trial,
+# objective the deterministic evaluation (10 episodes) at its end; trial 19 evaluated 500 at 10k, 20k and 30k steps (the
+# first of the 12 trials that did: ties go to the lower trial number, benchmarks/tune.py). The paper's entry (lr 1e-4,
+# 1 env, 2048-step rollouts) is in option_critic_paper.yml.
 CartPole-v1:
-  n_envs: 1
+  n_envs: 8
   n_timesteps: !!float 8.5e5
   policy: 'MlpPolicy'
-  learning_rate: !!float 1e-4  # paper
-  n_steps: 2048
+  learning_rate: 0.0015344944467203187
+  n_steps: 32
   batch_size: 64
-  n_epochs: 10
-  gamma: 0.99
-  gae_lambda: 0.95
-  clip_range: 0.2
-  ent_coef: 0.0
-  num_options: 4
-  epsilon: 0.05
-  termination_coef: 1.0
+  n_epochs: 20
+  gamma: 0.9993297235686782
+  gae_lambda: 0.9992991355909357
+  clip_range: 0.1
+  ent_coef: 0.0012738143604370694
+  max_grad_norm: 1.498797645472552
+  num_options: 2
+  epsilon: lin_0.005453175324970045
+  termination_coef: 0.8860688272117774
   deliberation_cost: 0.0
-  callback: sb3_options.DeliberationCostCallback
+  policy_kwargs: "dict(net_arch=dict(pi=[64, 64], vf=[64, 64]), activation_fn=nn.ReLU, termination_lr_scale=2.775131720959949)"
+  callback:
+    - sb3_options.DeliberationCostCallback:
+        kappa_rule: duration
+        scale: 0.198708264332506
 
 # 8 x 256 steps a rollout: the paper's budget is 2000 episodes (~170k steps while the lander still crashes), and
 # 16 x 1024 steps a rollout gave only 10 updates in it (average training return -171.9, seed 0).

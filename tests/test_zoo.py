@@ -194,7 +194,7 @@ def test_registration(zoo, tmp_path):
     assert ExperimentManager(argparse.Namespace(), "ppo", "CartPole-v1", str(tmp_path)).config.endswith("hyperparams/ppo.yml")
 
 
-TUNED = {"Ant-v5"}  # entries of option_critic.yml tuned away from the paper's settings (option_critic_paper.yml)
+TUNED = {"Ant-v5", "CartPole-v1"}  # entries of option_critic.yml tuned away from the paper's settings (option_critic_paper.yml)
 ENTRIES = [("option_critic.yml", env_id) for env_id in [*PAPER, "FourRooms-v0"]]
 ENTRIES += [("option_critic_paper.yml", env_id) for env_id in PAPER]
 
@@ -219,7 +219,10 @@ def test_yaml_entry_builds(zoo, tmp_path, conf, env_id):
     entry = entries[env_id]
     if env_id in PAPER and (conf == "option_critic_paper.yml" or env_id not in TUNED):
         assert (entry["learning_rate"], entry["n_timesteps"]) == PAPER[env_id]
-    assert entry["callback"] == "sb3_options.DeliberationCostCallback"
+    # the flexible cost: the callback by name, or (tuned entries) with the arguments its study chose
+    assert entry["callback"] == "sb3_options.DeliberationCostCallback" or (
+        env_id in TUNED and list(entry["callback"][0]) == ["sb3_options.DeliberationCostCallback"]
+    )
     learning_rate = entry["learning_rate"]
     if isinstance(learning_rate, str):  # lin_<initial value>
         learning_rate = float(learning_rate.split("_")[1])
@@ -232,7 +235,9 @@ def test_yaml_entry_builds(zoo, tmp_path, conf, env_id):
         model = OptionCritic(env=env, **hyperparams)
         assert [type(callback) for callback in callbacks] == [DeliberationCostCallback]
         assert model.learning_rate(1.0) == pytest.approx(learning_rate)
-        assert (model.n_steps, model.batch_size, model.num_options) == (entry["n_steps"], entry["batch_size"], 4)
+        assert (model.n_steps, model.batch_size, model.num_options) == (entry["n_steps"], entry["batch_size"], entry["num_options"])
+        if isinstance(entry["callback"], list):
+            assert callbacks[0].cost_kwargs.items() >= entry["callback"][0]["sb3_options.DeliberationCostCallback"].items()
         assert model.n_envs == entry.get("n_envs", 1)
         assert exp.normalize == entry.get("normalize", False)
         if env_id == "FourRooms-v0":
@@ -336,7 +341,9 @@ def test_train_enjoy_continue_plots(tmp_path):
     assert model_path.is_file() and (run_dir / "best_model.zip").is_file()
     assert len(np.load(run_dir / "evaluations.npz")["timesteps"]) == 2
     config = yaml.unsafe_load((run_dir / "CartPole-v1" / "config.yml").read_text())
-    assert dict(config)["callback"] == "sb3_options.DeliberationCostCallback"
+    entry = yaml.safe_load(Path(zoo_plugin.hyperparams_path()).read_text())["CartPole-v1"]
+    assert dict(config)["callback"] == entry["callback"]
+    assert "sb3_options.DeliberationCostCallback" in entry["callback"][0]
     # The zoo's checkpoint callback: a loadable model with its timestep counter and deliberation-cost state
     checkpoints = sorted(run_dir.glob("rl_model_*_steps.zip"))
     assert checkpoints, list(run_dir.iterdir())
