@@ -194,7 +194,8 @@ def test_registration(zoo, tmp_path):
     assert ExperimentManager(argparse.Namespace(), "ppo", "CartPole-v1", str(tmp_path)).config.endswith("hyperparams/ppo.yml")
 
 
-TUNED = {"Ant-v5", "CartPole-v1"}  # entries of option_critic.yml tuned away from the paper's settings (option_critic_paper.yml)
+# entries of option_critic.yml tuned away from the paper's settings (option_critic_paper.yml)
+TUNED = {"Ant-v5", "CartPole-v1"}
 ENTRIES = [("option_critic.yml", env_id) for env_id in [*PAPER, "FourRooms-v0"]]
 ENTRIES += [("option_critic_paper.yml", env_id) for env_id in PAPER]
 
@@ -235,7 +236,8 @@ def test_yaml_entry_builds(zoo, tmp_path, conf, env_id):
         model = OptionCritic(env=env, **hyperparams)
         assert [type(callback) for callback in callbacks] == [DeliberationCostCallback]
         assert model.learning_rate(1.0) == pytest.approx(learning_rate)
-        assert (model.n_steps, model.batch_size, model.num_options) == (entry["n_steps"], entry["batch_size"], entry["num_options"])
+        shape = (model.n_steps, model.batch_size, model.num_options)
+        assert shape == (entry["n_steps"], entry["batch_size"], entry["num_options"])
         if isinstance(entry["callback"], list):
             assert callbacks[0].cost_kwargs.items() >= entry["callback"][0]["sb3_options.DeliberationCostCallback"].items()
         assert model.n_envs == entry.get("n_envs", 1)
