@@ -368,6 +368,10 @@ def test_train_enjoy_continue_plots(tmp_path):
     proc = run(["-m", "rl_zoo3.plots.plot_train", "-a", "option_critic", "-e", "CartPole-v1", "-f", "logs/", "-w", "2"],
                tmp_path)  # fmt: skip
     assert "No data available" not in proc.stdout
+    # The zoo's plot_train only shows a window; the wrapper writes the figure
+    run(["-m", "zoo_plugin.plot_train", "-a", "option_critic", "-e", "CartPole-v1", "-f", "logs/", "-w", "2", "-o",
+         "train.png"], tmp_path)  # fmt: skip
+    assert (tmp_path / "train.png").stat().st_size > 1000
 
 
 def test_wrapper_without_hook_and_fixed_cost(tmp_path):
