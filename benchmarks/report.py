@@ -293,42 +293,67 @@ def _paired(env_id: str, by_seed: dict, base: str, other: str) -> str | None:
     )
 
 
+TUNED_VARIANTS = {  # table1_tuned's variants, and the rows taken from table1, in the order shown
+    "flexible": "tuned entry, flexible cost (as shipped)",
+    "flexible_lr_decay": "tuned entry, learning rate decayed linearly",
+    "original": "tuned entry, no deliberation cost",
+    "one_option": "tuned entry, num_options=1",
+    "ppo": "PPO (zoo entry)",
+    "a2c": "A2C (zoo entry)",
+}
+
+
+WHERE = ("train", "eval")
+
+
 def table1_tuned() -> list[str]:
     """Table 1's protocol with the tuned entries, beside the same PPO and A2C runs as the paper-protocol block."""
-    by_seed: dict[tuple, dict] = {}
-    evals: dict[tuple, list[float]] = defaultdict(list)
-    for row in zoo_rows("table1_tuned") + [row for row in zoo_rows("table1") if row["variant"] in ("ppo", "a2c")]:
-        by_seed.setdefault((row["env"], row["variant"]), {})[row["seed"]] = row["train_average_return"]
-        evals[(row["env"], row["variant"])] += row["eval_returns"]
-    if not any(variant == "flexible" for _, variant in by_seed):
+    rows = zoo_rows("table1_tuned") + [row for row in zoo_rows("table1") if row["variant"] in ("ppo", "a2c")]
+    groups = _by(rows, "env", "variant")
+    if not any(variant != "ppo" and variant != "a2c" for _, variant in groups):
         return []
-    variants = ("original", "flexible", "one_option", "ppo", "a2c")
     lines = [
         "## Table 1 with the tuned entries: average training return",
         "",
-        "The paper's protocol (its episode budgets) with the default `option_critic.yml`, whose CartPole-v1 and "
-        "LunarLander-v3 entries come from the Optuna studies in `benchmarks/tuning/studies/` (each entry's comment names "
-        "its study): `python benchmarks/zoo_suite.py --suite table1_tuned --env ENV`. flexible: the entry as shipped; "
-        "original: the same entry without deliberation cost; one option: the entry with `num_options=1` (the price of "
-        "options). PPO and A2C: the runs of the block above. Cells: mean +/- std over seeds (number of seeds); under "
-        "them, the deterministic evaluation of the final policies (10 episodes a seed, pooled).",
+        "The paper's protocol (its episode budgets) with the default `option_critic.yml`, whose CartPole-v1 entry comes "
+        "from the Optuna study in `benchmarks/tuning/studies/` (the entry's comment names the trial): "
+        "`python benchmarks/zoo_suite.py --suite table1_tuned --env ENV`. PPO and A2C: the runs of the block above. "
+        "Average training return and final deterministic evaluation (10 episodes a seed, pooled): mean +/- std over "
+        "seeds (number of seeds). Options: live options (at least 10% of the steps) and the entropy of the options' "
+        "shares (normalised: 1 uniform, 0 one option), in training and in the greedy evaluation, mean over seeds.",
         "",
-        "| environment | budget | paper original | paper flexible | tuned original | tuned flexible | tuned, one option "
-        "| PPO | A2C |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| environment | variant | average training return | final evaluation | live options train / eval "
+        "| option entropy train / eval |",
+        "| --- | --- | --- | --- | --- | --- |",
     ]
     for env_id in PAPER_EPISODES:
-        if not any((env_id, variant) in by_seed for variant in variants[:3]):
-            continue
         paper_original, paper_flexible = PAPER_TABLE1[env_id]
-        cells = [_mean_std(list(by_seed.get((env_id, variant), {}).values())) for variant in variants]
-        head = f"| {env_id} | {PAPER_EPISODES[env_id]} episodes | {paper_original} | {paper_flexible} | "
-        lines.append(head + " | ".join(cells) + " |")
-        cells = [f"{np.mean(evals[(env_id, v)]):.1f}" if evals[(env_id, v)] else "-" for v in variants]
-        lines.append("| (final evaluation) | | | | " + " | ".join(cells) + " |")
+        if not any((env_id, variant) in groups for variant in TUNED_VARIANTS if variant not in ("ppo", "a2c")):
+            continue
+        lines.append(f"| {env_id} | paper: original / flexible | {paper_original:.1f} / {paper_flexible:.1f} | | | |")
+        for variant, label in TUNED_VARIANTS.items():
+            group = groups.get((env_id, variant))
+            if not group:
+                continue
+            returns = [value for row in group for value in row["eval_returns"]]
+            structure = ["-", "-"]
+            if all("train_live_options" in row for row in group):
+                structure = [
+                    " / ".join(f"{np.mean([row[f'{where}_{key}'] for row in group]) + 0.0:.{digits}f}" for where in WHERE)
+                    for key, digits in (("live_options", 1), ("option_entropy", 2))
+                ]
+            lines.append(
+                f"| {env_id} | {label} | {_mean_std([row['train_average_return'] for row in group])} "
+                f"| {np.mean(returns):.1f} (min {np.min(returns):.1f}) | " + " | ".join(structure) + " |"
+            )
+    by_seed: dict[tuple, dict] = {}
+    for (env_id, variant), group in groups.items():
+        by_seed[(env_id, variant)] = {row["seed"]: row["train_average_return"] for row in group}
     lines += ["", "Paired on common seeds (mean difference, 95% percentile-bootstrap interval over seeds):", ""]
+    pairs = [("original", "flexible"), ("ppo", "flexible"), ("flexible", "flexible_lr_decay"), ("ppo", "flexible_lr_decay")]
+    pairs += [("ppo", "one_option"), ("one_option", "flexible")]
     for env_id in PAPER_EPISODES:
-        for base, other in (("original", "flexible"), ("ppo", "flexible"), ("ppo", "one_option"), ("one_option", "flexible")):
+        for base, other in pairs:
             line = _paired(env_id, by_seed, base, other)
             lines += [line] if line else []
     return [*lines, ""]

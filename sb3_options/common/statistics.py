@@ -21,7 +21,8 @@ def option_structure(step_counts: np.ndarray) -> dict[str, float | list[float]]:
     total = counts.sum()
     shares = counts / total if total > 0 else np.zeros_like(counts)
     nonzero = shares[shares > 0]
-    entropy = float(-(nonzero * np.log(nonzero)).sum() / np.log(len(counts))) if len(counts) > 1 else 0.0
+    # + 0.0: one option with every step gives -0.0
+    entropy = float(-(nonzero * np.log(nonzero)).sum() / np.log(len(counts))) + 0.0 if len(counts) > 1 else 0.0
     return {"shares": shares.tolist(), "entropy": entropy, "live_options": int((shares >= LIVE_SHARE).sum())}
 
 
