@@ -295,7 +295,7 @@ def _paired(env_id: str, by_seed: dict, base: str, other: str) -> str | None:
 
 TUNED_VARIANTS = {  # table1_tuned's variants, and the rows taken from table1, in the order shown
     "flexible": "tuned entry, flexible cost (as shipped)",
-    "flexible_lr_decay": "tuned entry, learning rate decayed linearly",
+    "flexible_constant_lr": "tuned entry, learning rate constant (the trial as selected)",
     "original": "tuned entry, no deliberation cost",
     "one_option": "tuned entry, num_options=1",
     "ppo": "PPO (zoo entry)",
@@ -350,7 +350,7 @@ def table1_tuned() -> list[str]:
     for (env_id, variant), group in groups.items():
         by_seed[(env_id, variant)] = {row["seed"]: row["train_average_return"] for row in group}
     lines += ["", "Paired on common seeds (mean difference, 95% percentile-bootstrap interval over seeds):", ""]
-    pairs = [("original", "flexible"), ("ppo", "flexible"), ("flexible", "flexible_lr_decay"), ("ppo", "flexible_lr_decay")]
+    pairs = [("original", "flexible"), ("ppo", "flexible"), ("flexible_constant_lr", "flexible")]
     pairs += [("ppo", "one_option"), ("one_option", "flexible")]
     for env_id in PAPER_EPISODES:
         for base, other in pairs:

@@ -85,8 +85,8 @@ def variants(suite: str) -> dict[str, dict]:
             "original": dict(algo="option_critic", flexible=None, params={}),
             "flexible": dict(algo="option_critic", flexible=ENTRY, params={}),
             "one_option": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1}),
-            # one change: the entry's learning rate decayed linearly to 0 over n_timesteps (the zoo's lin_<value>)
-            "flexible_lr_decay": dict(algo="option_critic", flexible=ENTRY, params={}, lr_schedule="linear"),
+            # the entry with its learning rate held constant at its initial value (CartPole: the study's trial as is)
+            "flexible_constant_lr": dict(algo="option_critic", flexible=ENTRY, params={}, lr_schedule="constant"),
         }
     if suite == "steps":
         return {
@@ -237,10 +237,10 @@ class Run:
             # The study ran on the default entries while they were the paper's; the paper file keeps them so, now that
             # the default CartPole and LunarLander entries are tuned
             self.spec["conf"] = PAPER_CONF
-        if self.spec.get("lr_schedule") == "linear":
+        if self.spec.get("lr_schedule") == "constant":
             rate = entry_of(env_id, self.spec.get("conf"))["learning_rate"]
             rate = float(rate.split("_")[1]) if isinstance(rate, str) else float(rate)
-            self.spec["params"] = {**self.spec["params"], "learning_rate": f"lin_{rate!r}"}
+            self.spec["params"] = {**self.spec["params"], "learning_rate": rate}
         self.deliberation_kwargs = None  # the flexible cost's arguments, recorded in the result file
         if self.spec["flexible"] == ENTRY:
             self.deliberation_kwargs = entry_deliberation_kwargs(env_id, self.spec.get("conf"))

@@ -20,12 +20,15 @@
 # CartPole-v1 --study oc-cartpole-v1 --trials 120 -n 30000 -params n_envs:8`, stopped after 72), 30k steps a trial,
 # objective the deterministic evaluation (10 episodes) at its end; trial 19 evaluated 500 at 10k, 20k and 30k steps (the
 # first of the 12 trials that did: ties go to the lower trial number, benchmarks/tune.py). The paper's entry (lr 1e-4,
-# 1 env, 2048-step rollouts) is in option_critic_paper.yml.
+# 1 env, 2048-step rollouts) is in option_critic_paper.yml. One change from the trial: the learning rate decays linearly
+# to 0 (lin_), as the zoo's PPO entry does. With the trial's constant rate, the paper's protocol (1700 episodes, seeds
+# 0 and 1) collapsed after ~700 episodes: average training return 355.4 / 440.5, final evaluation 9.4 / 500; decayed,
+# 459.1 / 467.6 and 500 / 500 (benchmarks/zoo_suite.py --suite table1_tuned, variants flexible_constant_lr, flexible).
 CartPole-v1:
   n_envs: 8
   n_timesteps: !!float 8.5e5
   policy: 'MlpPolicy'
-  learning_rate: 0.0015344944467203187
+  learning_rate: lin_0.0015344944467203187
   n_steps: 32
   batch_size: 64
   n_epochs: 20

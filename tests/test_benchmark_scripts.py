@@ -106,6 +106,34 @@ def test_table1_ppo_gets_the_option_critic_rollout_on_lunarlander(tmp_path):
         assert zoo_suite.Run("table1", env_id, variant, 0, 1000, tmp_path, tmp_path).spec["params"] == {}
 
 
+def test_tuned_suites_use_the_entry_as_shipped(tmp_path):
+    import yaml
+
+    zoo_suite = _module("zoo_suite")
+    entry = yaml.safe_load((ROOT / "hyperparams" / "option_critic.yml").read_text())["CartPole-v1"]
+    shipped = entry["callback"][0]["sb3_options.DeliberationCostCallback"]
+    flexible = zoo_suite.Run("table1_tuned", "CartPole-v1", "flexible", 0, 1000, tmp_path, tmp_path)
+    assert flexible.spec["params"] == {} and flexible.deliberation_kwargs == shipped
+    assert flexible.callbacks(tmp_path / "e.csv", 1700)[0] == {"sb3_options.DeliberationCostCallback": shipped}
+    assert (flexible.steps, flexible.episodes) == (1700 * 500, 1700)  # the paper's protocol
+    one = zoo_suite.Run("table1_tuned", "CartPole-v1", "one_option", 0, 1000, tmp_path, tmp_path)
+    assert one.spec["params"] == {"num_options": 1} and one.deliberation_kwargs == shipped
+    original = zoo_suite.Run("table1_tuned", "CartPole-v1", "original", 0, 1000, tmp_path, tmp_path)
+    assert original.deliberation_kwargs is None
+    assert not any("DeliberationCostCallback" in str(c) for c in original.callbacks(tmp_path / "e.csv", 10))
+    constant = zoo_suite.Run("table1_tuned", "CartPole-v1", "flexible_constant_lr", 0, 1000, tmp_path, tmp_path)
+    initial = float(str(entry["learning_rate"]).removeprefix("lin_"))
+    assert constant.spec["params"] == {"learning_rate": initial}
+    steps = zoo_suite.Run("steps", "CartPole-v1", "ppo", 0, 1000, tmp_path, tmp_path)
+    assert (steps.steps, steps.episodes) == (150_000, None) and steps.spec["algo"] == "ppo"
+    # The paper-protocol and sensitivity runs keep the paper file's entries, whatever the default file says
+    assert (
+        zoo_suite.Run("sensitivity", "CartPole-v1", "fixed_1", 0, 1, tmp_path, tmp_path).spec["conf"]
+        == "option_critic_paper.yml"
+    )
+    assert zoo_suite.entry_deliberation_kwargs("LunarLander-v3", "option_critic_paper.yml") == {}
+
+
 def test_zoo_entry_as_constructor_arguments():
     zoo_entry = _module("zoo_entry")
     kwargs, n_envs, normalize, env_kwargs = zoo_entry.hyperparameters("Ant-v5")
