@@ -76,3 +76,32 @@ def test_minibatch_larger_than_the_rollout_warns_and_trains():
         model = OptionCritic("MlpPolicy", env, n_steps=5, seed=0)  # batch_size 64 > 2 * 5, as PPO(n_steps=5)
     model.learn(20)
     assert model._n_updates == 2 * model.n_epochs  # one (whole-rollout) mini-batch per epoch, two rollouts
+
+
+def test_intra_option_distribution_matches_torch_distributions():
+    from torch.distributions import Categorical, Normal
+
+    from sb3_options.option_critic.policies import IntraOptionDistribution
+
+    generator = th.Generator().manual_seed(0)
+    logits = th.randn(6, 5, generator=generator)
+    ours, reference = IntraOptionDistribution(logits), Categorical(logits=logits)
+    actions = th.randint(0, 5, (6,), generator=generator)
+    assert th.allclose(ours.log_prob(actions), reference.log_prob(actions), atol=1e-6)
+    assert th.allclose(ours.entropy(), reference.entropy(), atol=1e-6)
+    assert th.equal(ours.mode(), logits.argmax(dim=-1))
+    th.manual_seed(0)
+    draws = IntraOptionDistribution(logits[:1].expand(20_000, 5)).sample()
+    frequencies = th.bincount(draws, minlength=5).float() / draws.numel()
+    assert th.allclose(frequencies, reference.probs[0], atol=0.015)  # ~4 standard errors at 20k draws
+
+    means, log_std = th.randn(6, 3, generator=generator), th.randn(6, 3, generator=generator) * 0.5
+    ours, reference = IntraOptionDistribution(means, log_std), Normal(means, log_std.exp())
+    actions = th.randn(6, 3, generator=generator)
+    assert th.allclose(ours.log_prob(actions), reference.log_prob(actions).sum(dim=-1), atol=1e-5)
+    assert th.allclose(ours.entropy(), reference.entropy().sum(dim=-1), atol=1e-5)
+    assert th.equal(ours.mode(), means)
+    th.manual_seed(0)
+    samples = IntraOptionDistribution(means[:1].expand(20_000, 3), log_std[:1].expand(20_000, 3)).sample()
+    assert th.allclose(samples.mean(dim=0), means[0], atol=4 * log_std[0].exp().max().item() / 141)
+    assert th.allclose(samples.std(dim=0), log_std[0].exp(), rtol=0.03)
