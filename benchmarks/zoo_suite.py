@@ -66,8 +66,8 @@ MAX_EPISODE_STEPS = {"CartPole-v1": 500, "LunarLander-v3": 1000, "FourRooms-v0":
 MATCHED_ROLLOUT = {("ppo", "LunarLander-v3")}
 ENTRY = "entry"  # variants(): the flexible cost as the hyperparameter file's entry configures it
 DONE = "steps.txt"  # written when an attempt's zoo process returned normally: the steps it trained
-# Sensitivity variants that are the very runs of Table 1 (the default and the paper's CartPole entries agree,
-# tests/test_zoo.py; the same budget, cost and callbacks): trained and stored once, under table1.
+# Sensitivity variants that are the very runs of Table 1 (both run the paper file's CartPole entry, with the same
+# budget, cost and callbacks): trained and stored once, under table1.
 TABLE1_TWINS = {("CartPole-v1", "fixed_0"): "original", ("CartPole-v1", "flexible_duration"): "flexible"}
 
 
