@@ -29,8 +29,8 @@ pytestmark = pytest.mark.filterwarnings("ignore:builtin type .* has no __module_
 
 REPO = Path(__file__).resolve().parents[1]
 PTH_FILE = REPO / "sb3_options_zoo.pth"
-# Small rollouts, one thread: every run below takes a few seconds on 2 shared cores.
-SMALL = ["--num-threads", "1", "--seed", "0", "-params", "n_steps:64", "batch_size:32", "n_epochs:2"]
+# One env, small rollouts, one thread: every run below takes a few seconds on 2 shared cores.
+SMALL = ["--num-threads", "1", "--seed", "0", "-params", "n_envs:1", "n_steps:64", "batch_size:32", "n_epochs:2"]
 PAPER = {  # Section 5.1: learning rate, episodes x maximum episode length
     "CartPole-v1": (1e-4, 1700 * 500),
     "LunarLander-v3": (7e-4, 2000 * 1000),
