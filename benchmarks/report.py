@@ -233,10 +233,16 @@ def mujoco_tuning_table() -> list[str]:
     return [*lines, ""]
 
 
-def table1() -> list[str]:
-    by_seed = {}  # (env, variant) -> {seed: average training return}; one result file per seed
-    for row in zoo_rows("table1") + mujoco_rows():
+def _returns_by_seed(rows: list[dict]) -> dict[tuple, dict]:
+    """(env, variant) -> {seed: average training return}; one result file per seed."""
+    by_seed: dict[tuple, dict] = {}
+    for row in rows:
         by_seed.setdefault((row["env"], row["variant"]), {})[row["seed"]] = row["train_average_return"]
+    return by_seed
+
+
+def table1() -> list[str]:
+    by_seed = _returns_by_seed(zoo_rows("table1") + mujoco_rows())
     if not any(variant in ("original", "flexible") for _, variant in by_seed):
         return []
     lines = [
@@ -346,9 +352,7 @@ def table1_tuned() -> list[str]:
                 f"| {env_id} | {label} | {_mean_std([row['train_average_return'] for row in group])} "
                 f"| {np.mean(returns):.1f} (min {np.min(returns):.1f}) | " + " | ".join(structure) + " |"
             )
-    by_seed: dict[tuple, dict] = {}
-    for (env_id, variant), group in groups.items():
-        by_seed[(env_id, variant)] = {row["seed"]: row["train_average_return"] for row in group}
+    by_seed = _returns_by_seed(rows)
     lines += ["", "Paired on common seeds (mean difference, 95% percentile-bootstrap interval over seeds):", ""]
     pairs = [("original", "flexible"), ("ppo", "flexible"), ("flexible_constant_lr", "flexible")]
     pairs += [("ppo", "one_option"), ("one_option", "flexible")]
@@ -380,9 +384,7 @@ def steps_table() -> list[str]:
         cells = [f"{r['train_average_return']:.1f}" if r else "-" for r in (oc, ppo)]
         cells += [f"{r['eval_mean']:.1f}" if r else "-" for r in (oc, ppo)]
         lines.append(f"| {env_id} | {seed} | " + " | ".join(cells) + " |")
-    by_seed: dict[tuple, dict] = {}
-    for row in rows:
-        by_seed.setdefault((row["env"], row["variant"]), {})[row["seed"]] = row["train_average_return"]
+    by_seed = _returns_by_seed(rows)
     lines += [""]
     for env_id in STEP_BUDGETS:
         line = _paired(env_id, by_seed, "ppo", "flexible")
