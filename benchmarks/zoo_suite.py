@@ -31,6 +31,7 @@ switches). ``python benchmarks/report.py`` turns them into the tables and figure
 """
 
 import argparse
+import ast
 import csv
 import json
 import os
@@ -56,7 +57,9 @@ SENSITIVITY_STEPS = {"LunarLander-v3": 300_000}
 SENSITIVITY_EPISODES = {"CartPole-v1": 1700, "FourRooms-v0": 2000}
 SENSITIVITY_ENVS = ("CartPole-v1", "LunarLander-v3", "FourRooms-v0")
 STEP_BUDGETS = {"CartPole-v1": 150_000, "LunarLander-v3": 300_000}  # suite "steps"
-SUITES = ("table1", "table1_tuned", "steps", "sensitivity")
+SUITES = ("table1", "table1_tuned", "steps", "sensitivity", "options")
+OPTIONS_ENVS = ("FourRooms-v0",)  # suite "options": the option structure of the default entry, variant by variant
+RECOVERY_WINDOW, RECOVERY_SLACK = 50, 1.25  # Four-Rooms recovery after the goal moves (Run.four_rooms_structure)
 FIXED_COSTS = (0.0, 0.001, 0.01, 0.1, 1.0)
 KAPPA_RULES = ("duration", "reselect", "literal")
 PAPER_CONF = "option_critic_paper.yml"  # the paper's protocol, shipped with sb3-options (-conf takes its bare name)
@@ -93,6 +96,11 @@ def variants(suite: str) -> dict[str, dict]:
             "flexible": dict(algo="option_critic", flexible=ENTRY, params={}),
             "ppo": dict(algo="ppo", flexible=None, params={}),
         }
+    if suite == "options":  # candidates against the option collapse join here, one change each
+        return {
+            "original": dict(algo="option_critic", flexible=None, params={}),
+            "flexible": dict(algo="option_critic", flexible=ENTRY, params={}),
+        }
     table = {
         f"fixed_{cost:g}": dict(algo="option_critic", flexible=None, params={"deliberation_cost": cost})
         for cost in FIXED_COSTS
@@ -105,7 +113,7 @@ def budget(suite: str, env_id: str) -> tuple[int, int | None]:
     """(steps passed as -n, episodes or None)."""
     if suite == "steps":
         return STEP_BUDGETS[env_id], None
-    episodes = PAPER_EPISODES.get(env_id) if suite.startswith("table1") else SENSITIVITY_EPISODES.get(env_id)
+    episodes = PAPER_EPISODES.get(env_id) if suite.startswith("table1") else SENSITIVITY_EPISODES.get(env_id)  # options too
     if episodes is not None:
         return episodes * MAX_EPISODE_STEPS[env_id], episodes
     return SENSITIVITY_STEPS[env_id], None
@@ -180,6 +188,8 @@ def read_recorder(path: Path) -> list[dict]:
                 "return": float(r["return"]),
                 "length": int(r["length"]),
                 "switches": int(r["switches"]),
+                # the goal of Four-Rooms, which moves during training (recorders since the goal column)
+                "goal": ast.literal_eval(r["goal"]) if r.get("goal") else None,
                 # steps in each option (recorders since the option-structure columns; absent in older files)
                 "option_steps": [int(r[key]) for key in sorted((k for k in r if k.startswith("option_")), key=_option_index)],
             }
@@ -320,7 +330,10 @@ class Run:
         if self.deliberation_kwargs is not None:
             callbacks.append({"sb3_options.DeliberationCostCallback": self.deliberation_kwargs})
         if self.spec["algo"] == "option_critic":
-            callbacks.append({"sb3_options.OptionEpisodeRecorder": {"csv_path": str(episodes_csv)}})
+            recorder = {"csv_path": str(episodes_csv)}
+            if self.env_id == "FourRooms-v0":
+                recorder["info_keys"] = ["goal"]
+            callbacks.append({"sb3_options.OptionEpisodeRecorder": recorder})
         if remaining_episodes is not None:
             # SB3's StopTrainingOnMaxEpisodes counts episodes per env; the extra episodes of the last step are dropped
             n_envs = zoo_n_envs(self.spec["algo"], self.env_id, self.spec.get("conf"), self.spec["params"])
@@ -370,12 +383,24 @@ class Run:
         if self.episodes is not None:
             episodes = episodes[: self.episodes]  # several envs can end episodes in the step that reaches the budget
         model = load(self.spec["algo"], checkpoint)
-        env = make_vec_env(self.env_id, n_envs=1, seed=10_000 + self.seed)
+        env_kwargs = None
+        final_goal = episodes[-1].get("goal") if episodes else None
+        if final_goal is not None:  # Four-Rooms: evaluated on the goal training ended with, which no longer moves
+            env_kwargs = {**entry_of(self.env_id, self.spec.get("conf")).get("env_kwargs", {})}
+            env_kwargs.update(goal=final_goal, goal_change_episodes=None)
+        env = make_vec_env(self.env_id, n_envs=1, seed=10_000 + self.seed, env_kwargs=env_kwargs)
         eval_option_steps = np.zeros(getattr(model, "num_options", 1), dtype=np.int64)
+        options_per_episode: list[int] = []
+        episode_options: set[int] = set()
 
-        def count_options(local_vars: dict, _) -> None:  # the state predict returned: each env's option
+        def count_options(local_vars: dict, _) -> None:  # the state predict returned: each env's option (one env)
             if self.spec["algo"] == "option_critic":
-                eval_option_steps[int(local_vars["states"][local_vars["i"]])] += 1
+                option = int(local_vars["states"][local_vars["i"]])
+                eval_option_steps[option] += 1
+                episode_options.add(option)
+                if local_vars["done"]:
+                    options_per_episode.append(len(episode_options))
+                    episode_options.clear()
 
         returns, lengths = evaluate_policy(
             model, env, n_eval_episodes=n_episodes, deterministic=True, return_episode_rewards=True, callback=count_options
@@ -413,7 +438,7 @@ class Run:
                 result[f"{where}_option_shares"] = [round(share, 4) for share in structure["shares"]]
                 result[f"{where}_option_entropy"] = round(structure["entropy"], 4)
                 result[f"{where}_live_options"] = structure["live_options"]
-        if self.suite in ("table1_tuned", "steps"):  # the entry changes with the studies: keep the one this run used
+        if self.suite in ("table1_tuned", "steps", "options"):  # the entry changes: keep the one this run used
             result["deliberation_kwargs"] = self.deliberation_kwargs
             if self.spec["algo"] == "option_critic":
                 result["entry"] = {key: repr(value) for key, value in entry_of(self.env_id, self.spec.get("conf")).items()}
@@ -426,8 +451,59 @@ class Run:
             lengths_train = [row["length"] for row in episodes]
             result["train_steps_before_change"] = float(np.mean(lengths_train[900:1000]))
             result["train_steps_end"] = float(np.mean(lengths_train[-100:]))
+            if final_goal is not None and self.spec["algo"] == "option_critic":
+                result["eval_options_per_episode"] = float(np.mean(options_per_episode))
+                result.update(self.four_rooms_structure(model, env.envs[0].unwrapped, episodes, eval_option_steps))
         self.result_path.write_text(json.dumps(result, indent=2) + "\n")
         print(json.dumps({k: v for k, v in result.items() if not isinstance(v, (list, dict))}), flush=True)
+
+    @staticmethod
+    def four_rooms_structure(model, four_rooms, episodes: list[dict], eval_option_steps: np.ndarray) -> dict:
+        """
+        Figure 2's quantities for one Four-Rooms run: where the options terminate (the map of each, and how much more
+        the options live in evaluation terminate at the doorways than elsewhere, the goal left out), one greedy
+        trajectory, and how many episodes training took to recover after the goal moved: from the change, episodes
+        until the mean steps to goal over the next RECOVERY_WINDOW episodes, relative to the optimum for the new
+        goal, is back within RECOVERY_SLACK of what it was over the 100 episodes before the change (relative to the
+        optimum for the old goal). None when it never gets back.
+        """
+        import gymnasium as gym
+
+        from sb3_options.common.statistics import LIVE_SHARE
+        from sb3_options.plots.option_maps import (
+            bottleneck_termination_ratio,
+            rollout_option_trajectory,
+            termination_maps_from_model,
+        )
+
+        goal = tuple(four_rooms.goal)
+        maps = termination_maps_from_model(model, four_rooms)
+        shares = eval_option_steps / max(eval_option_steps.sum(), 1)
+        live = [k for k, share in enumerate(shares) if share >= LIVE_SHARE]
+        trajectory = rollout_option_trajectory(
+            model, gym.make("FourRooms-v0", goal=goal, goal_change_episodes=None), deterministic=True, seed=0
+        )
+        structure = {
+            "eval_goal": list(goal),
+            "doorway_termination_ratio": bottleneck_termination_ratio(maps, four_rooms.doorways, live, exclude=[goal]),
+            "doorway_termination_ratio_all": bottleneck_termination_ratio(maps, four_rooms.doorways, exclude=[goal]),
+            "termination_maps": [[[None if np.isnan(p) else round(float(p), 4) for p in row] for row in m] for m in maps],
+            "greedy_trajectory": [[int(cell[0]), int(cell[1]), int(option)] for cell, option in trajectory],
+        }
+        goals = [tuple(row["goal"]) for row in episodes]
+        change = next((i for i, g in enumerate(goals) if g != goals[0]), None)
+        if change is not None and change >= 100:
+            lengths = np.array([row["length"] for row in episodes], dtype=float)
+            before = lengths[change - 100 : change].mean() / four_rooms.optimal_expected_steps(goal=goals[0])
+            optimum_after = four_rooms.optimal_expected_steps(goal=goals[change])
+            recovered = [
+                e - change
+                for e in range(change, len(lengths) - RECOVERY_WINDOW + 1)
+                if lengths[e : e + RECOVERY_WINDOW].mean() / optimum_after <= RECOVERY_SLACK * before
+            ]
+            structure["goal_change_episode"] = change
+            structure["train_recovery_episodes"] = recovered[0] if recovered else None
+        return structure
 
 
 def main() -> None:
@@ -447,7 +523,7 @@ def main() -> None:
     warnings.filterwarnings("ignore", category=DeprecationWarning)
     if args.list:
         for suite in SUITES:
-            for env_id in SENSITIVITY_ENVS if suite == "sensitivity" else PAPER_EPISODES:
+            for env_id in {"sensitivity": SENSITIVITY_ENVS, "options": OPTIONS_ENVS}.get(suite, PAPER_EPISODES):
                 steps, episodes = budget(suite, env_id)
                 limit = f"{episodes} episodes" if episodes else f"{steps} steps"
                 print(f"{suite:12s} {env_id:15s} {limit:15s} {' '.join(variants(suite))}")
@@ -459,8 +535,10 @@ def main() -> None:
     unknown = sorted(set(names) - set(variants(args.suite)))
     if unknown:
         parser.error(f"--variants: unknown {unknown} for suite {args.suite}; accepted: {list(variants(args.suite))}")
-    if args.suite != "sensitivity" and args.env not in PAPER_EPISODES:
-        parser.error(f"--env: suite table1 covers {list(PAPER_EPISODES)} (MuJoCo: benchmarks/mujoco_1m.py)")
+    if args.suite == "options" and args.env not in OPTIONS_ENVS:
+        parser.error(f"--env: suite options covers {list(OPTIONS_ENVS)}")
+    if args.suite not in ("sensitivity", "options") and args.env not in PAPER_EPISODES:
+        parser.error(f"--env: suite {args.suite} covers {list(PAPER_EPISODES)} (MuJoCo: benchmarks/mujoco_1m.py)")
     for seed in args.seeds:
         for variant in names:
             suite, trained = trained_as(args.suite, args.env, variant)

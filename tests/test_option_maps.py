@@ -7,6 +7,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from sb3_options.envs import DEFAULT_GOAL, FourRoomsEnv, register_envs  # noqa: E402
 from sb3_options.plots import (  # noqa: E402
+    bottleneck_termination_ratio,
     plot_option_trajectory,
     plot_termination_maps,
     rollout_option_trajectory,
@@ -178,3 +179,32 @@ def test_plot_option_trajectory_bad_input():
         plot_option_trajectory([], env.wall_mask)
     with pytest.raises(ValueError, match="options"):
         plot_option_trajectory([((1, 1), 3), ((1, 2), 3)], env.wall_mask, num_options=2)
+
+
+def test_doorways_are_the_four_bottlenecks():
+    env = FourRoomsEnv()
+    assert env.doorways == [(3, 6), (6, 2), (7, 9), (10, 6)]
+    assert DEFAULT_GOAL in env.doorways
+
+
+def test_bottleneck_termination_ratio():
+    env = FourRoomsEnv()
+    maps = np.where(env.wall_mask, np.nan, 0.1)[None].repeat(3, axis=0)
+    for row, col in env.doorways:
+        maps[0, row, col] = 0.5
+    maps[2] = np.where(env.wall_mask, np.nan, 0.0)
+    maps[2, 1, 1] = 0.2  # terminates at one room cell only
+    assert bottleneck_termination_ratio(maps, env.doorways, options=[0]) == pytest.approx(5.0)
+    assert bottleneck_termination_ratio(maps, env.doorways, options=[1]) == pytest.approx(1.0)
+    assert bottleneck_termination_ratio(maps, env.doorways, options=[0, 1]) == pytest.approx(3.0)
+    # The goal is left out of both means
+    assert bottleneck_termination_ratio(maps, env.doorways, options=[0], exclude=[DEFAULT_GOAL]) == pytest.approx(5.0)
+    assert bottleneck_termination_ratio(maps, env.doorways, options=[2]) == 0.0
+    maps[2, 1, 1] = 0.0
+    assert np.isnan(bottleneck_termination_ratio(maps, env.doorways, options=[2]))
+    maps[2, 3, 6] = 0.3
+    assert bottleneck_termination_ratio(maps, env.doorways, options=[2]) == float("inf")
+    with pytest.raises(ValueError, match="options must be"):
+        bottleneck_termination_ratio(maps, env.doorways, options=[3])
+    with pytest.raises(ValueError, match="bottlenecks must hold"):
+        bottleneck_termination_ratio(maps, [DEFAULT_GOAL], exclude=[DEFAULT_GOAL])

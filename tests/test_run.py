@@ -137,6 +137,21 @@ def test_episode_recorder_counts_switches(tmp_path):
     assert all(line.count(",") == 4 for line in old.read_text().splitlines())
 
 
+def test_episode_recorder_info_keys(tmp_path):
+    from sb3_options import OptionEpisodeRecorder
+
+    env = make_vec_env("FourRooms-v0", n_envs=1, seed=0, env_kwargs=dict(goal_change_episodes=2))
+    recorder = OptionEpisodeRecorder(tmp_path / "episodes.csv", info_keys=["goal", "absent"])
+    model = OptionCritic("MlpPolicy", env, seed=0, **SMALL)
+    model.learn(3000, callback=recorder)
+    goals = [row["goal"] for row in recorder.episodes]
+    assert len(goals) >= 3 and goals[:2] == [(7, 9), (7, 9)] and goals[2] != (7, 9)  # the goal moved after 2 episodes
+    assert all(row["absent"] is None for row in recorder.episodes)
+    assert (tmp_path / "episodes.csv").read_text().splitlines()[0].endswith(",option_2,goal,absent")
+    with pytest.raises(ValueError, match="info_keys must be strings other than"):
+        OptionEpisodeRecorder(info_keys=["return"])
+
+
 def test_option_structure():
     from sb3_options.common.statistics import option_structure
 

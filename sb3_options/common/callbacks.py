@@ -1,6 +1,7 @@
 """DeliberationCostCallback: attaches the flexible deliberation cost to an OptionCritic and logs it."""
 
 import csv
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -95,14 +96,20 @@ class OptionEpisodeRecorder(BaseCallback):
     columns (a resumed run appends to it).
 
     :param csv_path: Where to append the rows as CSV as they come (optional); the rows are also kept in ``episodes``
+    :param info_keys: Keys of the env's ``info`` at the episode's last step to record as extra columns (for example
+        ``("goal",)`` on Four-Rooms, whose goal moves during training); a missing key records ``None``
     :param verbose: Verbosity level
     """
 
     FIELDS = ("timestep", "env", "return", "length", "switches")
 
-    def __init__(self, csv_path: str | Path | None = None, verbose: int = 0):
+    def __init__(self, csv_path: str | Path | None = None, info_keys: Sequence[str] = (), verbose: int = 0):
         super().__init__(verbose)
         self.csv_path = None if csv_path is None else Path(csv_path)
+        self.info_keys = tuple(info_keys)
+        clashes = set(self.info_keys) & set(self.FIELDS)
+        if clashes or not all(isinstance(key, str) for key in self.info_keys):
+            raise ValueError(f"info_keys must be strings other than {self.FIELDS}, got {info_keys!r}")
         self.episodes: list[dict[str, float]] = []
 
     def _init_callback(self) -> None:
@@ -110,7 +117,7 @@ class OptionEpisodeRecorder(BaseCallback):
 
         if not isinstance(self.model, OptionCritic):
             raise TypeError(f"OptionEpisodeRecorder needs an OptionCritic model, got {type(self.model).__name__}")
-        self.fields = [*self.FIELDS, *(f"option_{k}" for k in range(self.model.num_options))]
+        self.fields = [*self.FIELDS, *(f"option_{k}" for k in range(self.model.num_options)), *self.info_keys]
         if self.csv_path is not None and self.csv_path.exists():
             with self.csv_path.open() as file:
                 self.fields = next(csv.reader(file), self.fields)
@@ -134,6 +141,7 @@ class OptionEpisodeRecorder(BaseCallback):
                         "length": int(episode["l"]),
                         "switches": int(stats.current_switches[idx]),
                         **{f"option_{k}": int(n) for k, n in enumerate(stats.current_option_steps[idx])},
+                        **{key: info.get(key) for key in self.info_keys},
                     }
                 )
         if rows:

@@ -71,6 +71,21 @@ def parse_layout(layout: str) -> np.ndarray:
     return np.array([[char == "w" for char in row] for row in rows], dtype=bool)
 
 
+def bottleneck_cells(wall_mask: np.ndarray) -> list[tuple[int, int]]:
+    """
+    The one-cell passages of a grid: free cells walled on both sides along one axis (in Four-Rooms, the four doorways).
+
+    :param wall_mask: Boolean array (H, W), True on walls; the border must be walls.
+    :return: The cells ``(row, col)`` in row-major order.
+    """
+    walls = np.asarray(wall_mask, dtype=bool)
+    cells = []
+    for row, col in np.argwhere(~walls):
+        if (walls[row - 1, col] and walls[row + 1, col]) or (walls[row, col - 1] and walls[row, col + 1]):
+            cells.append((int(row), int(col)))
+    return cells
+
+
 def _move(wall_mask: np.ndarray, cell: tuple[int, int], action: int) -> tuple[int, int]:
     """Deterministic effect of one move; bumping into a wall (or the grid edge) is a no-op."""
     row, col = cell[0] + int(ACTION_DELTAS[action][0]), cell[1] + int(ACTION_DELTAS[action][1])
@@ -233,6 +248,8 @@ class FourRoomsEnv(gym.Env):
         self.free_cells: list[tuple[int, int]] = [tuple(int(x) for x in cell) for cell in np.argwhere(~self.wall_mask)]
         assert len(self.free_cells) == NUM_FREE_CELLS, f"expected {NUM_FREE_CELLS} free cells, got {len(self.free_cells)}"
         self._cell_index = {cell: i for i, cell in enumerate(self.free_cells)}
+        #: The four doorways, the bottlenecks where options are expected to end (Figure 2 of the paper)
+        self.doorways = bottleneck_cells(self.wall_mask)
 
         if observation_type not in OBSERVATION_TYPES:
             raise ValueError(f"observation_type must be one of {OBSERVATION_TYPES}, got {observation_type!r}")

@@ -1,6 +1,7 @@
 """Plotting helpers (need matplotlib: ``pip install sb3-options[plots]``)."""
 
 from sb3_options.plots.option_maps import (
+    bottleneck_termination_ratio,
     plot_option_trajectory,
     plot_termination_maps,
     rollout_option_trajectory,
@@ -8,6 +9,7 @@ from sb3_options.plots.option_maps import (
 )
 
 __all__ = [
+    "bottleneck_termination_ratio",
     "plot_option_trajectory",
     "plot_termination_maps",
     "rollout_option_trajectory",

@@ -91,6 +91,46 @@ def termination_maps_from_model(model: Any, env: Any) -> np.ndarray:
     return maps
 
 
+def bottleneck_termination_ratio(
+    termination_maps: np.ndarray,
+    bottlenecks: Sequence[tuple[int, int]],
+    options: Sequence[int] | None = None,
+    exclude: Sequence[tuple[int, int]] = (),
+) -> float:
+    """
+    How much more the options terminate at the bottleneck cells than elsewhere: the mean termination probability of
+    ``options`` over the bottlenecks divided by their mean over the other free cells (the paper's Figure 2 claim is
+    that options end at the doorways of Four-Rooms).
+
+    :param termination_maps: Array (num_options, H, W), NaN on walls (see ``termination_maps_from_model``)
+    :param bottlenecks: The bottleneck cells (row, col), e.g. ``FourRoomsEnv().doorways``
+    :param options: The options to pool (e.g. the live ones); all when None
+    :param exclude: Cells left out of both means (the goal, where the episode ends and no termination is learned)
+    :return: The ratio; ``inf`` when the options never terminate elsewhere but do at the bottlenecks, NaN when
+        they terminate nowhere
+    """
+    maps = np.asarray(termination_maps, dtype=float)
+    if maps.ndim != 3:
+        raise ValueError(f"termination_maps must have shape (num_options, H, W), got {maps.shape}")
+    options = list(range(maps.shape[0])) if options is None else [int(k) for k in options]
+    if not options or not all(0 <= k < maps.shape[0] for k in options):
+        raise ValueError(f"options must be a non-empty list of indices in [0, {maps.shape[0]}), got {options}")
+    at_bottleneck = np.zeros(maps.shape[1:], dtype=bool)
+    for row, col in bottlenecks:
+        at_bottleneck[row, col] = True
+    kept = ~np.isnan(maps[0])
+    for row, col in exclude:
+        kept[row, col] = False
+    if not (at_bottleneck & kept).any() or not (~at_bottleneck & kept).any():
+        raise ValueError("bottlenecks must hold at least one free cell that is not excluded, and not every free cell")
+    selected = maps[options]
+    inside = float(selected[:, at_bottleneck & kept].mean())
+    outside = float(selected[:, ~at_bottleneck & kept].mean())
+    if outside == 0.0:
+        return float("inf") if inside > 0.0 else float("nan")
+    return inside / outside
+
+
 def plot_termination_maps(
     termination_probs: np.ndarray,
     wall_mask: np.ndarray,
