@@ -4,7 +4,8 @@ The paper's figures from the committed raw results (no training), written to ben
 - ``figure3_discrete.png``: training return per episode, CartPole-v1 and LunarLander-v3 (suite table1);
 - ``figure4_mujoco.png``: training return against timesteps, Ant-v5 and HalfCheetah-v5 (benchmarks/mujoco_1m.py);
 - ``figure5_switches.png``: option changes per training episode, LunarLander-v3 and HalfCheetah-v5;
-- ``sensitivity.png``: score and mean option duration against the deliberation cost (suite sensitivity).
+- ``sensitivity.png``: score and mean option duration against the deliberation cost (suite sensitivity);
+- ``figure2_four_rooms.png``: where the options end on Four-Rooms, every seed of each variant (suite options).
 
 Curves: mean over seeds with a 95% bootstrap band of the mean (none with one seed). Only finished runs (their JSON
 exists) are drawn.
@@ -176,11 +177,62 @@ def sensitivity(results: Path, out: Path) -> Path | None:
     return save(fig, out / "sensitivity.png")
 
 
+def figure2(results: Path, out: Path) -> Path | None:
+    """
+    One panel per (variant, seed): the mean termination probability of the options live in evaluation, cell by cell,
+    with the greedy trajectory drawn in the colour of its option, the goal, and the run's doorway ratio. Options are
+    numbered arbitrarily in each run, so the live options are pooled rather than matched across seeds.
+    """
+    from matplotlib.colors import ListedColormap
+
+    from sb3_options.envs.four_rooms import FourRoomsEnv
+
+    rows = [row for row in suite_results(results / "zoo", "options", "FourRooms-v0") if "termination_maps" in row]
+    if not rows:
+        return None
+    variants = sorted({row["variant"] for row in rows}, key=lambda v: (v != "original", v))
+    seeds = sorted({row["seed"] for row in rows})
+    wall_mask = FourRoomsEnv().wall_mask
+    fig, axes = plt.subplots(len(variants), len(seeds), figsize=(1.9 * len(seeds), 2.2 * len(variants)), squeeze=False)
+    image = None
+    option_colors = plt.get_cmap("tab10")
+    for i, variant in enumerate(variants):
+        by_seed = {row["seed"]: row for row in rows if row["variant"] == variant}
+        for j, seed in enumerate(seeds):
+            ax = axes[i, j]
+            ax.set_xticks([])
+            ax.set_yticks([])
+            row = by_seed.get(seed)
+            if row is None:
+                ax.set_visible(False)
+                continue
+            maps = np.array([[[np.nan if p is None else p for p in line] for line in m] for m in row["termination_maps"]])
+            shares = np.array(row["eval_option_shares"])
+            live = [k for k, share in enumerate(shares) if share >= 0.1] or [int(shares.argmax())]
+            image = ax.imshow(maps[live].mean(axis=0), cmap="Blues", vmin=0.0, vmax=1.0, interpolation="nearest")
+            ax.imshow(np.ma.masked_where(~wall_mask, wall_mask), cmap=ListedColormap(["gold"]), interpolation="nearest")
+            path = np.array(row["greedy_trajectory"])
+            for (r0, c0, k), (r1, c1, _) in zip(path[:-1], path[1:], strict=True):
+                ax.plot([c0, c1], [r0, r1], color=option_colors(k % 10), linewidth=1.5)
+            ax.scatter([row["eval_goal"][1]], [row["eval_goal"][0]], marker="*", color="red", s=40, zorder=3)
+            ratio = row["doorway_termination_ratio"]
+            ax.set_title(f"seed {seed}: {len(live)} live, x{ratio:.1f}", fontsize=7)
+            if j == 0:
+                ax.set_ylabel(variant)
+    title = "Four-Rooms: mean termination probability of the live options (x: doorway ratio), greedy path by option"
+    fig.suptitle(title, fontsize=9)
+    if image is not None:
+        fig.colorbar(image, ax=axes, shrink=0.6, label="termination probability")
+    fig.savefig(out / "figure2_four_rooms.png", dpi=110)
+    plt.close(fig)
+    return out / "figure2_four_rooms.png"
+
+
 def make_all(results: Path = RESULTS) -> list[Path]:
     """Write every figure whose results exist; return their paths."""
     out = results / "figures"
     out.mkdir(parents=True, exist_ok=True)
-    return [path for make in (figure3, figure4, figure5, sensitivity) if (path := make(results, out)) is not None]
+    return [path for make in (figure2, figure3, figure4, figure5, sensitivity) if (path := make(results, out)) is not None]
 
 
 if __name__ == "__main__":
