@@ -148,6 +148,8 @@ class OptionCritic(OnPolicyAlgorithm):
         num_options = _check_int("num_options", num_options, 1)
         if batch_size is not None:
             batch_size = _check_int("batch_size", batch_size, 1)
+            if normalize_advantage and batch_size == 1:  # as PPO (SB3 issue #440)
+                raise ValueError("batch_size must be greater than 1 with normalize_advantage=True, got 1")
         for name, value, low, high in (
             ("gamma", gamma, 0.0, 1.0),
             ("gae_lambda", gae_lambda, 0.0, 1.0),
@@ -213,6 +215,11 @@ class OptionCritic(OnPolicyAlgorithm):
         if self.env is not None:
             self._check_spaces(self.observation_space, self.action_space)
             buffer_size = self.n_steps * self.env.num_envs
+            if normalize_advantage and buffer_size < 2:
+                raise ValueError(
+                    f"n_steps * n_envs must be greater than 1 with normalize_advantage=True, got n_steps={self.n_steps} "
+                    f"and n_envs={self.env.num_envs} (a rollout of one step has no advantage to normalise)"
+                )
             if batch_size is not None and buffer_size % batch_size > 0:
                 # As PPO: warn and train on the truncated mini-batch (the whole rollout when batch_size exceeds it)
                 warnings.warn(
@@ -224,6 +231,9 @@ class OptionCritic(OnPolicyAlgorithm):
                 )
         if _init_setup_model:
             self._setup_model()
+
+    def _maybe_recommend_cpu(self, mlp_class_name: str = "OptionCriticPolicy") -> None:
+        super()._maybe_recommend_cpu(mlp_class_name)
 
     @staticmethod
     def _check_spaces(observation_space: spaces.Space, action_space: spaces.Space) -> None:
@@ -266,7 +276,7 @@ class OptionCritic(OnPolicyAlgorithm):
             **{**self.policy_kwargs, "num_options": self.num_options},
         )
         self.policy = self.policy.to(self.device)
-        self._maybe_recommend_cpu("OptionCriticPolicy")
+        self._maybe_recommend_cpu()
 
     def _update_learning_rate(self, optimizers: list[th.optim.Optimizer] | th.optim.Optimizer) -> None:
         super()._update_learning_rate(optimizers)
