@@ -100,6 +100,8 @@ def variants(suite: str) -> dict[str, dict]:
         return {
             "original": dict(algo="option_critic", flexible=None, params={}),
             "flexible": dict(algo="option_critic", flexible=ENTRY, params={}),
+            # every option's value learns from each transition, weighted by its policy's agreement (OptionCritic docs)
+            "flexible_intra_values": dict(algo="option_critic", flexible=ENTRY, params={"intra_option_values": True}),
         }
     table = {
         f"fixed_{cost:g}": dict(algo="option_critic", flexible=None, params={"deliberation_cost": cost})

@@ -128,7 +128,16 @@ def test_termination_gradient_sign_with_respect_to_logits():
 def test_critic_target_bootstraps_through_termination():
     gamma = 0.9
     model = OptionCritic(
-        "MlpPolicy", "CartPole-v1", seed=0, n_steps=1, batch_size=None, n_epochs=1, gamma=gamma, gae_lambda=1.0, epsilon=0.3
+        "MlpPolicy",
+        "CartPole-v1",
+        seed=0,
+        n_steps=1,
+        batch_size=None,
+        n_epochs=1,
+        gamma=gamma,
+        gae_lambda=1.0,
+        epsilon=0.3,
+        normalize_advantage=False,
     )
     from stable_baselines3.common.callbacks import CallbackList
 
@@ -222,6 +231,7 @@ def test_predict_carries_options():
         (dict(num_options=3, policy_kwargs=dict(num_options=2)), "num_options"),
         (dict(policy_kwargs=dict(shared_net_arch=[64, 0])), "shared_net_arch"),
         (dict(policy_kwargs=dict(shared_net_arch=64)), "shared_net_arch"),
+        (dict(intra_option_values="yes"), "intra_option_values"),
     ],
 )
 def test_bad_hyperparameters(kwargs, message):
@@ -326,3 +336,32 @@ def test_termination_learning_rate_scale_has_its_own_group():
     assert [g["lr"] for g in model.policy.optimizer.param_groups] == pytest.approx([1e-3, 2.5e-4])
     with pytest.raises(ValueError, match="termination_lr_scale"):
         OptionCritic("MlpPolicy", "CartPole-v1", policy_kwargs=dict(termination_lr_scale=-1.0))
+
+
+def test_intra_option_values_correct_the_options_that_did_not_run():
+    model = OptionCritic("MlpPolicy", "CartPole-v1", n_steps=64, batch_size=None, num_options=3, seed=0,
+                         intra_option_values=True, policy_kwargs=dict(net_arch=[8]))  # fmt: skip
+    model.learn(64)
+    batch = next(model.rollout_buffer.get(None))
+    options = batch.options.long()
+    heads = model.policy.forward_heads(batch.observations)
+    heads.option_values.retain_grad()
+    log_prob = model.policy.action_distribution(heads, options).log_prob(batch.actions)
+    loss = model._other_options_value_loss(heads, batch, options, log_prob)
+    loss.backward()
+    grad = heads.option_values.grad
+    own = th.zeros_like(grad, dtype=th.bool).scatter_(1, options.view(-1, 1), True)
+    # The option in force is left to the usual (clipped) value loss; every other option moves towards the return
+    assert th.all(grad[own] == 0)
+    errors = batch.returns.unsqueeze(1) - heads.option_values.detach()
+    assert th.all(th.sign(grad[~own]) == -th.sign(errors[~own]))
+    # Weighted by min(1, pi_w(a|s) / pi_{w_t}(a|s)): never more than the plain squared error
+    assert 0 < loss.item() <= (errors[~own] ** 2).mean().item() + 1e-6
+    # With one option there is nothing else to correct
+    single = OptionCritic("MlpPolicy", "CartPole-v1", n_steps=16, batch_size=16, num_options=1, intra_option_values=True)
+    single.learn(16)
+    batch = next(single.rollout_buffer.get(None))
+    heads = single.policy.forward_heads(batch.observations)
+    zeros = th.zeros(16, dtype=th.long)
+    log_prob = single.policy.action_distribution(heads, zeros).log_prob(batch.actions)
+    assert single._other_options_value_loss(heads, batch, zeros, log_prob).item() == 0.0

@@ -92,6 +92,11 @@ class OptionCritic(OnPolicyAlgorithm):
     :param deliberation_cost: Fixed deliberation cost ``eta`` (0.0: the original option-critic; a positive value:
         Harb et al.'s fixed cost). Replaced by the flexible cost while a ``DeliberationCostCallback`` is in use
     :param target_kl: Limit the KL divergence between updates (``None``: no limit)
+    :param intra_option_values: Also regress the value of every option that did not run to the return of each
+        transition, weighted by how likely its policy was to take the action, relative to the option that took it
+        (clipped at 1): an approximate intra-option value update (Sutton, Precup & Singh 1999), so that the values of
+        options that seldom run are corrected instead of staying at their initial estimate, where the greedy policy
+        over options never picks them. ``False``: only the option in force learns its value (option-critic)
     :param rollout_buffer_class: Rollout buffer class to use (an ``OptionRolloutBuffer`` by default)
     :param rollout_buffer_kwargs: Keyword arguments to pass to the rollout buffer on creation
     :param stats_window_size: Window size for the rollout logging
@@ -132,6 +137,7 @@ class OptionCritic(OnPolicyAlgorithm):
         epsilon: float | Schedule = 0.05,
         deliberation_cost: float = 0.0,
         target_kl: float | None = None,
+        intra_option_values: bool = False,
         rollout_buffer_class: type[RolloutBuffer] | None = None,
         rollout_buffer_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
@@ -204,6 +210,9 @@ class OptionCritic(OnPolicyAlgorithm):
         self.num_options = num_options
         self.deliberation_cost = float(deliberation_cost)
         self.target_kl = target_kl
+        if not isinstance(intra_option_values, (bool, np.bool_)):
+            raise ValueError(f"intra_option_values must be True or False, got {intra_option_values!r}")
+        self.intra_option_values = bool(intra_option_values)
         #: Flexible deliberation-cost state (kappa, eta per env), attached by DeliberationCostCallback, saved with
         #: the model so that a resumed run continues where it stopped.
         self.deliberation: FlexibleDeliberationCost | None = None
@@ -481,6 +490,8 @@ class OptionCritic(OnPolicyAlgorithm):
                         values - rollout_data.old_values, -clip_range_vf, clip_range_vf
                     )
                 value_loss = F.mse_loss(rollout_data.returns, values_pred)
+                if self.intra_option_values:
+                    value_loss = value_loss + self._other_options_value_loss(heads, rollout_data, options, log_prob)
                 entropy_loss = -th.mean(entropy)
 
                 # Termination of the option that was in force before s_t, evaluated at s_t (the stored observation)
@@ -554,6 +565,26 @@ class OptionCritic(OnPolicyAlgorithm):
             self.logger.record("train/clip_range", clip_range)
         if clip_range_vf is not None:
             self.logger.record("train/clip_range_vf", clip_range_vf)
+
+    def _other_options_value_loss(self, heads: Any, rollout_data: Any, options: th.Tensor, log_prob: th.Tensor) -> th.Tensor:
+        """
+        ``sum_{w != w_t} rho_w (G_t - Q_Omega(s_t, w))^2``, averaged over the (transition, option) pairs, with
+        ``rho_w = min(1, pi_w(a_t | s_t) / pi_{w_t}(a_t | s_t))``, a constant (see ``intra_option_values``).
+        """
+        others = th.ones_like(heads.option_values, dtype=th.bool).scatter_(1, options.view(-1, 1), False)
+        if not others.any():  # one option
+            return th.zeros((), device=heads.option_values.device)
+        with th.no_grad():
+            log_probs = th.stack(
+                [
+                    self.policy.action_distribution(heads, th.full_like(options, k)).log_prob(rollout_data.actions)
+                    for k in range(self.num_options)
+                ],
+                dim=1,
+            )
+            weights = th.exp(log_probs - log_prob.detach().unsqueeze(1)).clamp(max=1.0) * others
+        errors = (rollout_data.returns.unsqueeze(1) - heads.option_values).pow(2)
+        return (weights * errors).sum() / others.sum()
 
     def dump_logs(self, iteration: int = 0) -> None:
         """Write the option statistics along with SB3's usual rollout and time entries."""
