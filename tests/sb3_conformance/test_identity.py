@@ -1,0 +1,84 @@
+"""
+OptionCritic against the on-policy cases of Stable-Baselines3 2.9's ``tests/test_identity.py``: learning the identity
+(IdentityEnv with Discrete actions, IdentityEnvBox with Box actions) on a small budget, checked with
+``evaluate_policy(..., reward_threshold=90)`` as in SB3.
+
+The budgets are smaller than SB3's (384 / 512 steps instead of 1200 / 1000). Measured: OptionCritic scores 100 / 100
+at these budgets (Discrete on seeds 0-5, Box on seeds 0-3), while the same runs with a zero learning rate score 25
+(Discrete, seed 0; 0-48 on other seeds) and 49 (Box), so a learner that does not learn fails the threshold.
+MultiDiscrete and MultiBinary actions are a documented limitation: OptionCritic refuses them with a TypeError.
+
+Left out: DQN and the off-policy continuous models (SAC / TD3 / DDPG, action noise).
+"""
+
+import numpy as np
+import pytest
+import torch as th
+from stable_baselines3.common.envs import IdentityEnv, IdentityEnvBox, IdentityEnvMultiBinary, IdentityEnvMultiDiscrete
+from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+from sb3_options import OptionCritic
+
+DIM = 4
+DISCRETE = dict(gamma=0.4, learning_rate=0.002, n_steps=64, batch_size=32, n_epochs=4, seed=0)
+CONTINUOUS = dict(gamma=0.95, learning_rate=1e-3, n_steps=64, batch_size=32, n_epochs=4, seed=0)
+
+
+@pytest.fixture(autouse=True)
+def _one_thread():
+    threads = th.get_num_threads()
+    th.set_num_threads(1)
+    yield
+    th.set_num_threads(threads)
+
+
+def _eval_env(make_env) -> DummyVecEnv:
+    # Ten envs side by side: the 20 evaluation episodes take 200 predict calls instead of 2000
+    return DummyVecEnv([make_env] * 10)
+
+
+def test_discrete():
+    env = DummyVecEnv([lambda: IdentityEnv(DIM)])
+    model = OptionCritic("MlpPolicy", env, **DISCRETE).learn(384)
+    evaluate_policy(model, _eval_env(lambda: IdentityEnv(DIM)), n_eval_episodes=20, reward_threshold=90, warn=False)
+    obs = env.envs[0].reset()[0]
+    assert np.shape(model.predict(obs)[0]) == np.shape(obs)
+
+
+def test_continuous():
+    env = IdentityEnvBox(eps=0.5)
+    model = OptionCritic("MlpPolicy", env, **CONTINUOUS).learn(512)
+    evaluate_policy(model, _eval_env(lambda: IdentityEnvBox(eps=0.5)), n_eval_episodes=20, reward_threshold=90, warn=False)
+    obs, _ = env.reset()
+    assert np.shape(model.predict(obs)[0]) == np.shape(obs)
+
+
+@pytest.mark.parametrize(
+    "make_env, kwargs",
+    [(lambda: IdentityEnv(DIM), DISCRETE), (lambda: IdentityEnvBox(eps=0.5), CONTINUOUS)],
+    ids=["discrete", "continuous"],
+)
+def test_the_threshold_needs_learning(make_env, kwargs):
+    # The same run with a zero learning rate stays well under the threshold: the tests above measure learning
+    model = OptionCritic("MlpPolicy", DummyVecEnv([make_env]), **{**kwargs, "learning_rate": 0.0}).learn(kwargs["n_steps"])
+    mean_reward, _ = evaluate_policy(model, _eval_env(make_env), n_eval_episodes=20, warn=False)
+    assert mean_reward < 60
+    with pytest.raises(AssertionError, match="Mean reward below threshold"):
+        evaluate_policy(model, _eval_env(make_env), n_eval_episodes=20, reward_threshold=90, warn=False)
+
+
+@pytest.mark.parametrize("env", [IdentityEnvMultiDiscrete(DIM), IdentityEnvMultiBinary(DIM)])
+def test_unsupported_action_spaces(env):
+    # Documented limitation: MultiDiscrete / MultiBinary actions are refused up front
+    with pytest.raises(TypeError, match="OptionCritic does not support the action space"):
+        OptionCritic("MlpPolicy", DummyVecEnv([lambda: env]), **DISCRETE)
+
+
+def test_unsupported_multidimensional_box_actions():
+    # Documented limitation: Box actions must be one-dimensional
+    from gymnasium import spaces
+
+    env = IdentityEnv(space=spaces.Box(-1, 1, shape=(2, 2), dtype=np.float32))
+    with pytest.raises(TypeError, match="Box action spaces must be one-dimensional"):
+        OptionCritic("MlpPolicy", env, **CONTINUOUS)
