@@ -170,3 +170,36 @@ def test_kappa_rules_match_reference(data, n_envs, n_steps, rule):
         np.testing.assert_allclose(eta, 1.0 / (1.0 + cost.kappa), rtol=1e-6)
         previous = np.array(options[t])
     np.testing.assert_array_equal(np.array(got), np.array(reference_kappa(rule, starts, terminations, options)))
+
+
+class ScriptedCost:
+    """A deliberation-cost source that hands out a given eta per call, and records what it was asked."""
+
+    def __init__(self, eta: float):
+        self.eta, self.calls = eta, 0
+
+    def deliberation_costs(self, options, previous_options, terminations, episode_starts):
+        self.calls += 1
+        return np.full(len(options), self.eta, dtype=np.float32)
+
+
+def test_the_algorithm_asks_its_deliberation_cost_source(tmp_path):
+    from sb3_options import OptionCritic
+
+    model = OptionCritic("MlpPolicy", "CartPole-v1", n_steps=16, batch_size=16, n_epochs=1, deliberation_cost=0.5, seed=0)
+    with pytest.raises(TypeError, match="deliberation_costs"):
+        model.use_deliberation_cost_source(object())
+    model._setup_learn(16)
+    source = ScriptedCost(0.25)
+    model.use_deliberation_cost_source(source)
+    from stable_baselines3.common.callbacks import CallbackList
+
+    callback = CallbackList([])
+    callback.init_callback(model)
+    model.collect_rollouts(model.env, callback, model.rollout_buffer, n_rollout_steps=16)
+    assert source.calls == 16 and np.all(model.rollout_buffer.etas == 0.25)
+    model.save(tmp_path / "model")  # the source is not saved with the model
+    assert OptionCritic.load(tmp_path / "model").deliberation_cost_source is None
+    # learn starts from the fixed cost again unless a callback hands in its own
+    model.learn(16)
+    assert model.deliberation_cost_source is None and np.all(model.rollout_buffer.etas == 0.5)

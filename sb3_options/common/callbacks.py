@@ -18,10 +18,11 @@ class DeliberationCostCallback(BaseCallback):
     ``"duration"`` is the default).
 
     It owns the ``kappa`` / ``eta`` state for the duration of ``learn``: the algorithm asks it for the ``eta`` of each
-    transition. The state is stored on the model (``model.deliberation``), so it is saved with it; when a run is
-    resumed with a callback of the same configuration and the same number of envs, ``kappa`` continues from the
-    saved values, otherwise it starts from 0. Logs ``deliberation/eta`` (mean over the rollout) and
-    ``deliberation/kappa`` (mean over envs). Name it under ``callback:`` in an RL Zoo hyperparameter file.
+    transition (:meth:`deliberation_costs`, through ``model.use_deliberation_cost_source``). The state is kept on the
+    model (``model.deliberation``), so it is saved with it; when a run is resumed with a callback of the same
+    configuration and the same number of envs, ``kappa`` continues from the saved values, otherwise it starts from 0.
+    Logs ``deliberation/kappa`` (mean over envs); the algorithm logs ``deliberation/eta`` (mean over the rollout),
+    whichever cost is in force. Name it under ``callback:`` in an RL Zoo hyperparameter file.
 
     :param kappa_rule: ``"duration"`` (default), ``"reselect"`` or ``"literal"``
     :param schedule: ``"inverse"`` (default, ``1 / (1 + kappa)``), ``"inverse_sqrt"`` or ``"exponential"``
@@ -49,9 +50,7 @@ class DeliberationCostCallback(BaseCallback):
         self.cost: FlexibleDeliberationCost | None = None
 
     def _init_callback(self) -> None:
-        from sb3_options.option_critic.option_critic import OptionCritic
-
-        if not isinstance(self.model, OptionCritic):
+        if not callable(getattr(self.model, "use_deliberation_cost_source", None)):
             raise TypeError(f"DeliberationCostCallback needs an OptionCritic model, got {type(self.model).__name__}")
         wanted = {"n_envs": self.model.n_envs, **self.cost_kwargs}
         saved = self.model.deliberation
@@ -62,7 +61,14 @@ class DeliberationCostCallback(BaseCallback):
         else:
             self.cost = FlexibleDeliberationCost(**wanted)
             self.model.deliberation = self.cost
-        self.model._use_flexible_cost = True
+        self.model.use_deliberation_cost_source(self)
+
+    def deliberation_costs(
+        self, options: np.ndarray, previous_options: np.ndarray, terminations: np.ndarray, episode_starts: np.ndarray
+    ) -> np.ndarray:
+        """The flexible ``eta`` of each env for the current transition (asked by the algorithm at every step)."""
+        assert self.cost is not None, "The callback is not attached to a model yet"
+        return self.cost.step(options, previous_options, terminations, episode_starts)
 
     @property
     def eta(self) -> np.ndarray:
@@ -81,11 +87,10 @@ class DeliberationCostCallback(BaseCallback):
 
     def _on_rollout_end(self) -> None:
         assert self.cost is not None
-        self.logger.record("deliberation/eta", float(np.mean(self.model.rollout_buffer.etas)))
         self.logger.record("deliberation/kappa", float(np.mean(self.cost.kappa)))
 
     def _on_training_end(self) -> None:
-        self.model._use_flexible_cost = False
+        self.model.use_deliberation_cost_source(None)
 
 
 class OptionEpisodeRecorder(BaseCallback):
@@ -113,9 +118,8 @@ class OptionEpisodeRecorder(BaseCallback):
         self.episodes: list[dict[str, float]] = []
 
     def _init_callback(self) -> None:
-        from sb3_options.option_critic.option_critic import OptionCritic
-
-        if not isinstance(self.model, OptionCritic):
+        # Duck-typed: an algorithm with options keeps their statistics in option_stats (common knows no algorithm)
+        if not hasattr(self.model, "option_stats") or not hasattr(self.model, "num_options"):
             raise TypeError(f"OptionEpisodeRecorder needs an OptionCritic model, got {type(self.model).__name__}")
         self.fields = [*self.FIELDS, *(f"option_{k}" for k in range(self.model.num_options)), *self.info_keys]
         if self.csv_path is not None and self.csv_path.exists():

@@ -19,12 +19,29 @@ It returns the ``eta`` in force for the transition ``t``, i.e. the margin used i
 """
 
 from collections.abc import Callable
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
 KAPPA_RULES = ("duration", "reselect", "literal")
 ETA_SCHEDULES = ("inverse", "inverse_sqrt", "exponential")
+
+
+@runtime_checkable
+class DeliberationCostSource(Protocol):
+    """
+    What an algorithm asks for the deliberation cost in force while something other than its fixed
+    ``deliberation_cost`` provides it (:class:`~sb3_options.DeliberationCostCallback` does).
+    """
+
+    def deliberation_costs(
+        self, options: np.ndarray, previous_options: np.ndarray, terminations: np.ndarray, episode_starts: np.ndarray
+    ) -> np.ndarray:
+        """
+        The ``eta`` of each env for the transition from the current state, with the timing convention of this
+        module (:meth:`FlexibleDeliberationCost.step`).
+        """
+        ...
 
 
 def _check_choice(name: str, value: str, accepted: tuple[str, ...]) -> None:

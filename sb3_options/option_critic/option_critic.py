@@ -16,7 +16,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from torch.nn import functional as F
 
 from sb3_options.common.buffers import DictOptionRolloutBuffer, OptionRolloutBuffer
-from sb3_options.common.deliberation import FlexibleDeliberationCost, check_finite_float
+from sb3_options.common.deliberation import DeliberationCostSource, FlexibleDeliberationCost, check_finite_float
 from sb3_options.common.statistics import OptionStatistics
 from sb3_options.option_critic.policies import (
     SUPPORTED_ACTION_SPACES,
@@ -213,10 +213,12 @@ class OptionCritic(OnPolicyAlgorithm):
         if not isinstance(intra_option_values, (bool, np.bool_)):
             raise ValueError(f"intra_option_values must be True or False, got {intra_option_values!r}")
         self.intra_option_values = bool(intra_option_values)
-        #: Flexible deliberation-cost state (kappa, eta per env), attached by DeliberationCostCallback, saved with
-        #: the model so that a resumed run continues where it stopped.
+        #: Flexible deliberation-cost state (kappa, eta per env), kept here by DeliberationCostCallback so that it is
+        #: saved with the model and a resumed run continues where it stopped.
         self.deliberation: FlexibleDeliberationCost | None = None
-        self._use_flexible_cost = False
+        #: What gives the deliberation cost in force during ``learn`` instead of ``deliberation_cost`` (None: the fixed
+        #: cost); set with :meth:`use_deliberation_cost_source` by DeliberationCostCallback, not saved.
+        self.deliberation_cost_source: DeliberationCostSource | None = None
         self._last_options: np.ndarray | None = None
         self._last_etas: np.ndarray | None = None
         self.option_stats: OptionStatistics | None = None
@@ -300,8 +302,8 @@ class OptionCritic(OnPolicyAlgorithm):
         tb_log_name: str = "run",
         progress_bar: bool = False,
     ) -> tuple[int, BaseCallback]:
-        # DeliberationCostCallback switches the flexible cost on when the callbacks are initialised below.
-        self._use_flexible_cost = False
+        # A DeliberationCostCallback among the callbacks initialised below hands in its cost for this call to learn.
+        self.deliberation_cost_source = None
         total_timesteps, callback = super()._setup_learn(
             total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar
         )
@@ -316,9 +318,20 @@ class OptionCritic(OnPolicyAlgorithm):
         self, options: np.ndarray, previous_options: np.ndarray, terminations: np.ndarray, episode_starts: np.ndarray
     ) -> np.ndarray:
         """:return: the deliberation cost in force for the transition from the current observation, per env."""
-        if self._use_flexible_cost and self.deliberation is not None:
-            return self.deliberation.step(options, previous_options, terminations, episode_starts)
+        if self.deliberation_cost_source is not None:
+            return self.deliberation_cost_source.deliberation_costs(options, previous_options, terminations, episode_starts)
         return np.full(self.n_envs, self.deliberation_cost, dtype=np.float32)
+
+    def use_deliberation_cost_source(self, source: DeliberationCostSource | None) -> None:
+        """
+        Take the deliberation cost of each transition from ``source`` instead of the fixed ``deliberation_cost``
+        (None: back to the fixed cost). Reset at the start of every ``learn``.
+
+        :param source: An object with the method ``deliberation_costs`` (e.g. a ``DeliberationCostCallback``)
+        """
+        if source is not None and not isinstance(source, DeliberationCostSource):
+            raise TypeError(f"source must have a deliberation_costs method (DeliberationCostSource), got {source!r}")
+        self.deliberation_cost_source = source
 
     def _continuation_values(self, obs: Any, options: np.ndarray, epsilon: float) -> th.Tensor:
         """``U(s, w) = (1 - beta_w(s)) Q_Omega(s, w) + beta_w(s) V_Omega(s)``: the value of arriving in ``s`` with ``w``."""
@@ -442,8 +455,8 @@ class OptionCritic(OnPolicyAlgorithm):
         buffer = rollout_buffer
         self.option_stats.on_rollout(buffer.options, buffer.terminations, buffer.episode_starts, buffer.termination_probs)
 
-        if not (self._use_flexible_cost and self.deliberation is not None):
-            self.logger.record("deliberation/eta", self.deliberation_cost)  # DeliberationCostCallback logs its own
+        fixed = self.deliberation_cost_source is None
+        self.logger.record("deliberation/eta", self.deliberation_cost if fixed else float(np.mean(rollout_buffer.etas)))
         callback.update_locals(locals())
         callback.on_rollout_end()
         return True
@@ -613,4 +626,4 @@ class OptionCritic(OnPolicyAlgorithm):
         )
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "option_stats"]
+        return [*super()._excluded_save_params(), "option_stats", "deliberation_cost_source"]

@@ -328,7 +328,7 @@ def test_deliberation_cost_callback_in_a_callback_list(tmp_path, recording_logge
     n_rollouts = 128 // (32 * n_envs)
     assert model.num_timesteps == 128 and after_eval.calls == n_rollouts  # eval_freq = n_steps
     # The flexible cost was in force, per env, and handed back at the end of training
-    assert model.deliberation is deliberation.cost and not model._use_flexible_cost
+    assert model.deliberation is deliberation.cost and model.deliberation_cost_source is None
     assert deliberation.kappa.shape == deliberation.eta.shape == (n_envs,)
     etas = writer.values("deliberation/eta")
     assert len(etas) == n_rollouts
