@@ -1,40 +1,13 @@
 """Rollout buffers that also store, per step and per env, the option in force and its termination."""
 
 from collections.abc import Generator
-from typing import NamedTuple
 
 import numpy as np
 import torch as th
 from stable_baselines3.common.buffers import DictRolloutBuffer, RolloutBuffer
-from stable_baselines3.common.type_aliases import TensorDict
 from stable_baselines3.common.vec_env import VecNormalize
 
-
-class OptionRolloutBufferSamples(NamedTuple):
-    observations: th.Tensor
-    actions: th.Tensor
-    old_values: th.Tensor
-    old_log_prob: th.Tensor
-    advantages: th.Tensor
-    returns: th.Tensor
-    options: th.Tensor
-    previous_options: th.Tensor
-    termination_etas: th.Tensor
-    termination_masks: th.Tensor
-
-
-class DictOptionRolloutBufferSamples(NamedTuple):
-    observations: TensorDict
-    actions: th.Tensor
-    old_values: th.Tensor
-    old_log_prob: th.Tensor
-    advantages: th.Tensor
-    returns: th.Tensor
-    options: th.Tensor
-    previous_options: th.Tensor
-    termination_etas: th.Tensor
-    termination_masks: th.Tensor
-
+from sb3_options.common.type_aliases import DictOptionRolloutBufferSamples, OptionRolloutBufferSamples
 
 # Per-step fields added to SB3's rollout buffer, all of shape (n_steps, n_envs).
 _OPTION_FIELDS = {

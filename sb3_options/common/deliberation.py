@@ -23,6 +23,8 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from sb3_options.common.utils import check_finite_float
+
 KAPPA_RULES = ("duration", "reselect", "literal")
 ETA_SCHEDULES = ("inverse", "inverse_sqrt", "exponential")
 
@@ -47,28 +49,6 @@ class DeliberationCostSource(Protocol):
 def _check_choice(name: str, value: str, accepted: tuple[str, ...]) -> None:
     if value not in accepted:
         raise ValueError(f"Unknown {name} {value!r}: accepted values are {', '.join(repr(v) for v in accepted)}")
-
-
-def check_finite_float(name: str, value: Any, low: float | None = None, high: float | None = None) -> float:
-    """
-    Check that ``value`` is a finite real number, optionally in ``[low, high]``.
-
-    :param name: Name of the parameter, used in the error message
-    :param value: Value to check
-    :param low: Inclusive lower bound (``None`` for no bound)
-    :param high: Inclusive upper bound (``None`` for no bound)
-    :return: ``value`` as a float
-    """
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a real number, got {value!r} of type {type(value).__name__}")
-    value = float(value)
-    if not np.isfinite(value):
-        raise ValueError(f"{name} must be finite, got {value}")
-    if low is not None and value < low or high is not None and value > high:
-        low_txt = "-inf" if low is None else f"{low:g}"
-        high_txt = "inf" if high is None else f"{high:g}"
-        raise ValueError(f"{name} must be in [{low_txt}, {high_txt}], got {value:g}")
-    return value
 
 
 def eta_schedule(schedule: str, scale: float = 1.0, decay: float = 1.0) -> Callable[[np.ndarray], np.ndarray]:

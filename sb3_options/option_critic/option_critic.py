@@ -16,15 +16,16 @@ from stable_baselines3.common.vec_env import VecEnv
 from torch.nn import functional as F
 
 from sb3_options.common.buffers import DictOptionRolloutBuffer, OptionRolloutBuffer
-from sb3_options.common.deliberation import DeliberationCostSource, FlexibleDeliberationCost, check_finite_float
+from sb3_options.common.deliberation import DeliberationCostSource, FlexibleDeliberationCost
 from sb3_options.common.statistics import OptionStatistics
+from sb3_options.common.type_aliases import OptionHeads
+from sb3_options.common.utils import check_finite_float, gather_options
 from sb3_options.option_critic.policies import (
     SUPPORTED_ACTION_SPACES,
     CnnPolicy,
     MlpPolicy,
     MultiInputPolicy,
     OptionCriticPolicy,
-    gather_options,
     scale_learning_rates,
 )
 
@@ -69,6 +70,7 @@ class OptionCritic(OnPolicyAlgorithm):
     - termination (Eq. 5 of the flexible-deliberation-cost paper), at ``s_{t+1}`` for ``w_t``, masked where the
       episode ended: ``beta_w(s_{t+1}) * stopgrad(Q_Omega(s_{t+1}, w) - V_Omega(s_{t+1}) + eta_t)``, with
       ``V_Omega`` the value of the epsilon-greedy policy over options. A larger ``eta`` makes terminating costlier.
+      (The code computes it one row of the rollout later, for ``w_{t-1}`` at the stored ``s_t``: ``_termination_loss``.)
 
     :param policy: The policy model to use (MlpPolicy, CnnPolicy, MultiInputPolicy, ...)
     :param env: The environment to learn from (if registered in Gym, can be str)
@@ -462,62 +464,75 @@ class OptionCritic(OnPolicyAlgorithm):
         return True
 
     def train(self) -> None:
-        """Update the option values, intra-option policies and terminations on the collected rollout."""
+        """
+        Update the option values, intra-option policies and terminations on the collected rollout: PPO's ``train``
+        with the option terms (the termination loss, and the values of the other options with
+        ``intra_option_values``).
+        """
+        # Switch to train mode (this affects batch norm / dropout)
         self.policy.set_training_mode(True)
+        # Update optimizer learning rate
         self._update_learning_rate(self.policy.optimizer)
-        progress = self._current_progress_remaining
-        clip_range = None if self.clip_range is None else self.clip_range(progress)
-        clip_range_vf = None if self.clip_range_vf is None else self.clip_range_vf(progress)
+        # Compute current clip range
+        clip_range = None if self.clip_range is None else self.clip_range(self._current_progress_remaining)
+        clip_range_vf = None if self.clip_range_vf is None else self.clip_range_vf(self._current_progress_remaining)
         epsilon = float(self.policy.epsilon)
 
-        # Per-minibatch statistics stay tensors until the end: one conversion instead of one per value and batch
-        stats: list[th.Tensor] = []
+        entropy_losses, pg_losses, value_losses, clip_fractions = [], [], [], []
+        termination_losses, termination_margins = [], []
+
         continue_training = True
+        # train for n_epochs epochs
         for epoch in range(self.n_epochs):
+            approx_kl_divs = []
+            # Do a complete pass on the rollout buffer
             for rollout_data in self.rollout_buffer.get(self.batch_size):
                 options = rollout_data.options.long()
-                heads = self.policy.forward_heads(rollout_data.observations)
-                values = gather_options(heads.option_values, options)
-                distribution = self.policy.action_distribution(heads, options)
-                log_prob = distribution.log_prob(rollout_data.actions)
-                entropy = distribution.entropy()
-
+                values, log_prob, entropy, heads = self.policy.evaluate_actions(
+                    rollout_data.observations, rollout_data.actions, options
+                )
+                # Normalize advantage
                 advantages = rollout_data.advantages
                 if self.normalize_advantage and len(advantages) > 1:
                     advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
-                log_ratio = log_prob - rollout_data.old_log_prob
-                ratio = th.exp(log_ratio)
-                if clip_range is None:
+
+                # ratio between old and new policy, should be one at the first iteration
+                ratio = th.exp(log_prob - rollout_data.old_log_prob)
+
+                if clip_range is None:  # A2OC: the plain policy gradient
                     policy_loss = -(advantages * ratio).mean()
-                    clip_fraction = th.zeros(())
+                    clip_fraction = 0.0
                 else:
+                    # clipped surrogate loss
                     policy_loss_1 = advantages * ratio
                     policy_loss_2 = advantages * th.clamp(ratio, 1 - clip_range, 1 + clip_range)
                     policy_loss = -th.min(policy_loss_1, policy_loss_2).mean()
-                    clip_fraction = th.mean((th.abs(ratio - 1) > clip_range).float())
+                    clip_fraction = th.mean((th.abs(ratio - 1) > clip_range).float()).item()
+                # Logging
+                pg_losses.append(policy_loss.item())
+                clip_fractions.append(clip_fraction)
 
                 if clip_range_vf is None:
+                    # No clipping
                     values_pred = values
                 else:
+                    # Clip the difference between old and new value
                     values_pred = rollout_data.old_values + th.clamp(
                         values - rollout_data.old_values, -clip_range_vf, clip_range_vf
                     )
+                # Value loss of the option in force, using the TD(gae_lambda) target
                 value_loss = F.mse_loss(rollout_data.returns, values_pred)
                 if self.intra_option_values:
                     value_loss = value_loss + self._other_options_value_loss(heads, rollout_data, options, log_prob)
-                entropy_loss = -th.mean(entropy)
+                value_losses.append(value_loss.item())
 
-                # Termination of the option that was in force before s_t, evaluated at s_t (the stored observation)
-                previous_options = rollout_data.previous_options.long()
-                masks = rollout_data.termination_masks
-                betas = gather_options(heads.termination_probs, previous_options)
-                with th.no_grad():
-                    state_values = self.policy.option_state_value(heads.option_values, epsilon)
-                    termination_advantage = (
-                        gather_options(heads.option_values, previous_options) - state_values + rollout_data.termination_etas
-                    )
-                n_valid = masks.sum().clamp(min=1.0)
-                termination_loss = (betas * termination_advantage * masks).sum() / n_valid
+                # Entropy loss favor exploration
+                entropy_loss = -th.mean(entropy)
+                entropy_losses.append(entropy_loss.item())
+
+                termination_loss, termination_margin = self._termination_loss(heads, rollout_data, epsilon)
+                termination_losses.append(termination_loss.item())
+                termination_margins.append(termination_margin)
 
                 loss = (
                     policy_loss
@@ -525,35 +540,26 @@ class OptionCritic(OnPolicyAlgorithm):
                     + self.vf_coef * value_loss
                     + self.termination_coef * termination_loss
                 )
+
+                # Calculate approximate form of reverse KL Divergence for early stopping
+                # see issue #417: https://github.com/DLR-RM/stable-baselines3/issues/417
+                # and discussion in PR #419: https://github.com/DLR-RM/stable-baselines3/pull/419
+                # and Schulman blog: http://joschu.net/blog/kl-approx.html
                 with th.no_grad():
-                    approx_kl_div = th.mean((ratio - 1) - log_ratio)
-                    stats.append(
-                        th.stack(
-                            [
-                                policy_loss,
-                                value_loss,
-                                entropy_loss,
-                                termination_loss,
-                                (termination_advantage * masks).sum() / n_valid,
-                                clip_fraction,
-                                approx_kl_div,
-                                loss,
-                            ]
-                        )
-                    )
-                if self.target_kl is not None and approx_kl_div.item() > 1.5 * self.target_kl:
+                    log_ratio = log_prob - rollout_data.old_log_prob
+                    approx_kl_div = th.mean((th.exp(log_ratio) - 1) - log_ratio).cpu().numpy()
+                    approx_kl_divs.append(approx_kl_div)
+
+                if self.target_kl is not None and approx_kl_div > 1.5 * self.target_kl:
                     continue_training = False
                     if self.verbose >= 1:
-                        print(f"Early stopping at step {epoch} due to reaching max kl: {approx_kl_div.item():.2f}")
+                        print(f"Early stopping at step {epoch} due to reaching max kl: {approx_kl_div:.2f}")
                     break
 
-                if not th.isfinite(loss):
-                    raise ValueError(
-                        f"Non-finite loss at update {self._n_updates}: policy {policy_loss.item()}, value "
-                        f"{value_loss.item()}, termination {termination_loss.item()}, entropy {entropy_loss.item()}"
-                    )
+                # Optimization step
                 self.policy.optimizer.zero_grad()
                 loss.backward()
+                # Clip grad norm
                 th.nn.utils.clip_grad_norm_(self.policy.parameters(), self.max_grad_norm)
                 self.policy.optimizer.step()
 
@@ -561,23 +567,45 @@ class OptionCritic(OnPolicyAlgorithm):
             if not continue_training:
                 break
 
-        means = th.stack(stats).mean(dim=0).tolist()
         explained_var = explained_variance(self.rollout_buffer.values.flatten(), self.rollout_buffer.returns.flatten())
-        names = ["policy_gradient_loss", "value_loss", "entropy_loss", "termination_loss", "termination_advantage"]
-        for name, value in zip(names, means, strict=False):
-            self.logger.record(f"train/{name}", value)
-        self.logger.record("train/clip_fraction", means[5])
-        self.logger.record("train/approx_kl", means[6])
-        self.logger.record("train/loss", stats[-1][-1].item())
+
+        # Logs
+        self.logger.record("train/entropy_loss", np.mean(entropy_losses))
+        self.logger.record("train/policy_gradient_loss", np.mean(pg_losses))
+        self.logger.record("train/value_loss", np.mean(value_losses))
+        self.logger.record("train/termination_loss", np.mean(termination_losses))
+        self.logger.record("train/termination_advantage", np.mean(termination_margins))
+        self.logger.record("train/approx_kl", np.mean(approx_kl_divs))
+        self.logger.record("train/clip_fraction", np.mean(clip_fractions))
+        self.logger.record("train/loss", loss.item())
         self.logger.record("train/explained_variance", explained_var)
         self.logger.record("train/epsilon", epsilon)
         if hasattr(self.policy, "log_std"):
             self.logger.record("train/std", th.exp(self.policy.log_std).mean().item())
+
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         if clip_range is not None:
             self.logger.record("train/clip_range", clip_range)
         if clip_range_vf is not None:
             self.logger.record("train/clip_range_vf", clip_range_vf)
+
+    def _termination_loss(self, heads: OptionHeads, rollout_data: Any, epsilon: float) -> tuple[th.Tensor, float]:
+        """
+        The termination term in the indices of the stored samples. Row ``t`` holds ``s_t`` and the option
+        ``w_{t-1}`` in force before it, which may end at ``s_t``: the loss is
+        ``beta_{w_{t-1}}(s_t) * stopgrad(Q_Omega(s_t, w_{t-1}) - V_Omega(s_t) + eta_{t-1})``, the class docstring's
+        term of ``w_t`` at ``s_{t+1}`` one row later. Rows that start an episode (no option was in force) are masked.
+
+        :return: The loss, and the mean margin ``Q - V + eta`` of the rows (logged as ``train/termination_advantage``)
+        """
+        previous_options = rollout_data.previous_options.long()
+        masks = rollout_data.termination_masks
+        betas = gather_options(heads.termination_probs, previous_options)
+        with th.no_grad():
+            state_values = self.policy.option_state_value(heads.option_values, epsilon)
+            margins = gather_options(heads.option_values, previous_options) - state_values + rollout_data.termination_etas
+        n_valid = masks.sum().clamp(min=1.0)
+        return (betas * margins * masks).sum() / n_valid, ((margins * masks).sum() / n_valid).item()
 
     def _other_options_value_loss(self, heads: Any, rollout_data: Any, options: th.Tensor, log_prob: th.Tensor) -> th.Tensor:
         """

@@ -2,7 +2,7 @@
 
 import warnings
 from functools import partial
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 import torch as th
@@ -19,7 +19,9 @@ from stable_baselines3.common.torch_layers import (
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from torch import nn
 
-from sb3_options.common.deliberation import check_finite_float
+from sb3_options.common.distributions import IntraOptionDistribution
+from sb3_options.common.type_aliases import OptionEvaluation, OptionHeads, OptionStep
+from sb3_options.common.utils import check_finite_float, gather_options
 
 SUPPORTED_ACTION_SPACES = (spaces.Discrete, spaces.Box)
 
@@ -47,78 +49,6 @@ def scale_learning_rates(optimizer: th.optim.Optimizer) -> None:
     """
     for group in optimizer.param_groups:
         group["lr"] = group["lr"] * group.get("lr_scale", 1.0)
-
-
-class OptionHeads(NamedTuple):
-    """Outputs of the option-critic heads for a batch of observations, every option at once."""
-
-    #: ``Q_Omega(s, w)`` for every option, shape (batch, num_options)
-    option_values: th.Tensor
-    #: ``beta_w(s)`` for every option, shape (batch, num_options)
-    termination_probs: th.Tensor
-    #: Categorical logits (Discrete) or Gaussian means (Box), shape (batch, num_options, action_dim)
-    action_params: th.Tensor
-
-
-def gather_options(values: th.Tensor, options: th.Tensor) -> th.Tensor:
-    """
-    Pick, for each row ``i`` of a batch, the entry of its own option ``options[i]``.
-
-    :param values: Tensor of shape (batch, num_options) or (batch, num_options, dim)
-    :param options: Integer tensor of shape (batch,)
-    :return: Tensor of shape (batch,) or (batch, dim)
-    """
-    index = options.long().view(-1, 1)
-    if values.dim() == 3:
-        return values.gather(1, index.unsqueeze(-1).expand(-1, 1, values.shape[-1])).squeeze(1)
-    return values.gather(1, index).squeeze(1)
-
-
-class IntraOptionDistribution:
-    """
-    The intra-option policy of each row's own option: Categorical (``Discrete``) or diagonal Gaussian (``Box``).
-
-    Written with plain tensor operations rather than ``torch.distributions``, whose argument checks cost more than
-    the small networks of classic control on every step.
-
-    :param params: Logits (Discrete) or means (Box), shape (batch, action_dim)
-    :param log_std: Log standard deviations (Box only), shape (batch, action_dim)
-    """
-
-    def __init__(self, params: th.Tensor, log_std: th.Tensor | None = None):
-        self.log_std = log_std
-        if log_std is None:
-            self.log_probs = params - params.logsumexp(dim=-1, keepdim=True)
-        self.params = params
-
-    @property
-    def discrete(self) -> bool:
-        return self.log_std is None
-
-    def sample(self) -> th.Tensor:
-        if self.discrete:
-            # Gumbel-max trick: one uniform draw per logit
-            uniform = th.rand_like(self.params).clamp_(min=1e-20)
-            return (self.log_probs - (-uniform.log()).log()).argmax(dim=-1)
-        assert self.log_std is not None
-        return self.params + self.log_std.exp() * th.randn_like(self.params)
-
-    def mode(self) -> th.Tensor:
-        return self.params.argmax(dim=-1) if self.discrete else self.params
-
-    def log_prob(self, actions: th.Tensor) -> th.Tensor:
-        if self.discrete:
-            return self.log_probs.gather(1, actions.long().view(-1, 1)).squeeze(1)
-        assert self.log_std is not None
-        actions = actions.view_as(self.params)
-        z = (actions - self.params) * th.exp(-self.log_std)
-        return (-0.5 * z.pow(2) - self.log_std - 0.5 * np.log(2 * np.pi)).sum(dim=-1)
-
-    def entropy(self) -> th.Tensor:
-        if self.discrete:
-            return -(self.log_probs.exp() * self.log_probs).sum(dim=-1)
-        assert self.log_std is not None
-        return (0.5 + 0.5 * np.log(2 * np.pi) + self.log_std).sum(dim=-1).expand(self.params.shape[0])
 
 
 class OptionCriticPolicy(BasePolicy):
@@ -331,6 +261,22 @@ class OptionCriticPolicy(BasePolicy):
             return IntraOptionDistribution(params)
         return IntraOptionDistribution(params, self.log_std[options.long()])
 
+    def evaluate_actions(self, obs: PyTorchObs, actions: th.Tensor, options: th.Tensor) -> OptionEvaluation:
+        """
+        Evaluate actions under the intra-option policies of the options that took them (PPO's ``evaluate_actions``,
+        given the options).
+
+        :param obs: Observations, batch first
+        :param actions: Actions taken
+        :param options: Option in force at each row, shape (batch,)
+        :return: ``Q_Omega(s, w)``, ``log pi_w(a | s)`` and the entropy of ``pi_w(. | s)`` of each row's option, and
+            the heads of every option
+        """
+        heads = self.forward_heads(obs)
+        distribution = self.action_distribution(heads, options)
+        values = gather_options(heads.option_values, options)
+        return OptionEvaluation(values, distribution.log_prob(actions), distribution.entropy(), heads)
+
     @staticmethod
     def option_state_value(option_values: th.Tensor, epsilon: float | th.Tensor) -> th.Tensor:
         """
@@ -392,7 +338,7 @@ class OptionCriticPolicy(BasePolicy):
         episode_starts: np.ndarray,
         epsilon: float,
         deterministic: bool,
-    ) -> tuple[OptionHeads, np.ndarray, np.ndarray, np.ndarray, IntraOptionDistribution, th.Tensor]:
+    ) -> OptionStep:
         """One step of the hierarchy: heads at ``obs``, options (after the termination draws), then actions."""
         heads = self.forward_heads(obs)
         options, terminations, previous_betas = self.select_options(
@@ -405,7 +351,7 @@ class OptionCriticPolicy(BasePolicy):
         )
         distribution = self.action_distribution(heads, th.as_tensor(options, device=self.device))
         actions = distribution.mode() if deterministic else distribution.sample()
-        return heads, options, terminations, previous_betas, distribution, actions
+        return OptionStep(heads, options, terminations, previous_betas, distribution, actions)
 
     def forward(self, obs: th.Tensor, deterministic: bool = False) -> th.Tensor:
         """
