@@ -226,3 +226,43 @@ def test_sensitivity_reads_its_table1_twins(tmp_path):
     assert {row["suite"] for row in rows} == {"sensitivity"}
     assert len(zoo_suite.suite_results(tmp_path, "table1", "CartPole-v1")) == 3
     assert zoo_suite.suite_results(tmp_path, "sensitivity", "LunarLander-v3") == []
+
+
+def test_options_suite_measures_the_option_structure(tmp_path):
+    command = [sys.executable, str(BENCHMARKS / "zoo_suite.py"), "--results", str(tmp_path / "results")]
+    command += ["--runs", str(tmp_path / "runs"), "--suite", "options", "--env", "FourRooms-v0", "--seeds", "0"]
+    subprocess.run([*command, "--variants", "flexible", "--episodes", "20", "--eval-episodes", "2"], check=True, timeout=300)
+    result = json.loads((tmp_path / "results" / "options" / "FourRooms-v0" / "flexible_seed0.json").read_text())
+    assert result["eval_goal"] == [7, 9]  # no change within 20 episodes: evaluated on the goal it trained for
+    maps = np.array(result["termination_maps"], dtype=float)
+    assert maps.shape == (4, 13, 13) and np.isnan(maps[:, 0, 0]).all() and np.nanmax(maps) <= 1.0
+    assert result["doorway_termination_ratio"] > 0 and 1.0 <= result["eval_options_per_episode"] <= 4.0
+    assert result["greedy_trajectory"][0][2] in range(4) and "train_recovery_episodes" not in result
+    with pytest.raises(subprocess.CalledProcessError):
+        subprocess.run([*command[:-4], "--env", "CartPole-v1", "--suite", "options"], check=True, capture_output=True)
+
+
+def test_four_rooms_recovery_counts_episodes_back_to_the_level_before_the_change():
+    from sb3_options import OptionCritic
+    from sb3_options.envs.four_rooms import FourRoomsEnv
+
+    zoo_suite = _module("zoo_suite")
+    env = FourRoomsEnv()
+    model = OptionCritic("MlpPolicy", "FourRooms-v0", n_steps=16, batch_size=16, seed=0)
+    old, new = (7, 9), (1, 1)
+    ratio = env.optimal_expected_steps(goal=new) / env.optimal_expected_steps(goal=old)
+    before = [{"goal": old, "length": 20} for _ in range(100)]
+    # after the change: 30 episodes at 5x the old efficiency, then back to exactly the old efficiency
+    after = [{"goal": new, "length": 100 * ratio} for _ in range(30)] + [
+        {"goal": new, "length": 20 * ratio} for _ in range(60)
+    ]
+    structure = zoo_suite.Run.four_rooms_structure(model, env, before + after, np.array([10, 0, 0, 0]))
+    assert structure["goal_change_episode"] == 100
+    # the first 50-episode window within 1.25x: at most 1.25 * 20 * 50 - 20 * 50 = 250 steps of 100-step episodes left
+    slow, fast = 100 * ratio, 20 * ratio
+    expected = next(e for e in range(31) if ((30 - e) * slow + (20 + e) * fast) / 50 <= 1.25 * fast)
+    assert structure["train_recovery_episodes"] == expected
+    assert (
+        zoo_suite.Run.four_rooms_structure(model, env, before + after[:40], np.array([10, 0, 0, 0]))["train_recovery_episodes"]
+        is None
+    )
