@@ -22,7 +22,11 @@ Suites:
   0.001, 0.01, 0.1 and 1 against the flexible cost with each kappa rule (duration, reselect, literal), on a step
   budget (--list shows them).
 
-One run = one zoo training process (one torch thread). Finished runs (their JSON exists) are skipped; a run cut off
+One run = one zoo training process (one torch thread). The runs form a job list (seed x variant) that an executor
+works through: ``--executor inline`` (default) one after the other in this process; ``--executor local --workers N``
+N at a time on this machine, ``--executor slurm`` as SLURM jobs (``--slurm-partition``, ``--timeout-min``), both
+through submitit (its local executor here, its SLURM executor on a cluster: the same jobs, the same resume), logs
+under benchmarks/runs/zoo/submitit/. Finished runs (their JSON exists) are skipped; a run cut off
 continues from the zoo's last checkpoint (``--save-freq``; ``-i`` with the remaining budget; the deliberation-cost
 state travels in the model), its episodes past that checkpoint dropped. Writes, under
 benchmarks/results/zoo/{suite}/{env}/: ``{variant}_seed{seed}.json`` (deterministic evaluation over 10 episodes,
@@ -224,6 +228,10 @@ def matched_rollout(algo: str, env_id: str) -> dict:
     return {"n_envs": int(entry.get("n_envs", 1)), "n_steps": int(entry["n_steps"])}
 
 
+def result_name(job: dict) -> str:
+    return f"{job['variant']}_seed{job['seed']}.json"
+
+
 def readable(path: Path) -> bool:
     """A model file that a kill during its save did not leave truncated."""
     return path.exists() and zipfile.is_zipfile(path)
@@ -260,7 +268,7 @@ class Run:
             self.deliberation_kwargs = {"kappa_rule": self.spec["flexible"]}
         self.run_dir = runs / suite / env_id / f"{variant}_seed{seed}"
         self.out_dir = results / suite / env_id
-        self.result_path = self.out_dir / f"{variant}_seed{seed}.json"
+        self.result_path = self.out_dir / result_name(dict(variant=variant, seed=seed))
         self.steps, self.episodes = budget(suite, env_id)
 
     def attempt_dirs(self) -> list[Path]:
@@ -508,6 +516,59 @@ class Run:
         return structure
 
 
+def jobs(suite: str, env_id: str, names: list[str], seeds: list[int]) -> list[dict]:
+    """The runs of a command, as (suite, env, variant, seed) jobs: a study variant stored under Table 1 is its twin."""
+    listed = []
+    for seed in seeds:
+        for variant in names:
+            stored_suite, trained = trained_as(suite, env_id, variant)
+            listed.append(dict(suite=stored_suite, env_id=env_id, variant=trained, seed=seed))
+    return listed
+
+
+def run_job(job: dict, save_freq: int, results: Path, runs: Path, eval_episodes: int, budget_override: dict) -> str:
+    """Train (or resume) and evaluate one job; skipped when its result exists. Picklable, for the executors."""
+    run = Run(job["suite"], job["env_id"], job["variant"], job["seed"], save_freq, results, runs)
+    run.steps = budget_override.get("steps") or run.steps
+    run.episodes = budget_override.get("episodes") or run.episodes
+    if not run.result_path.exists():
+        run.train()
+        run.evaluate(eval_episodes)
+    return str(run.result_path)
+
+
+def execute(pending: list[dict], args: argparse.Namespace) -> None:
+    """Run the jobs with the executor asked for: inline, or through submitit (local workers, or SLURM)."""
+    job_args = (args.save_freq, args.results, args.runs, args.eval_episodes, {"steps": args.steps, "episodes": args.episodes})
+    if args.executor == "inline":
+        for job in pending:
+            run_job(job, *job_args)
+        return
+    import submitit
+
+    executor = submitit.AutoExecutor(folder=args.runs / "submitit", cluster=args.executor)
+    executor.update_parameters(timeout_min=args.timeout_min, name="zoo_suite", cpus_per_task=1)
+    if args.executor == "slurm":
+        if args.slurm_partition:
+            executor.update_parameters(slurm_partition=args.slurm_partition)
+        submitted = executor.map_array(run_job, pending, *([value] * len(pending) for value in job_args))
+        print(f"submitted {len(submitted)} SLURM jobs: {submitted[0].job_id.split('_')[0]}", flush=True)
+        return
+    running: list = []
+    failed = []
+    for job in pending:  # at most --workers at a time: submitit's local executor starts every job it is given
+        while len(running) >= args.workers:
+            time.sleep(1.0)
+            for done in [item for item in running if item[1].done()]:
+                running.remove(done)
+                failed += [done[0]] if done[1].exception() is not None else []
+        running.append((job, executor.submit(run_job, job, *job_args)))
+    for job, handle in running:
+        failed += [job] if handle.exception() is not None else []
+    if failed:
+        raise SystemExit(f"{len(failed)} job(s) failed (logs under {args.runs / 'submitit'}): {failed}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--suite", choices=SUITES, default="table1")
@@ -521,6 +582,10 @@ def main() -> None:
     parser.add_argument("--steps", type=int, help="override the step budget (smoke tests)")
     parser.add_argument("--episodes", type=int, help="override the episode budget (smoke tests)")
     parser.add_argument("--list", action="store_true", help="print the variants and budgets, run nothing")
+    parser.add_argument("--executor", choices=("inline", "local", "slurm"), default="inline", help="how the jobs run")
+    parser.add_argument("--workers", type=int, default=2, help="jobs at a time with --executor local (one per core)")
+    parser.add_argument("--timeout-min", type=int, default=24 * 60, help="a job's time limit (submitit executors)")
+    parser.add_argument("--slurm-partition", help="with --executor slurm")
     args = parser.parse_args()
     warnings.filterwarnings("ignore", category=DeprecationWarning)
     if args.list:
@@ -541,16 +606,12 @@ def main() -> None:
         parser.error(f"--env: suite options covers {list(OPTIONS_ENVS)}")
     if args.suite not in ("sensitivity", "options") and args.env not in PAPER_EPISODES:
         parser.error(f"--env: suite {args.suite} covers {list(PAPER_EPISODES)} (MuJoCo: benchmarks/mujoco_1m.py)")
-    for seed in args.seeds:
-        for variant in names:
-            suite, trained = trained_as(args.suite, args.env, variant)
-            run = Run(suite, args.env, trained, seed, args.save_freq, args.results, args.runs)
-            run.steps = args.steps or run.steps
-            run.episodes = args.episodes or run.episodes
-            if run.result_path.exists():
-                continue
-            run.train()
-            run.evaluate(args.eval_episodes)
+    if args.workers < 1:
+        parser.error(f"--workers must be a positive integer, got {args.workers}")
+    listed = jobs(args.suite, args.env, names, args.seeds)
+    pending = [job for job in listed if not (args.results / job["suite"] / job["env_id"] / result_name(job)).exists()]
+    print(f"{len(listed)} jobs, {len(listed) - len(pending)} finished, {len(pending)} to run ({args.executor})", flush=True)
+    execute(pending, args)
 
 
 if __name__ == "__main__":

@@ -266,3 +266,18 @@ def test_four_rooms_recovery_counts_episodes_back_to_the_level_before_the_change
         zoo_suite.Run.four_rooms_structure(model, env, before + after[:40], np.array([10, 0, 0, 0]))["train_recovery_episodes"]
         is None
     )
+
+
+def test_zoo_suite_runs_its_job_list_on_local_workers(tmp_path):
+    pytest.importorskip("submitit")
+    command = [sys.executable, str(BENCHMARKS / "zoo_suite.py"), "--results", str(tmp_path / "results")]
+    command += ["--runs", str(tmp_path / "runs"), "--suite", "options", "--env", "FourRooms-v0", "--seeds", "0", "1"]
+    command += ["--variants", "original", "--episodes", "5", "--eval-episodes", "1", "--executor", "local", "--workers", "2"]
+    first = subprocess.run(command, check=True, capture_output=True, text=True, timeout=300)
+    assert "2 jobs, 0 finished, 2 to run (local)" in first.stdout
+    results = sorted(p.name for p in (tmp_path / "results" / "options" / "FourRooms-v0").glob("*.json"))
+    assert results == ["original_seed0.json", "original_seed1.json"]
+    logs = list((tmp_path / "runs" / "submitit").glob("*_log.out"))
+    assert len(logs) == 2  # one submitit job per run
+    again = subprocess.run(command, check=True, capture_output=True, text=True, timeout=300)
+    assert "2 jobs, 2 finished, 0 to run (local)" in again.stdout
