@@ -106,6 +106,8 @@ def variants(suite: str) -> dict[str, dict]:
             "flexible": dict(algo="option_critic", flexible=ENTRY, params={}),
             # every option's value learns from each transition, weighted by its policy's agreement (OptionCritic docs)
             "flexible_intra_values": dict(algo="option_critic", flexible=ENTRY, params={"intra_option_values": True}),
+            # more exploration over options: an option that runs more often gets its value corrected
+            "flexible_epsilon_0.2": dict(algo="option_critic", flexible=ENTRY, params={"epsilon": 0.2}),
         }
     table = {
         f"fixed_{cost:g}": dict(algo="option_critic", flexible=None, params={"deliberation_cost": cost})
