@@ -494,12 +494,12 @@ def options_table() -> list[str]:
         ratios = [ratio for ratio in ratios if np.isfinite(ratio)]
         lines.append(
             f"| {env_id} | {variant} | {_mean_std([row['train_steps_before_change'] for row in group])} "
-            f"| {_mean_std(finite, 0) if finite else 'none'}; "
+            f"| {_mean_std(finite, 0) if finite else 'none'}, median {_fmt(np.median(finite) if finite else None, 0)}; "
             + ", ".join(_fmt(r, 0) for r in recovery)
             + f" | {_mean_std([row['train_live_options'] for row in group])} "
             f"| {_mean_std([row['eval_live_options'] for row in group])} "
             f"| {_mean_std([row['eval_options_per_episode'] for row in group], 2)} "
-            f"| {_mean_std(ratios, 2) if ratios else 'n/a'} "
+            f"| {_mean_std(ratios, 2) + f', median {np.median(ratios):.2f}' if ratios else 'n/a'} "
             f"| {_mean_std([row['train_option_entropy'] for row in group], 2)} "
             f"| {_mean_std([row['eval_mean'] for row in group], 2)} |"
         )
