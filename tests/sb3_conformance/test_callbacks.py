@@ -33,14 +33,6 @@ from sb3_options import DeliberationCostCallback, OptionCritic
 SMALL = dict(n_steps=32, batch_size=32, n_epochs=1, num_options=2, policy_kwargs=dict(net_arch=[8]))
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    threads = th.get_num_threads()
-    th.set_num_threads(1)
-    yield
-    th.set_num_threads(threads)
-
-
 class CountingCallback(BaseCallback):
     """Counts its calls, and checks (as SB3's DummyCallback) that it runs under an EvalCallback."""
 

@@ -19,14 +19,6 @@ from sb3_options import OptionCritic
 SMALL = dict(n_steps=32, batch_size=32, n_epochs=1, num_options=2)
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    threads = th.get_num_threads()
-    th.set_num_threads(1)
-    yield
-    th.set_num_threads(threads)
-
-
 @pytest.mark.parametrize("discrete", [True, False])
 @pytest.mark.parametrize("share_features_extractor", [True, False])
 def test_cnn(tmp_path, discrete, share_features_extractor):

@@ -22,14 +22,6 @@ from sb3_options import OptionCritic
 SMALL = dict(n_steps=32, batch_size=32, n_epochs=1, num_options=2)
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    threads = th.get_num_threads()
-    th.set_num_threads(1)
-    yield
-    th.set_num_threads(threads)
-
-
 def _linear_sizes(module: nn.Module) -> list[tuple[int, int]]:
     return [(layer.in_features, layer.out_features) for layer in module.modules() if isinstance(layer, nn.Linear)]
 

@@ -14,14 +14,6 @@ SEED = 0
 KWARGS = dict(n_steps=64, batch_size=32, n_epochs=2, num_options=2, policy_kwargs=dict(net_arch=[32]))
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    threads = th.get_num_threads()
-    th.set_num_threads(1)
-    yield
-    th.set_num_threads(threads)
-
-
 def _train_and_run(env_id: str, seed: int, flexible: bool = False) -> tuple[dict, list, list, list]:
     model = OptionCritic("MlpPolicy", env_id, seed=seed, **KWARGS)
     model.learn(N_STEPS_TRAINING, callback=DeliberationCostCallback() if flexible else None)

@@ -10,7 +10,6 @@ Left out: the off-policy models and the check of VecNormalize's image space (no 
 import gymnasium as gym
 import numpy as np
 import pytest
-import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.env_checker import check_env
 from stable_baselines3.common.env_util import make_vec_env
@@ -23,14 +22,6 @@ from sb3_options.common.buffers import DictOptionRolloutBuffer
 
 SMALL = dict(n_steps=32, batch_size=32, n_epochs=1, num_options=2)
 SMALL_POLICY = dict(net_arch=[16], features_extractor_kwargs=dict(cnn_output_dim=16))
-
-
-@pytest.fixture(autouse=True)
-def _one_thread():
-    threads = th.get_num_threads()
-    th.set_num_threads(1)
-    yield
-    th.set_num_threads(threads)
 
 
 class DummyDictEnv(gym.Env):

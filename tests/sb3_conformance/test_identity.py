@@ -13,7 +13,6 @@ Left out: DQN and the off-policy continuous models (SAC / TD3 / DDPG, action noi
 
 import numpy as np
 import pytest
-import torch as th
 from stable_baselines3.common.envs import IdentityEnv, IdentityEnvBox, IdentityEnvMultiBinary, IdentityEnvMultiDiscrete
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.vec_env import DummyVecEnv
@@ -23,14 +22,6 @@ from sb3_options import OptionCritic
 DIM = 4
 DISCRETE = dict(gamma=0.4, learning_rate=0.002, n_steps=64, batch_size=32, n_epochs=4, seed=0)
 CONTINUOUS = dict(gamma=0.95, learning_rate=1e-3, n_steps=64, batch_size=32, n_epochs=4, seed=0)
-
-
-@pytest.fixture(autouse=True)
-def _one_thread():
-    threads = th.get_num_threads()
-    th.set_num_threads(1)
-    yield
-    th.set_num_threads(threads)
 
 
 def _eval_env(make_env) -> DummyVecEnv:

@@ -21,14 +21,6 @@ from sb3_options import OptionCritic
 KWARGS = dict(n_steps=32, batch_size=32, n_epochs=1, num_options=2, policy_kwargs=dict(net_arch=[16]))
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    threads = th.get_num_threads()
-    th.set_num_threads(1)
-    yield
-    th.set_num_threads(threads)
-
-
 class SubClassedBox(spaces.Box):
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)

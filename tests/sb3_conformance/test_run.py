@@ -20,14 +20,6 @@ A2OC = dict(n_epochs=1, batch_size=None, gae_lambda=1.0, clip_range=None, normal
 SMALL = dict(num_options=2, policy_kwargs=dict(net_arch=[16]))
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    threads = th.get_num_threads()
-    th.set_num_threads(1)
-    yield
-    th.set_num_threads(threads)
-
-
 class CountingCallback(BaseCallback):
     def __init__(self):
         super().__init__()

@@ -29,14 +29,6 @@ KWARGS = dict(n_steps=32, batch_size=32, n_epochs=1, num_options=2, learning_rat
 ENVS = {"box": lambda: IdentityEnvBox(-10, 10), "discrete": lambda: IdentityEnv(10)}
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    threads = th.get_num_threads()
-    th.set_num_threads(1)
-    yield
-    th.set_num_threads(threads)
-
-
 def _observations(env: DummyVecEnv, n: int = 10) -> np.ndarray:
     env.reset()
     return np.concatenate([env.step([env.action_space.sample()])[0] for _ in range(n)], axis=0)

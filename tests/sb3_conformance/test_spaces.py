@@ -12,7 +12,6 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 import pytest
-import torch as th
 from gymnasium import spaces
 from gymnasium.spaces.space import Space
 from stable_baselines3.common.env_checker import check_env
@@ -25,14 +24,6 @@ from sb3_options import OptionCritic
 BOX_SPACE_FLOAT64 = spaces.Box(low=-1, high=1, shape=(2,), dtype=np.float64)
 BOX_SPACE_FLOAT32 = spaces.Box(low=-1, high=1, shape=(2,), dtype=np.float32)
 KWARGS = dict(n_steps=32, batch_size=32, n_epochs=1, num_options=2, policy_kwargs=dict(net_arch=[12]))
-
-
-@pytest.fixture(autouse=True)
-def _one_thread():
-    threads = th.get_num_threads()
-    th.set_num_threads(1)
-    yield
-    th.set_num_threads(threads)
 
 
 @dataclass

@@ -18,14 +18,6 @@ from sb3_options import OptionCritic
 KWARGS = dict(n_steps=64, batch_size=32, n_epochs=1, num_options=2, seed=1)
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    threads = th.get_num_threads()
-    th.set_num_threads(1)
-    yield
-    th.set_num_threads(threads)
-
-
 class FlattenBatchNormDropoutExtractor(BaseFeaturesExtractor):
     """Flattens the observation, then batch normalisation and dropout."""
 
