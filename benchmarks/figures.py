@@ -185,6 +185,7 @@ def figure2(results: Path, out: Path) -> Path | None:
     """
     from matplotlib.colors import ListedColormap
 
+    from sb3_options.common.statistics import LIVE_SHARE
     from sb3_options.envs.four_rooms import FourRoomsEnv
 
     rows = [row for row in suite_results(results / "zoo", "options", "FourRooms-v0") if "termination_maps" in row]
@@ -208,7 +209,7 @@ def figure2(results: Path, out: Path) -> Path | None:
                 continue
             maps = np.array([[[np.nan if p is None else p for p in line] for line in m] for m in row["termination_maps"]])
             shares = np.array(row["eval_option_shares"])
-            live = [k for k, share in enumerate(shares) if share >= 0.1] or [int(shares.argmax())]
+            live = [k for k, share in enumerate(shares) if share >= LIVE_SHARE] or [int(shares.argmax())]
             image = ax.imshow(maps[live].mean(axis=0), cmap="Blues", vmin=0.0, vmax=1.0, interpolation="nearest")
             ax.imshow(np.ma.masked_where(~wall_mask, wall_mask), cmap=ListedColormap(["gold"]), interpolation="nearest")
             path = np.array(row["greedy_trajectory"])

@@ -481,7 +481,7 @@ class Run:
         """
         import gymnasium as gym
 
-        from sb3_options.common.statistics import LIVE_SHARE
+        from sb3_options.common.statistics import LIVE_SHARE, option_structure
         from sb3_options.plots.option_maps import (
             bottleneck_termination_ratio,
             rollout_option_trajectory,
@@ -490,8 +490,7 @@ class Run:
 
         goal = tuple(four_rooms.goal)
         maps = termination_maps_from_model(model, four_rooms)
-        shares = eval_option_steps / max(eval_option_steps.sum(), 1)
-        live = [k for k, share in enumerate(shares) if share >= LIVE_SHARE]
+        live = [k for k, share in enumerate(option_structure(eval_option_steps)["shares"]) if share >= LIVE_SHARE]
         trajectory = rollout_option_trajectory(
             model, gym.make("FourRooms-v0", goal=goal, goal_change_episodes=None), deterministic=True, seed=0
         )
