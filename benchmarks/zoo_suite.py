@@ -76,6 +76,8 @@ DONE = "steps.txt"  # written when an attempt's zoo process returned normally: t
 # Sensitivity variants that are the very runs of Table 1 (both run the paper file's CartPole entry, with the same
 # budget, cost and callbacks): trained and stored once, under table1.
 TABLE1_TWINS = {("CartPole-v1", "fixed_0"): "original", ("CartPole-v1", "flexible_duration"): "flexible"}
+# variants(): PPO on the option_critic entry's own hyperparameters (ppo_entry()), written next to the run's attempts
+PPO_ENTRY = "ppo_entry"
 
 
 def variants(suite: str) -> dict[str, dict]:
@@ -92,6 +94,7 @@ def variants(suite: str) -> dict[str, dict]:
             "original": dict(algo="option_critic", flexible=None, params={}),
             "flexible": dict(algo="option_critic", flexible=ENTRY, params={}),
             "one_option": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1}),
+            "ppo_entry": dict(algo="ppo", flexible=None, params={}, conf=PPO_ENTRY),
             # the entry with its learning rate held constant at its initial value (CartPole: the study's trial as is)
             "flexible_constant_lr": dict(algo="option_critic", flexible=ENTRY, params={}, lr_schedule="constant"),
         }
@@ -99,6 +102,8 @@ def variants(suite: str) -> dict[str, dict]:
         return {
             "flexible": dict(algo="option_critic", flexible=ENTRY, params={}),
             "ppo": dict(algo="ppo", flexible=None, params={}),
+            "one_option": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1}),
+            "ppo_entry": dict(algo="ppo", flexible=None, params={}, conf=PPO_ENTRY),
         }
     if suite == "options":  # candidates against the option collapse join here, one change each
         return {
@@ -144,6 +149,36 @@ def entry_deliberation_kwargs(env_id: str, conf: str | None) -> dict:
         if isinstance(item, dict) and "sb3_options.DeliberationCostCallback" in item:
             return dict(item["sb3_options.DeliberationCostCallback"] or {})
     raise ValueError(f"the {env_id} entry of {conf or 'option_critic.yml'} has no DeliberationCostCallback: {callbacks!r}")
+
+
+def ppo_entry(env_id: str) -> dict:
+    """
+    The default option_critic entry of ``env_id`` as a PPO entry: the same rollout, optimisation and network, without
+    what only OptionCritic takes (its constructor and policy arguments that PPO's and ActorCriticPolicy's lack) and
+    without the deliberation-cost callback. Values stay in the YAML's form (``lin_`` strings, policy_kwargs as a string).
+    """
+    import inspect
+
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.policies import ActorCriticPolicy
+
+    from sb3_options import OptionCritic
+    from sb3_options.option_critic.policies import OptionCriticPolicy
+
+    def own(cls: type, base: type) -> set[str]:
+        return set(inspect.signature(cls.__init__).parameters) - set(inspect.signature(base.__init__).parameters)
+
+    entry = {key: value for key, value in entry_of(env_id, None).items() if key not in own(OptionCritic, PPO) | {"callback"}}
+    if "policy_kwargs" in entry:
+        call = ast.parse(entry["policy_kwargs"], mode="eval")
+        if not (isinstance(call.body, ast.Call) and getattr(call.body.func, "id", None) == "dict"):
+            raise ValueError(f"{env_id}: policy_kwargs must be written dict(...), got {entry['policy_kwargs']!r}")
+        if any(keyword.arg == "shared_net_arch" for keyword in call.body.keywords):
+            raise ValueError(f"{env_id}: PPO has no trunk shared by its heads (shared_net_arch); no PPO twin of this entry")
+        policy_only = own(OptionCriticPolicy, ActorCriticPolicy)
+        call.body.keywords = [keyword for keyword in call.body.keywords if keyword.arg not in policy_only]
+        entry["policy_kwargs"] = ast.unparse(call)
+    return entry
 
 
 def trained_as(suite: str, env_id: str, variant: str) -> tuple[str, str]:
@@ -216,6 +251,8 @@ def zoo_n_envs(algo: str, env_id: str, conf: str | None, params: dict) -> int:
     import rl_zoo3
     import yaml
 
+    if conf is not None and Path(conf).is_absolute():  # a file written for the run (ppo_entry)
+        return int(ppo_entry(env_id).get("n_envs", 1))
     folder = ROOT / "hyperparams" if algo == "option_critic" else Path(rl_zoo3.__file__).parent / "hyperparams"
     return int(yaml.safe_load((folder / (conf or f"{algo}.yml")).read_text())[env_id].get("n_envs", 1))
 
@@ -263,12 +300,14 @@ class Run:
             rate = entry_of(env_id, self.spec.get("conf"))["learning_rate"]
             rate = float(rate.split("_")[1]) if isinstance(rate, str) else float(rate)
             self.spec["params"] = {**self.spec["params"], "learning_rate": rate}
+        self.run_dir = runs / suite / env_id / f"{variant}_seed{seed}"
+        if self.spec.get("conf") == PPO_ENTRY:
+            self.spec["conf"] = str(self.run_dir / "ppo_entry.yml")
         self.deliberation_kwargs = None  # the flexible cost's arguments, recorded in the result file
         if self.spec["flexible"] == ENTRY:
             self.deliberation_kwargs = entry_deliberation_kwargs(env_id, self.spec.get("conf"))
         elif self.spec["flexible"] is not None:
             self.deliberation_kwargs = {"kappa_rule": self.spec["flexible"]}
-        self.run_dir = runs / suite / env_id / f"{variant}_seed{seed}"
         self.out_dir = results / suite / env_id
         self.result_path = self.out_dir / result_name(dict(variant=variant, seed=seed))
         self.steps, self.episodes = budget(suite, env_id)
@@ -362,6 +401,10 @@ class Run:
             return
         attempt = self.run_dir / f"attempt_{len(self.attempt_dirs())}"
         attempt.mkdir(parents=True)
+        if self.variant == PPO_ENTRY:
+            import yaml
+
+            Path(self.spec["conf"]).write_text(yaml.safe_dump({self.env_id: ppo_entry(self.env_id)}, sort_keys=False))
         params = dict(self.spec["params"])
         if self.spec["algo"] == "option_critic" or remaining_episodes is not None:
             params["callback"] = self.callbacks(attempt / "episodes.csv", remaining_episodes)
@@ -440,7 +483,7 @@ class Run:
             "attempts": len(self.attempt_dirs()),
             "train_wall_seconds": round(self.train_seconds(), 1),
             "zoo_params": {key: repr(value) for key, value in self.spec["params"].items()},
-            "zoo_conf": self.spec.get("conf") or "default",
+            "zoo_conf": PPO_ENTRY if self.variant == PPO_ENTRY else self.spec.get("conf") or "default",
             "kappa_rule": None if self.deliberation_kwargs is None else self.deliberation_kwargs.get("kappa_rule", "duration"),
         }
         train_option_steps = [row.get("option_steps") for row in episodes]
@@ -452,7 +495,7 @@ class Run:
                 result[f"{where}_live_options"] = structure["live_options"]
         if self.suite in ("table1_tuned", "steps", "options"):  # the entry changes: keep the one this run used
             result["deliberation_kwargs"] = self.deliberation_kwargs
-            if self.spec["algo"] == "option_critic":
+            if self.spec["algo"] == "option_critic" or self.variant == PPO_ENTRY:
                 result["entry"] = {key: repr(value) for key, value in entry_of(self.env_id, self.spec.get("conf")).items()}
         if episodes and episodes[0]["switches"] != "":
             switches = np.array([row["switches"] for row in episodes], dtype=float)
