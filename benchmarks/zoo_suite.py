@@ -113,6 +113,9 @@ def variants(suite: str) -> dict[str, dict]:
             "flexible_intra_values": dict(algo="option_critic", flexible=ENTRY, params={"intra_option_values": True}),
             # more exploration over options: an option that runs more often gets its value corrected
             "flexible_epsilon_0.2": dict(algo="option_critic", flexible=ENTRY, params={"epsilon": 0.2}),
+            # eta in units of the running mean option-value gap instead of reward units (the goal's reward is 1,
+            # the gaps between options a few hundredths: in reward units eta = 1 / (1 + kappa) forbids terminating)
+            "flexible_option_gap": dict(algo="option_critic", flexible=ENTRY, params={}, cost={"relative_to": "option_gap"}),
         }
     table = {
         f"fixed_{cost:g}": dict(algo="option_critic", flexible=None, params={"deliberation_cost": cost})
@@ -304,8 +307,11 @@ class Run:
         if self.spec.get("conf") == PPO_ENTRY:
             self.spec["conf"] = str(self.run_dir / "ppo_entry.yml")
         self.deliberation_kwargs = None  # the flexible cost's arguments, recorded in the result file
-        if self.spec["flexible"] == ENTRY:
-            self.deliberation_kwargs = entry_deliberation_kwargs(env_id, self.spec.get("conf"))
+        if self.spec["flexible"] == ENTRY:  # with the variant's own changes (cost) on top
+            self.deliberation_kwargs = {
+                **entry_deliberation_kwargs(env_id, self.spec.get("conf")),
+                **self.spec.get("cost", {}),
+            }
         elif self.spec["flexible"] is not None:
             self.deliberation_kwargs = {"kappa_rule": self.spec["flexible"]}
         self.out_dir = results / suite / env_id
