@@ -304,6 +304,7 @@ TUNED_VARIANTS = {  # table1_tuned's variants, and the rows taken from table1, i
     "flexible_constant_lr": "tuned entry, learning rate constant (the trial as selected)",
     "original": "tuned entry, no deliberation cost",
     "one_option": "tuned entry, num_options=1",
+    "ppo_entry": "PPO, the tuned entry's hyperparameters",
     "ppo": "PPO (zoo entry)",
     "a2c": "A2C (zoo entry)",
 }
@@ -355,7 +356,7 @@ def table1_tuned() -> list[str]:
     by_seed = _returns_by_seed(rows)
     lines += ["", "Paired on common seeds (mean difference, 95% percentile-bootstrap interval over seeds):", ""]
     pairs = [("original", "flexible"), ("ppo", "flexible"), ("flexible_constant_lr", "flexible")]
-    pairs += [("ppo", "one_option"), ("one_option", "flexible")]
+    pairs += [("ppo", "one_option"), ("ppo_entry", "one_option"), ("one_option", "flexible")]
     for env_id in PAPER_EPISODES:
         for base, other in pairs:
             line = _paired(env_id, by_seed, base, other)
@@ -363,33 +364,64 @@ def table1_tuned() -> list[str]:
     return [*lines, ""]
 
 
+STEPS_VARIANTS = {  # suite steps: column label of each variant, in the order shown
+    "flexible": "option_critic (the entry: its options, flexible cost)",
+    "one_option": "option_critic, num_options=1",
+    "ppo_entry": "PPO, option_critic's hyperparameters",
+    "ppo": "PPO (zoo entry)",
+}
+
+
 def steps_table() -> list[str]:
-    """The tuned entry against PPO's zoo entry at a fixed step budget, seed for seed."""
+    """The shipped entry, its one-option version and PPO (on the same hyperparameters and on its zoo entry) at a fixed
+    step budget, seed for seed."""
     rows = zoo_rows("steps")
     if not rows:
         return []
     lines = [
-        "## Tuned entry against PPO's zoo entry at a fixed step budget",
+        "## The shipped entry against PPO at a fixed step budget",
         "",
         "`python benchmarks/zoo_suite.py --suite steps --env ENV` (CartPole-v1 150k steps, LunarLander-v3 300k): "
-        "the shipped option_critic entry (flexible cost) and the zoo's own PPO entry, same seeds. Average training "
-        "return and deterministic evaluation of the final policy (10 episodes).",
+        "the shipped option_critic entry (flexible cost), the same entry with `num_options=1` (the price of options), "
+        "PPO with that entry's hyperparameters (`ppo_entry`: the option keys and the callback dropped) and the zoo's own "
+        "PPO entry, same seeds. Average training return / deterministic evaluation of the final policy (10 episodes) per "
+        "seed, then the mean over the seeds that have every column; live options (at least 10% of the steps) in training.",
         "",
-        "| environment | seed | option_critic training | PPO training | option_critic evaluation | PPO evaluation |",
-        "| --- | --- | --- | --- | --- | --- |",
     ]
     by = {(row["env"], row["variant"], row["seed"]): row for row in rows}
-    for env_id, seed in sorted({(row["env"], row["seed"]) for row in rows}):
-        oc, ppo = by.get((env_id, "flexible", seed)), by.get((env_id, "ppo", seed))
-        cells = [f"{r['train_average_return']:.1f}" if r else "-" for r in (oc, ppo)]
-        cells += [f"{r['eval_mean']:.1f}" if r else "-" for r in (oc, ppo)]
-        lines.append(f"| {env_id} | {seed} | " + " | ".join(cells) + " |")
     by_seed = _returns_by_seed(rows)
-    lines += [""]
     for env_id in STEP_BUDGETS:
-        line = _paired(env_id, by_seed, "ppo", "flexible")
-        lines += [line] if line else []
-    return [*lines, ""]
+        shown = [v for v in STEPS_VARIANTS if any(key[:2] == (env_id, v) for key in by)]
+        if not shown:
+            continue
+        lines += [
+            f"### {env_id}, {STEP_BUDGETS[env_id]} steps",
+            "",
+            "| seed | " + " | ".join(STEPS_VARIANTS[v] for v in shown) + " |",
+            "| --- |" + " --- |" * len(shown),
+        ]
+        seeds = sorted({seed for (env, _, seed) in by if env == env_id})
+        for seed in seeds:
+            cells = []
+            for variant in shown:
+                row = by.get((env_id, variant, seed))
+                live = f" ({row['train_live_options']} live)" if row and "train_live_options" in row else ""
+                cells.append(f"{row['train_average_return']:.1f} / {row['eval_mean']:.1f}{live}" if row else "-")
+            lines.append(f"| {seed} | " + " | ".join(cells) + " |")
+        common = [seed for seed in seeds if all((env_id, v, seed) in by for v in shown)]
+        if common:
+            means = [
+                f"{np.mean([by[(env_id, v, s)]['train_average_return'] for s in common]):.1f} / "
+                f"{np.mean([by[(env_id, v, s)]['eval_mean'] for s in common]):.1f}"
+                for v in shown
+            ]
+            lines.append(f"| mean ({len(common)} seeds) | " + " | ".join(means) + " |")
+        lines += ["", "Paired on common seeds, average training return (mean difference, 95% bootstrap interval):", ""]
+        for base, other in (("ppo", "flexible"), ("ppo_entry", "one_option"), ("one_option", "flexible")):
+            line = _paired(env_id, by_seed, base, other)
+            lines += [line] if line else []
+        lines.append("")
+    return lines
 
 
 def zoo_style_table() -> list[str]:
