@@ -104,6 +104,8 @@ def variants(suite: str) -> dict[str, dict]:
             "ppo": dict(algo="ppo", flexible=None, params={}),
             "one_option": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1}),
             "ppo_entry": dict(algo="ppo", flexible=None, params={}, conf=PPO_ENTRY),
+            # every option's policy learns from each transition (OptionCritic(intra_option_policies=True))
+            "flexible_intra_policies": dict(algo="option_critic", flexible=ENTRY, params={"intra_option_policies": True}),
         }
     if suite == "options":  # candidates against the option collapse join here, one change each
         return {

@@ -232,6 +232,7 @@ def test_predict_carries_options():
         (dict(policy_kwargs=dict(shared_net_arch=[64, 0])), "shared_net_arch"),
         (dict(policy_kwargs=dict(shared_net_arch=64)), "shared_net_arch"),
         (dict(intra_option_values="yes"), "intra_option_values"),
+        (dict(intra_option_policies=1), "intra_option_policies"),
     ],
 )
 def test_bad_hyperparameters(kwargs, message):
@@ -365,3 +366,34 @@ def test_intra_option_values_correct_the_options_that_did_not_run():
     zeros = th.zeros(16, dtype=th.long)
     log_prob = single.policy.action_distribution(heads, zeros).log_prob(batch.actions)
     assert single._other_options_value_loss(heads, batch, zeros, log_prob).item() == 0.0
+
+
+def test_intra_option_policies_move_every_option_towards_the_advantaged_action():
+    model = OptionCritic("MlpPolicy", "CartPole-v1", n_steps=64, batch_size=None, num_options=3, seed=0,
+                         intra_option_policies=True, policy_kwargs=dict(net_arch=[8]))  # fmt: skip
+    model.learn(64)
+    batch = next(model.rollout_buffer.get(None))
+    options = batch.options.long()
+    heads = model.policy.forward_heads(batch.observations)
+    log_probs = model._every_option_log_prob(heads, batch.actions)
+    log_probs.retain_grad()
+    advantages = batch.advantages
+    # at the rollout's parameters the ratios are pi_w / pi_{w_t}: the other options' terms are not clipped away where
+    # they agree with the option in force; with no clipping, d loss / d log pi_w = -A r_w / sum rho: lower loss where A > 0
+    model._intra_option_policy_loss(log_probs, batch.old_log_prob, options, advantages, clip_range=None).backward()
+    grad = log_probs.grad
+    assert th.all(th.sign(grad[advantages > 0]) <= 0) and th.all(th.sign(grad[advantages < 0]) >= 0)
+    assert (grad[advantages != 0] != 0).all()  # every option, not only the one in force
+    own = grad.gather(1, options.view(-1, 1)).squeeze(1)
+    ratios = th.exp(log_probs.detach() - batch.old_log_prob.unsqueeze(1))
+    agreement = th.exp(log_probs.detach() - log_probs.detach().gather(1, options.view(-1, 1))).clamp(max=1.0)
+    expected = -advantages * ratios.gather(1, options.view(-1, 1)).squeeze(1) / agreement.sum(1) / len(advantages)
+    assert th.allclose(own, expected, atol=1e-6)
+
+
+def test_intra_option_policies_with_one_option_is_the_option_critic_loss():
+    kwargs = dict(n_steps=32, batch_size=16, n_epochs=2, num_options=1, seed=3)
+    plain = OptionCritic("MlpPolicy", "CartPole-v1", **kwargs).learn(64)
+    intra = OptionCritic("MlpPolicy", "CartPole-v1", intra_option_policies=True, **kwargs).learn(64)
+    for a, b in zip(plain.policy.parameters(), intra.policy.parameters(), strict=True):
+        assert th.allclose(a, b, atol=1e-6)

@@ -99,6 +99,14 @@ class OptionCritic(OnPolicyAlgorithm):
         (clipped at 1): an approximate intra-option value update (Sutton, Precup & Singh 1999), so that the values of
         options that seldom run are corrected instead of staying at their initial estimate, where the greedy policy
         over options never picks them. ``False``: only the option in force learns its value (option-critic)
+    :param intra_option_policies: Also update the intra-option policy of every option from each transition, not only
+        the option that took the action: every option ``w`` gets PPO's clipped surrogate with the ratio
+        ``pi_w(a_t | s_t) / pi_{w_t, old}(a_t | s_t)`` (the importance weight of off-option data) and the same advantage,
+        and the sum over options is divided by the sum of their agreement weights ``min(1, pi_w / pi_{w_t})``, so that
+        the loss is the option-critic one where the other options disagree and the mean over options where they agree
+        (one option: PPO's loss exactly). Approximate (the advantage is that of the option in force): it spends every
+        transition on every option whose policy would have taken the action, so that several options do not each learn
+        from a fraction of the data. ``False``: only the option in force updates its policy (option-critic)
     :param rollout_buffer_class: Rollout buffer class to use (an ``OptionRolloutBuffer`` by default)
     :param rollout_buffer_kwargs: Keyword arguments to pass to the rollout buffer on creation
     :param stats_window_size: Window size for the rollout logging
@@ -140,6 +148,7 @@ class OptionCritic(OnPolicyAlgorithm):
         deliberation_cost: float = 0.0,
         target_kl: float | None = None,
         intra_option_values: bool = False,
+        intra_option_policies: bool = False,
         rollout_buffer_class: type[RolloutBuffer] | None = None,
         rollout_buffer_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
@@ -212,9 +221,11 @@ class OptionCritic(OnPolicyAlgorithm):
         self.num_options = num_options
         self.deliberation_cost = float(deliberation_cost)
         self.target_kl = target_kl
-        if not isinstance(intra_option_values, (bool, np.bool_)):
-            raise ValueError(f"intra_option_values must be True or False, got {intra_option_values!r}")
+        for name, flag in (("intra_option_values", intra_option_values), ("intra_option_policies", intra_option_policies)):
+            if not isinstance(flag, (bool, np.bool_)):
+                raise ValueError(f"{name} must be True or False, got {flag!r}")
         self.intra_option_values = bool(intra_option_values)
+        self.intra_option_policies = bool(intra_option_policies)
         #: Flexible deliberation-cost state (kappa, eta per env), kept here by DeliberationCostCallback so that it is
         #: saved with the model and a resumed run continues where it stopped.
         self.deliberation: FlexibleDeliberationCost | None = None
@@ -466,8 +477,8 @@ class OptionCritic(OnPolicyAlgorithm):
     def train(self) -> None:
         """
         Update the option values, intra-option policies and terminations on the collected rollout: PPO's ``train``
-        with the option terms (the termination loss, and the values of the other options with
-        ``intra_option_values``).
+        with the option terms (the termination loss, and the values and policies of the other options with
+        ``intra_option_values`` and ``intra_option_policies``).
         """
         # Switch to train mode (this affects batch norm / dropout)
         self.policy.set_training_mode(True)
@@ -508,6 +519,11 @@ class OptionCritic(OnPolicyAlgorithm):
                     policy_loss_2 = advantages * th.clamp(ratio, 1 - clip_range, 1 + clip_range)
                     policy_loss = -th.min(policy_loss_1, policy_loss_2).mean()
                     clip_fraction = th.mean((th.abs(ratio - 1) > clip_range).float()).item()
+                if self.intra_option_policies:
+                    every_log_prob = self._every_option_log_prob(heads, rollout_data.actions)
+                    policy_loss = self._intra_option_policy_loss(
+                        every_log_prob, rollout_data.old_log_prob, options, advantages, clip_range
+                    )
                 # Logging
                 pg_losses.append(policy_loss.item())
                 clip_fractions.append(clip_fraction)
@@ -607,6 +623,43 @@ class OptionCritic(OnPolicyAlgorithm):
         n_valid = masks.sum().clamp(min=1.0)
         return (betas * margins * masks).sum() / n_valid, ((margins * masks).sum() / n_valid).item()
 
+    def _every_option_log_prob(self, heads: OptionHeads, actions: th.Tensor) -> th.Tensor:
+        """``log pi_w(a_t | s_t)`` of every option ``w``, shape (batch, num_options)."""
+        rows = actions.shape[0]
+        return th.stack(
+            [
+                self.policy.action_distribution(heads, th.full((rows,), k, dtype=th.long, device=actions.device)).log_prob(
+                    actions
+                )
+                for k in range(self.num_options)
+            ],
+            dim=1,
+        )
+
+    @staticmethod
+    def _intra_option_policy_loss(
+        log_probs: th.Tensor, old_log_prob: th.Tensor, options: th.Tensor, advantages: th.Tensor, clip_range: float | None
+    ) -> th.Tensor:
+        """
+        PPO's surrogate for every option on each transition, normalised by the options' agreement weights (see
+        ``intra_option_policies``): ``-sum_w min(r_w A, clip(r_w) A) / sum_w rho_w`` with
+        ``r_w = pi_w(a | s) / pi_{w_t, old}(a | s)`` and ``rho_w = min(1, pi_w(a | s) / pi_{w_t}(a | s))`` (constant).
+
+        :param log_probs: ``log pi_w(a_t | s_t)`` of every option, shape (batch, num_options)
+        :param old_log_prob: ``log pi_{w_t}(a_t | s_t)`` when the action was taken, shape (batch,)
+        :param options: The option in force at each row
+        :param advantages: The (normalised) advantages
+        :param clip_range: PPO's clip range (None: the plain policy gradient, A2OC)
+        """
+        ratios = th.exp(log_probs - old_log_prob.unsqueeze(1))
+        advantages = advantages.unsqueeze(1)
+        surrogate = advantages * ratios
+        if clip_range is not None:
+            surrogate = th.min(surrogate, advantages * th.clamp(ratios, 1 - clip_range, 1 + clip_range))
+        with th.no_grad():
+            agreement = th.exp(log_probs - log_probs.gather(1, options.view(-1, 1))).clamp(max=1.0)
+        return -(surrogate.sum(dim=1) / agreement.sum(dim=1)).mean()
+
     def _other_options_value_loss(self, heads: Any, rollout_data: Any, options: th.Tensor, log_prob: th.Tensor) -> th.Tensor:
         """
         ``sum_{w != w_t} rho_w (G_t - Q_Omega(s_t, w))^2``, averaged over the (transition, option) pairs, with
@@ -616,13 +669,7 @@ class OptionCritic(OnPolicyAlgorithm):
         if not others.any():  # one option
             return th.zeros((), device=heads.option_values.device)
         with th.no_grad():
-            log_probs = th.stack(
-                [
-                    self.policy.action_distribution(heads, th.full_like(options, k)).log_prob(rollout_data.actions)
-                    for k in range(self.num_options)
-                ],
-                dim=1,
-            )
+            log_probs = self._every_option_log_prob(heads, rollout_data.actions)
             weights = th.exp(log_probs - log_prob.detach().unsqueeze(1)).clamp(max=1.0) * others
         errors = (rollout_data.returns.unsqueeze(1) - heads.option_values).pow(2)
         return (weights * errors).sum() / others.sum()
