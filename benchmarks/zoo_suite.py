@@ -118,6 +118,7 @@ def variants(suite: str) -> dict[str, dict]:
             # eta in units of the running mean option-value gap instead of reward units (the goal's reward is 1,
             # the gaps between options a few hundredths: in reward units eta = 1 / (1 + kappa) forbids terminating)
             "flexible_option_gap": dict(algo="option_critic", flexible=ENTRY, params={}, cost={"relative_to": "option_gap"}),
+            "flexible_intra_policies": dict(algo="option_critic", flexible=ENTRY, params={"intra_option_policies": True}),
         }
     table = {
         f"fixed_{cost:g}": dict(algo="option_critic", flexible=None, params={"deliberation_cost": cost})
