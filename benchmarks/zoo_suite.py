@@ -119,6 +119,10 @@ def variants(suite: str) -> dict[str, dict]:
             # the gaps between options a few hundredths: in reward units eta = 1 / (1 + kappa) forbids terminating)
             "flexible_option_gap": dict(algo="option_critic", flexible=ENTRY, params={}, cost={"relative_to": "option_gap"}),
             "flexible_intra_policies": dict(algo="option_critic", flexible=ENTRY, params={"intra_option_policies": True}),
+            # terminations starting at 0.1 instead of about 0.5 (policy_kwargs termination_init)
+            "flexible_termination_init_0.1": dict(
+                algo="option_critic", flexible=ENTRY, params={}, policy_kwargs={"termination_init": 0.1}
+            ),
         }
     table = {
         f"fixed_{cost:g}": dict(algo="option_critic", flexible=None, params={"deliberation_cost": cost})
@@ -176,15 +180,26 @@ def ppo_entry(env_id: str) -> dict:
 
     entry = {key: value for key, value in entry_of(env_id, None).items() if key not in own(OptionCritic, PPO) | {"callback"}}
     if "policy_kwargs" in entry:
-        call = ast.parse(entry["policy_kwargs"], mode="eval")
-        if not (isinstance(call.body, ast.Call) and getattr(call.body.func, "id", None) == "dict"):
-            raise ValueError(f"{env_id}: policy_kwargs must be written dict(...), got {entry['policy_kwargs']!r}")
-        if any(keyword.arg == "shared_net_arch" for keyword in call.body.keywords):
+        if "shared_net_arch" in policy_kwargs_call(entry["policy_kwargs"]):
             raise ValueError(f"{env_id}: PPO has no trunk shared by its heads (shared_net_arch); no PPO twin of this entry")
-        policy_only = own(OptionCriticPolicy, ActorCriticPolicy)
-        call.body.keywords = [keyword for keyword in call.body.keywords if keyword.arg not in policy_only]
-        entry["policy_kwargs"] = ast.unparse(call)
+        entry["policy_kwargs"] = edit_policy_kwargs(entry["policy_kwargs"], drop=own(OptionCriticPolicy, ActorCriticPolicy))
     return entry
+
+
+def policy_kwargs_call(text: str) -> dict[str, ast.expr]:
+    """The keywords of an entry's ``policy_kwargs: "dict(...)"`` string, as expressions."""
+    call = ast.parse(text, mode="eval").body
+    if not (isinstance(call, ast.Call) and getattr(call.func, "id", None) == "dict" and not call.args):
+        raise ValueError(f"policy_kwargs must be written dict(key=value, ...), got {text!r}")
+    return {keyword.arg: keyword.value for keyword in call.keywords}
+
+
+def edit_policy_kwargs(text: str | None, drop: set[str] = frozenset(), **values) -> str:
+    """An entry's ``policy_kwargs`` string without the keys ``drop`` and with ``values`` set (literals)."""
+    keywords = {key: value for key, value in policy_kwargs_call(text or "dict()").items() if key not in drop}
+    keywords.update({key: ast.parse(repr(value), mode="eval").body for key, value in values.items()})
+    call = ast.Call(func=ast.Name("dict"), args=[], keywords=[ast.keyword(key, value) for key, value in keywords.items()])
+    return ast.unparse(call)
 
 
 def trained_as(suite: str, env_id: str, variant: str) -> tuple[str, str]:
@@ -302,6 +317,11 @@ class Run:
             # The study ran on the default entries while they were the paper's; the paper file keeps them so, now that
             # the default CartPole and LunarLander entries are tuned
             self.spec["conf"] = PAPER_CONF
+        if self.spec.get("policy_kwargs"):  # the entry's policy_kwargs with the variant's keys set
+            text = edit_policy_kwargs(
+                entry_of(env_id, self.spec.get("conf")).get("policy_kwargs"), **self.spec["policy_kwargs"]
+            )
+            self.spec["params"] = {**self.spec["params"], "policy_kwargs": text}
         if self.spec.get("lr_schedule") == "constant":
             rate = entry_of(env_id, self.spec.get("conf"))["learning_rate"]
             rate = float(rate.split("_")[1]) if isinstance(rate, str) else float(rate)

@@ -281,3 +281,29 @@ def test_zoo_suite_runs_its_job_list_on_local_workers(tmp_path):
     assert len(logs) == 2  # one submitit job per run
     again = subprocess.run(command, check=True, capture_output=True, text=True, timeout=300)
     assert "2 jobs, 2 finished, 0 to run (local)" in again.stdout
+
+
+def test_variants_built_on_the_entry(tmp_path):
+    import yaml
+
+    zoo_suite = _module("zoo_suite")
+    # PPO on the option_critic entry: what only OptionCritic and its policy take is dropped, the rest is the entry's
+    ppo = zoo_suite.ppo_entry("CartPole-v1")
+    entry = yaml.safe_load((ROOT / "hyperparams" / "option_critic.yml").read_text())["CartPole-v1"]
+    assert {"num_options", "epsilon", "termination_coef", "deliberation_cost", "callback"} & set(ppo) == set()
+    assert all(ppo[key] == entry[key] for key in ("n_envs", "n_steps", "batch_size", "learning_rate", "gae_lambda"))
+    assert ppo["policy_kwargs"] == "dict(net_arch=dict(pi=[64, 64], vf=[64, 64]), activation_fn=nn.ReLU)"
+    with pytest.raises(ValueError, match="shared_net_arch"):
+        zoo_suite.ppo_entry("Ant-v5")
+    run = zoo_suite.Run("steps", "LunarLander-v3", "ppo_entry", 0, 1000, tmp_path, tmp_path)
+    assert run.spec["algo"] == "ppo" and run.spec["conf"] == str(
+        tmp_path / "steps/LunarLander-v3/ppo_entry_seed0/ppo_entry.yml"
+    )
+    assert zoo_suite.zoo_n_envs("ppo", "LunarLander-v3", run.spec["conf"], {}) == 8  # the entry's, not the zoo's 16
+    # a variant's policy keys go on top of the entry's own
+    init = zoo_suite.Run("options", "FourRooms-v0", "flexible_termination_init_0.1", 0, 1000, tmp_path, tmp_path)
+    assert init.spec["params"] == {"policy_kwargs": "dict(net_arch=[], ortho_init=False, termination_init=0.1)"}
+    gap = zoo_suite.Run("options", "FourRooms-v0", "flexible_option_gap", 0, 1000, tmp_path, tmp_path)
+    assert gap.deliberation_kwargs == {"relative_to": "option_gap"}
+    with pytest.raises(ValueError, match="policy_kwargs must be written dict"):
+        zoo_suite.edit_policy_kwargs("{'net_arch': []}", termination_init=0.1)

@@ -233,6 +233,8 @@ def test_predict_carries_options():
         (dict(policy_kwargs=dict(shared_net_arch=64)), "shared_net_arch"),
         (dict(intra_option_values="yes"), "intra_option_values"),
         (dict(intra_option_policies=1), "intra_option_policies"),
+        (dict(policy_kwargs=dict(termination_init=1.0)), "termination_init"),
+        (dict(policy_kwargs=dict(termination_init="low")), "termination_init"),
     ],
 )
 def test_bad_hyperparameters(kwargs, message):
@@ -397,3 +399,16 @@ def test_intra_option_policies_with_one_option_is_the_option_critic_loss():
     intra = OptionCritic("MlpPolicy", "CartPole-v1", intra_option_policies=True, **kwargs).learn(64)
     for a, b in zip(plain.policy.parameters(), intra.policy.parameters(), strict=True):
         assert th.allclose(a, b, atol=1e-6)
+
+
+def test_termination_init_sets_the_initial_termination_probability(tmp_path):
+    model = OptionCritic("MlpPolicy", "CartPole-v1", policy_kwargs=dict(termination_init=0.1), seed=0)
+    observations = np.random.default_rng(0).normal(size=(32, 4)).astype(np.float32)
+    beta = model.policy.termination_probabilities(observations)
+    assert beta.shape == (32, 4) and np.allclose(beta, 0.1, atol=0.01)  # ortho_init: weights with gain 0.01
+    default = OptionCritic("MlpPolicy", "CartPole-v1", seed=0).policy.termination_probabilities(observations)
+    assert np.allclose(default, 0.5, atol=0.01)
+    model.save(tmp_path / "model")
+    loaded = OptionCritic.load(tmp_path / "model")
+    assert loaded.policy.termination_init == 0.1
+    np.testing.assert_array_equal(loaded.policy.termination_probabilities(observations), beta)

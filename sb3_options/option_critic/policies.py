@@ -90,6 +90,9 @@ class OptionCriticPolicy(BasePolicy):
     :param optimizer_kwargs: Additional keyword arguments, excluding the learning rate, to pass to the optimizer
     :param termination_lr_scale: Learning rate of the termination head relative to the other parameters (its own
         parameter group, so that it holds for Adam too, where a loss coefficient would be normalised away)
+    :param termination_init: Initial termination probability in (0, 1): the termination head's bias starts at its
+        logit (with ``ortho_init`` its weights start near 0, so ``beta(s) ~ termination_init`` everywhere). ``None``
+        (default): the bias is initialised like the other layers' (``beta ~ 0.5`` with ``ortho_init``)
     """
 
     def __init__(
@@ -111,6 +114,7 @@ class OptionCriticPolicy(BasePolicy):
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
         termination_lr_scale: float = 1.0,
+        termination_init: float | None = None,
     ):
         if not isinstance(action_space, SUPPORTED_ACTION_SPACES):
             raise TypeError(
@@ -157,6 +161,11 @@ class OptionCriticPolicy(BasePolicy):
         self.ortho_init = ortho_init
         self.log_std_init = log_std_init
         self.termination_lr_scale = check_finite_float("termination_lr_scale", termination_lr_scale, low=0.0)
+        if termination_init is not None:
+            termination_init = check_finite_float("termination_init", termination_init, low=0.0)
+            if not 0.0 < termination_init < 1.0:
+                raise ValueError(f"termination_init must be in (0, 1) or None, got {termination_init:g}")
+        self.termination_init = termination_init
         self.discrete_actions = isinstance(action_space, spaces.Discrete)
         self.action_dim = int(action_space.n) if self.discrete_actions else int(np.prod(action_space.shape))
         self.register_buffer("epsilon", th.tensor(float(epsilon)))
@@ -181,6 +190,7 @@ class OptionCriticPolicy(BasePolicy):
                 optimizer_class=self.optimizer_class,
                 optimizer_kwargs=self.optimizer_kwargs,
                 termination_lr_scale=self.termination_lr_scale,
+                termination_init=self.termination_init,
             )
         )
         return data
@@ -222,6 +232,9 @@ class OptionCriticPolicy(BasePolicy):
                 gains[self.vf_features_extractor] = np.sqrt(2)
             for module, gain in gains.items():
                 module.apply(partial(self.init_weights, gain=gain))
+        if self.termination_init is not None:
+            with th.no_grad():
+                self.termination_net.bias.fill_(float(np.log(self.termination_init / (1.0 - self.termination_init))))
         # The termination head gets its own parameter group: with Adam, scaling its loss would not change its step size
         termination_params = list(self.termination_net.parameters())
         termination_ids = {id(p) for p in termination_params}
