@@ -367,6 +367,7 @@ def table1_tuned() -> list[str]:
 STEPS_VARIANTS = {  # suite steps: column label of each variant, in the order shown
     "flexible": "option_critic (the entry: its options, flexible cost)",
     "flexible_intra_policies": "option_critic, intra_option_policies=True",
+    "flexible_intra": "option_critic, intra_option_policies and intra_option_values",
     "one_option": "option_critic, num_options=1",
     "ppo_entry": "PPO, option_critic's hyperparameters",
     "ppo": "PPO (zoo entry)",
@@ -419,7 +420,8 @@ def steps_table() -> list[str]:
             lines.append(f"| mean ({len(common)} seeds) | " + " | ".join(means) + " |")
         lines += ["", "Paired on common seeds, average training return (mean difference, 95% bootstrap interval):", ""]
         pairs = [("ppo", "flexible"), ("ppo_entry", "one_option"), ("one_option", "flexible")]
-        for base, other in pairs + [("flexible", "flexible_intra_policies"), ("one_option", "flexible_intra_policies")]:
+        pairs += [("flexible", "flexible_intra_policies"), ("one_option", "flexible_intra_policies")]
+        for base, other in pairs + [("flexible_intra_policies", "flexible_intra"), ("one_option", "flexible_intra")]:
             line = _paired(env_id, by_seed, base, other)
             lines += [line] if line else []
         lines.append("")

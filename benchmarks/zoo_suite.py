@@ -106,6 +106,10 @@ def variants(suite: str) -> dict[str, dict]:
             "ppo_entry": dict(algo="ppo", flexible=None, params={}, conf=PPO_ENTRY),
             # every option's policy learns from each transition (OptionCritic(intra_option_policies=True))
             "flexible_intra_policies": dict(algo="option_critic", flexible=ENTRY, params={"intra_option_policies": True}),
+            # and every option's value too
+            "flexible_intra": dict(
+                algo="option_critic", flexible=ENTRY, params={"intra_option_policies": True, "intra_option_values": True}
+            ),
         }
     if suite == "options":  # candidates against the option collapse join here, one change each
         return {
