@@ -5,7 +5,8 @@ The paper's figures from the committed raw results (no training), written to ben
 - ``figure4_mujoco.png``: training return against timesteps, Ant-v5 and HalfCheetah-v5 (benchmarks/mujoco_1m.py);
 - ``figure5_switches.png``: option changes per training episode, LunarLander-v3 and HalfCheetah-v5;
 - ``sensitivity.png``: score and mean option duration against the deliberation cost (suite sensitivity);
-- ``figure2_four_rooms.png``: where the options end on Four-Rooms, every seed of each variant (suite options).
+- ``figure2_four_rooms.png``: where the options end on Four-Rooms, every seed of each variant (suite options);
+- ``steps_budget.png``: training return against timesteps at the fixed step budget, every variant (suite steps).
 
 Curves: mean over seeds with a 95% bootstrap band of the mean (none with one seed). Only finished runs (their JSON
 exists) are drawn.
@@ -29,7 +30,16 @@ from aggregate import SENSITIVITY_ORDER, binned, bootstrap_ci, curve_band, iqm, 
 from zoo_suite import SENSITIVITY_ENVS, suite_results  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
-COLORS = {"original": "tab:red", "flexible": "tab:blue", "ppo": "tab:green", "a2c": "tab:olive"}
+COLORS = {
+    "original": "tab:red",
+    "flexible": "tab:blue",
+    "ppo": "tab:green",
+    "a2c": "tab:olive",
+    "one_option": "tab:purple",
+    "ppo_entry": "tab:cyan",
+    "flexible_intra_policies": "tab:orange",
+    "flexible_intra": "tab:brown",
+}
 
 
 def save(fig, path: Path) -> Path:
@@ -115,6 +125,22 @@ def figure4(results: Path, out: Path) -> Path | None:
         ax.set(title=f"{env}: training return (episodes ending in 25k-step bins)", xlabel="timesteps", ylabel="return")
         ax.legend(fontsize=8)
     return save(fig, out / "figure4_mujoco.png")
+
+
+def steps_budget(results: Path, out: Path) -> Path | None:
+    """Suite steps: the training return of every variant against timesteps, one panel per env."""
+    from zoo_suite import STEP_BUDGETS
+
+    envs = [env for env in STEP_BUDGETS if list((results / "zoo" / "steps" / env).glob("*.json"))]
+    if not envs:
+        return None
+    fig, axes = plt.subplots(len(envs), 1, figsize=(7, 3.4 * len(envs)), squeeze=False)
+    for ax, env in zip(axes[:, 0], envs, strict=True):
+        step = STEP_BUDGETS[env] // 30
+        per_timestep_panel(ax, finished_runs(results / "zoo" / "steps" / env), "return", step, STEP_BUDGETS[env])
+        ax.set(title=f"{env}: training return (episodes ending in {step}-step bins)", xlabel="timesteps", ylabel="return")
+        ax.legend(fontsize=7)
+    return save(fig, out / "steps_budget.png")
 
 
 def figure5(results: Path, out: Path) -> Path | None:
@@ -233,7 +259,11 @@ def make_all(results: Path = RESULTS) -> list[Path]:
     """Write every figure whose results exist; return their paths."""
     out = results / "figures"
     out.mkdir(parents=True, exist_ok=True)
-    return [path for make in (figure2, figure3, figure4, figure5, sensitivity) if (path := make(results, out)) is not None]
+    return [
+        path
+        for make in (figure2, figure3, figure4, figure5, sensitivity, steps_budget)
+        if (path := make(results, out)) is not None
+    ]
 
 
 if __name__ == "__main__":
