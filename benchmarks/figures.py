@@ -39,6 +39,8 @@ COLORS = {
     "ppo_entry": "tab:cyan",
     "flexible_intra_policies": "tab:orange",
     "flexible_intra": "tab:brown",
+    "flexible_normalized": "tab:pink",
+    "flexible_intra_normalized": "black",
 }
 
 

@@ -368,6 +368,8 @@ STEPS_VARIANTS = {  # suite steps: column label of each variant, in the order sh
     "flexible": "option_critic (the entry: its options, flexible cost)",
     "flexible_intra_policies": "option_critic, intra_option_policies=True",
     "flexible_intra": "option_critic, intra_option_policies and intra_option_values",
+    "flexible_normalized": "option_critic, normalize_termination_advantage",
+    "flexible_intra_normalized": "option_critic, intra policies, intra values, normalize_termination_advantage",
     "one_option": "option_critic, num_options=1",
     "ppo_entry": "PPO, option_critic's hyperparameters",
     "ppo": "PPO (zoo entry)",
@@ -421,7 +423,9 @@ def steps_table() -> list[str]:
         lines += ["", "Paired on common seeds, average training return (mean difference, 95% bootstrap interval):", ""]
         pairs = [("ppo", "flexible"), ("ppo_entry", "one_option"), ("one_option", "flexible")]
         pairs += [("flexible", "flexible_intra_policies"), ("one_option", "flexible_intra_policies")]
-        for base, other in pairs + [("flexible_intra_policies", "flexible_intra"), ("one_option", "flexible_intra")]:
+        pairs += [("flexible_intra_policies", "flexible_intra"), ("one_option", "flexible_intra")]
+        pairs += [("flexible", "flexible_normalized"), ("flexible_intra", "flexible_intra_normalized")]
+        for base, other in pairs + [("one_option", "flexible_intra_normalized")]:
             line = _paired(env_id, by_seed, base, other)
             lines += [line] if line else []
         lines.append("")

@@ -110,6 +110,16 @@ def variants(suite: str) -> dict[str, dict]:
             "flexible_intra": dict(
                 algo="option_critic", flexible=ENTRY, params={"intra_option_policies": True, "intra_option_values": True}
             ),
+            # the termination loss at the policy loss's scale (OptionCritic(normalize_termination_advantage=True))
+            "flexible_normalized": dict(
+                algo="option_critic", flexible=ENTRY, params={"normalize_termination_advantage": True}
+            ),
+            # and both intra-option updates
+            "flexible_intra_normalized": dict(
+                algo="option_critic",
+                flexible=ENTRY,
+                params={"intra_option_policies": True, "intra_option_values": True, "normalize_termination_advantage": True},
+            ),
         }
     if suite == "options":  # candidates against the option collapse join here, one change each
         return {

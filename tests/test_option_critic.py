@@ -233,6 +233,7 @@ def test_predict_carries_options():
         (dict(policy_kwargs=dict(shared_net_arch=64)), "shared_net_arch"),
         (dict(intra_option_values="yes"), "intra_option_values"),
         (dict(intra_option_policies=1), "intra_option_policies"),
+        (dict(normalize_termination_advantage="yes"), "normalize_termination_advantage"),
         (dict(policy_kwargs=dict(termination_init=1.0)), "termination_init"),
         (dict(policy_kwargs=dict(termination_init="low")), "termination_init"),
     ],
@@ -412,3 +413,30 @@ def test_termination_init_sets_the_initial_termination_probability(tmp_path):
     loaded = OptionCritic.load(tmp_path / "model")
     assert loaded.policy.termination_init == 0.1
     np.testing.assert_array_equal(loaded.policy.termination_probabilities(observations), beta)
+
+
+@pytest.mark.parametrize("normalize", [False, True])
+def test_normalize_termination_advantage_divides_the_termination_loss_by_the_advantage_scale(normalize):
+    from stable_baselines3.common.logger import Logger
+
+    model = OptionCritic("MlpPolicy", "CartPole-v1", n_steps=64, batch_size=64, n_epochs=1, seed=0,
+                         normalize_termination_advantage=normalize)  # fmt: skip
+    raw, logged = [], {}
+    termination_loss = model._termination_loss
+
+    def recorded(heads, rollout_data, epsilon):
+        loss, margin = termination_loss(heads, rollout_data, epsilon)
+        raw.append((loss.item(), rollout_data.advantages.std().item()))
+        return loss, margin
+
+    class Recording(Logger):
+        def record(self, key, value, exclude=None):
+            logged[key] = value
+            super().record(key, value, exclude)
+
+    model._termination_loss = recorded
+    model.set_logger(Recording(folder=None, output_formats=[]))
+    model.learn(64)
+    ((loss, scale),) = raw  # one rollout, one mini-batch, one epoch
+    expected = loss / (scale + 1e-8) if normalize else loss
+    assert scale > 0 and logged["train/termination_loss"] == pytest.approx(expected, rel=1e-5)

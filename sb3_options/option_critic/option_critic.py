@@ -107,6 +107,12 @@ class OptionCritic(OnPolicyAlgorithm):
         (one option: PPO's loss exactly). Approximate (the advantage is that of the option in force): it spends every
         transition on every option whose policy would have taken the action, so that several options do not each learn
         from a fraction of the data. ``False``: only the option in force updates its policy (option-critic)
+    :param normalize_termination_advantage: Divide the termination loss by the standard deviation of the mini-batch's
+        advantages (the scale ``normalize_advantage`` divides the policy's advantages by). The margin
+        ``Q - V + eta`` is in return units while the policy loss is normalised; on LunarLander its gradient on the
+        policy layers that the termination head shares is about 10 times the policy loss's early in training and slows
+        learning. The sign of the margin, i.e. where terminating pays, is unchanged (the termination head's own steps
+        change little under Adam). ``False``: the margin in return units (option-critic)
     :param rollout_buffer_class: Rollout buffer class to use (an ``OptionRolloutBuffer`` by default)
     :param rollout_buffer_kwargs: Keyword arguments to pass to the rollout buffer on creation
     :param stats_window_size: Window size for the rollout logging
@@ -149,6 +155,7 @@ class OptionCritic(OnPolicyAlgorithm):
         target_kl: float | None = None,
         intra_option_values: bool = False,
         intra_option_policies: bool = False,
+        normalize_termination_advantage: bool = False,
         rollout_buffer_class: type[RolloutBuffer] | None = None,
         rollout_buffer_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
@@ -221,11 +228,17 @@ class OptionCritic(OnPolicyAlgorithm):
         self.num_options = num_options
         self.deliberation_cost = float(deliberation_cost)
         self.target_kl = target_kl
-        for name, flag in (("intra_option_values", intra_option_values), ("intra_option_policies", intra_option_policies)):
+        flags = dict(
+            intra_option_values=intra_option_values,
+            intra_option_policies=intra_option_policies,
+            normalize_termination_advantage=normalize_termination_advantage,
+        )
+        for name, flag in flags.items():
             if not isinstance(flag, (bool, np.bool_)):
                 raise ValueError(f"{name} must be True or False, got {flag!r}")
         self.intra_option_values = bool(intra_option_values)
         self.intra_option_policies = bool(intra_option_policies)
+        self.normalize_termination_advantage = bool(normalize_termination_advantage)
         #: Flexible deliberation-cost state (kappa, eta per env), kept here by DeliberationCostCallback so that it is
         #: saved with the model and a resumed run continues where it stopped.
         self.deliberation: FlexibleDeliberationCost | None = None
@@ -547,6 +560,8 @@ class OptionCritic(OnPolicyAlgorithm):
                 entropy_losses.append(entropy_loss.item())
 
                 termination_loss, termination_margin = self._termination_loss(heads, rollout_data, epsilon)
+                if self.normalize_termination_advantage and len(advantages) > 1:
+                    termination_loss = termination_loss / (rollout_data.advantages.std() + 1e-8)
                 termination_losses.append(termination_loss.item())
                 termination_margins.append(termination_margin)
 
