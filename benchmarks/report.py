@@ -365,7 +365,7 @@ def table1_tuned() -> list[str]:
 
 
 STEPS_VARIANTS = {  # suite steps: column label of each variant, in the order shown
-    "flexible": "option_critic (the entry: its options, flexible cost)",
+    "flexible": "option_critic (the entry when the run was made, flexible cost)",
     "flexible_intra_policies": "option_critic, intra_option_policies=True",
     "flexible_intra": "option_critic, intra_option_policies and intra_option_values",
     "flexible_normalized": "option_critic, normalize_termination_advantage",

@@ -49,6 +49,12 @@ CartPole-v1:
 
 # 8 x 256 steps a rollout: the paper's budget is 2000 episodes (~170k steps while the lander still crashes), and
 # 16 x 1024 steps a rollout gave only 10 updates in it (average training return -171.9, seed 0).
+# The last three keys let the 4 options learn as fast as one (benchmarks/zoo_suite.py --suite steps, 300k steps, seeds
+# 0-4, average training return): without them -141.3, with num_options=1 -4.8, with them -2.9 (+1.9 [-30.0, +33.3]
+# against one option; 4 options with at least 10% of the training steps on every seed); added one at a time:
+# intra_option_policies -96.7, + intra_option_values -60.8, + normalize_termination_advantage -2.9
+# (normalize_termination_advantage alone: -62.1). The suite's `flexible` LunarLander rows were run before they were
+# added (each result file records its entry); its `flexible_intra_normalized` rows are this entry.
 LunarLander-v3:
   n_envs: 8
   n_timesteps: !!float 2e6
@@ -65,6 +71,9 @@ LunarLander-v3:
   epsilon: 0.05
   termination_coef: 1.0
   deliberation_cost: 0.0
+  intra_option_policies: true
+  intra_option_values: true
+  normalize_termination_advantage: true
   callback: sb3_options.DeliberationCostCallback
 
 # Tuned (benchmarks/tuning/ant_v5_shared_trunk.yml: evaluation 4055 / 2744 / 4674 on seeds 0-2 at 1M steps, against
