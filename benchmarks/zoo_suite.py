@@ -133,6 +133,12 @@ def variants(suite: str) -> dict[str, dict]:
             # the gaps between options a few hundredths: in reward units eta = 1 / (1 + kappa) forbids terminating)
             "flexible_option_gap": dict(algo="option_critic", flexible=ENTRY, params={}, cost={"relative_to": "option_gap"}),
             "flexible_intra_policies": dict(algo="option_critic", flexible=ENTRY, params={"intra_option_policies": True}),
+            # what lets LunarLander's 4 options learn as fast as one (its entry since then; suite steps)
+            "flexible_intra_normalized": dict(
+                algo="option_critic",
+                flexible=ENTRY,
+                params={"intra_option_policies": True, "intra_option_values": True, "normalize_termination_advantage": True},
+            ),
             # terminations starting at 0.1 instead of about 0.5 (policy_kwargs termination_init)
             "flexible_termination_init_0.1": dict(
                 algo="option_critic", flexible=ENTRY, params={}, policy_kwargs={"termination_init": 0.1}
