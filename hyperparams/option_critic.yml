@@ -11,7 +11,8 @@
 #
 # From the paper: the budgets, and the learning rates of LunarLander and HalfCheetah. The paper counts
 # episodes; n_timesteps is its episode budget times the maximum episode length (CartPole 1700 x 500, LunarLander
-# 2000 x 1000, HalfCheetah 1000 x 1000), an upper bound on its protocol. CartPole-v1 and Ant-v5 are tuned (below); the
+# 2000 x 1000, HalfCheetah 1000 x 1000), an upper bound on its protocol. CartPole-v1 and Ant-v5 are tuned and
+# LunarLander-v3 has three keys of its own (below); the
 # paper's entries, and all of the paper's protocol, are in option_critic_paper.yml (-conf option_critic_paper.yml).
 # Everything else is not given by the paper and is ours: PPO-style (PPOC) updates, as in the zoo's PPO files.
 

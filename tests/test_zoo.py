@@ -194,8 +194,8 @@ def test_registration(zoo, tmp_path):
     assert ExperimentManager(argparse.Namespace(), "ppo", "CartPole-v1", str(tmp_path)).config.endswith("hyperparams/ppo.yml")
 
 
-# entries of option_critic.yml tuned away from the paper's settings (option_critic_paper.yml)
-TUNED = {"Ant-v5", "CartPole-v1"}
+# entries of option_critic.yml tuned or changed away from the paper's settings (option_critic_paper.yml)
+TUNED = {"Ant-v5", "CartPole-v1", "LunarLander-v3"}  # LunarLander: its three intra-option keys
 ENTRIES = [("option_critic.yml", env_id) for env_id in [*PAPER, "FourRooms-v0"]]
 ENTRIES += [("option_critic_paper.yml", env_id) for env_id in PAPER]
 
