@@ -5,9 +5,11 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+import torch as th
 from stable_baselines3.common.callbacks import BaseCallback
 
 from sb3_options.common.deliberation import FlexibleDeliberationCost
+from sb3_options.common.utils import gather_options
 
 
 class DeliberationCostCallback(BaseCallback):
@@ -113,11 +115,10 @@ class DeliberationCostCallback(BaseCallback):
             observations = {key: value.reshape(-1, *value.shape[2:]) for key, value in observations.items()}
         else:
             observations = observations.reshape(-1, *observations.shape[2:])
-        option_values = policy.option_values(observations)
-        epsilon = float(policy.epsilon)
-        state_values = (1.0 - epsilon) * option_values.max(axis=1) + epsilon * option_values.mean(axis=1)
-        options = buffer.options.reshape(-1).astype(np.int64)
-        return float(np.mean(np.abs(option_values[np.arange(len(options)), options] - state_values)))
+        option_values = th.as_tensor(policy.option_values(observations))
+        state_values = policy.option_state_value(option_values, float(policy.epsilon))
+        options = th.as_tensor(buffer.options.reshape(-1), dtype=th.long)
+        return float((gather_options(option_values, options) - state_values).abs().mean())
 
     def _on_training_end(self) -> None:
         self.model.use_deliberation_cost_source(None)
