@@ -80,6 +80,25 @@ TABLE1_TWINS = {("CartPole-v1", "fixed_0"): "original", ("CartPole-v1", "flexibl
 PPO_ENTRY = "ppo_entry"
 
 
+def candidates(*names: str) -> dict[str, dict]:
+    """
+    The variants against the slow or collapsing options that several suites run (a fresh dict each call: Run edits
+    its spec): the shipped entry with OptionCritic's intra-option and normalisation switches.
+    """
+    intra = {"intra_option_policies": True, "intra_option_values": True}
+    params = {
+        # every option's policy learns from each transition (OptionCritic(intra_option_policies=True))
+        "flexible_intra_policies": {"intra_option_policies": True},
+        # and every option's value too
+        "flexible_intra": intra,
+        # the termination loss at the policy loss's scale (OptionCritic(normalize_termination_advantage=True))
+        "flexible_normalized": {"normalize_termination_advantage": True},
+        # all three: what lets LunarLander's 4 options learn as fast as one (its entry since then; suite steps)
+        "flexible_intra_normalized": {**intra, "normalize_termination_advantage": True},
+    }
+    return {name: dict(algo="option_critic", flexible=ENTRY, params=dict(params[name])) for name in names}
+
+
 def variants(suite: str) -> dict[str, dict]:
     """Variant name -> algo and zoo ``-params`` (besides the callbacks)."""
     if suite == "table1":
@@ -104,22 +123,7 @@ def variants(suite: str) -> dict[str, dict]:
             "ppo": dict(algo="ppo", flexible=None, params={}),
             "one_option": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1}),
             "ppo_entry": dict(algo="ppo", flexible=None, params={}, conf=PPO_ENTRY),
-            # every option's policy learns from each transition (OptionCritic(intra_option_policies=True))
-            "flexible_intra_policies": dict(algo="option_critic", flexible=ENTRY, params={"intra_option_policies": True}),
-            # and every option's value too
-            "flexible_intra": dict(
-                algo="option_critic", flexible=ENTRY, params={"intra_option_policies": True, "intra_option_values": True}
-            ),
-            # the termination loss at the policy loss's scale (OptionCritic(normalize_termination_advantage=True))
-            "flexible_normalized": dict(
-                algo="option_critic", flexible=ENTRY, params={"normalize_termination_advantage": True}
-            ),
-            # and both intra-option updates
-            "flexible_intra_normalized": dict(
-                algo="option_critic",
-                flexible=ENTRY,
-                params={"intra_option_policies": True, "intra_option_values": True, "normalize_termination_advantage": True},
-            ),
+            **candidates("flexible_intra_policies", "flexible_intra", "flexible_normalized", "flexible_intra_normalized"),
         }
     if suite == "options":  # candidates against the option collapse join here, one change each
         return {
@@ -132,13 +136,7 @@ def variants(suite: str) -> dict[str, dict]:
             # eta in units of the running mean option-value gap instead of reward units (the goal's reward is 1,
             # the gaps between options a few hundredths: in reward units eta = 1 / (1 + kappa) forbids terminating)
             "flexible_option_gap": dict(algo="option_critic", flexible=ENTRY, params={}, cost={"relative_to": "option_gap"}),
-            "flexible_intra_policies": dict(algo="option_critic", flexible=ENTRY, params={"intra_option_policies": True}),
-            # what lets LunarLander's 4 options learn as fast as one (its entry since then; suite steps)
-            "flexible_intra_normalized": dict(
-                algo="option_critic",
-                flexible=ENTRY,
-                params={"intra_option_policies": True, "intra_option_values": True, "normalize_termination_advantage": True},
-            ),
+            **candidates("flexible_intra_policies", "flexible_intra_normalized"),
             # terminations starting at 0.1 instead of about 0.5 (policy_kwargs termination_init)
             "flexible_termination_init_0.1": dict(
                 algo="option_critic", flexible=ENTRY, params={}, policy_kwargs={"termination_init": 0.1}
