@@ -342,13 +342,17 @@ def test_termination_learning_rate_scale_has_its_own_group():
         OptionCritic("MlpPolicy", "CartPole-v1", policy_kwargs=dict(termination_lr_scale=-1.0))
 
 
-def test_intra_option_values_correct_the_options_that_did_not_run():
+def _three_options_after_one_rollout(**kwargs):
+    """A 3-option CartPole model after one 64-step rollout and update: the model, that rollout, its options, heads."""
     model = OptionCritic("MlpPolicy", "CartPole-v1", n_steps=64, batch_size=None, num_options=3, seed=0,
-                         intra_option_values=True, policy_kwargs=dict(net_arch=[8]))  # fmt: skip
+                         policy_kwargs=dict(net_arch=[8]), **kwargs)  # fmt: skip
     model.learn(64)
     batch = next(model.rollout_buffer.get(None))
-    options = batch.options.long()
-    heads = model.policy.forward_heads(batch.observations)
+    return model, batch, batch.options.long(), model.policy.forward_heads(batch.observations)
+
+
+def test_intra_option_values_correct_the_options_that_did_not_run():
+    model, batch, options, heads = _three_options_after_one_rollout(intra_option_values=True)
     heads.option_values.retain_grad()
     log_prob = model.policy.action_distribution(heads, options).log_prob(batch.actions)
     loss = model._other_options_value_loss(heads, batch, options, log_prob)
@@ -372,12 +376,7 @@ def test_intra_option_values_correct_the_options_that_did_not_run():
 
 
 def test_intra_option_policies_move_every_option_towards_the_advantaged_action():
-    model = OptionCritic("MlpPolicy", "CartPole-v1", n_steps=64, batch_size=None, num_options=3, seed=0,
-                         intra_option_policies=True, policy_kwargs=dict(net_arch=[8]))  # fmt: skip
-    model.learn(64)
-    batch = next(model.rollout_buffer.get(None))
-    options = batch.options.long()
-    heads = model.policy.forward_heads(batch.observations)
+    model, batch, options, heads = _three_options_after_one_rollout(intra_option_policies=True)
     log_probs = model._every_option_log_prob(heads, batch.actions)
     log_probs.retain_grad()
     advantages = batch.advantages
