@@ -39,6 +39,7 @@ import ast
 import csv
 import json
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -61,13 +62,17 @@ SENSITIVITY_STEPS = {"LunarLander-v3": 300_000}
 SENSITIVITY_EPISODES = {"CartPole-v1": 1700, "FourRooms-v0": 2000}
 SENSITIVITY_ENVS = ("CartPole-v1", "LunarLander-v3", "FourRooms-v0")
 STEP_BUDGETS = {"CartPole-v1": 150_000, "LunarLander-v3": 300_000}  # suite "steps"
-SUITES = ("table1", "table1_tuned", "steps", "sensitivity", "options")
+MUJOCO_STEPS = {"HalfCheetah-v5": 1_000_000, "Ant-v5": 1_000_000}  # suite "mujoco": the entries' n_timesteps
+SUITES = ("table1", "table1_tuned", "steps", "sensitivity", "options", "mujoco")
 OPTIONS_ENVS = ("FourRooms-v0",)  # suite "options": the option structure of the default entry, variant by variant
 RECOVERY_WINDOW, RECOVERY_SLACK = 50, 1.25  # Four-Rooms recovery after the goal moves (Run.four_rooms_structure)
 FIXED_COSTS = (0.0, 0.001, 0.01, 0.1, 1.0)
 KAPPA_RULES = ("duration", "reselect", "literal")
 PAPER_CONF = "option_critic_paper.yml"  # the paper's protocol, shipped with sb3-options (-conf takes its bare name)
 MAX_EPISODE_STEPS = {"CartPole-v1": 500, "LunarLander-v3": 1000, "FourRooms-v0": 1000}
+# Runs on a VecNormalize entry keep their checkpoints here (SB3's CheckpointCallback with the statistics next to each
+# model: the zoo's own checkpoints leave them out, and a run resumed with fresh statistics would learn something else)
+CHECKPOINTS = "checkpoints"
 # PPO's zoo entry for LunarLander collects 16 x 1024 steps a rollout: about 10 updates in the paper's 2000 episodes. On
 # an episode budget it gets the rollout shape (n_envs, n_steps) of the option-critic entry instead; the rest stays the zoo's.
 MATCHED_ROLLOUT = {("ppo", "LunarLander-v3")}
@@ -125,6 +130,14 @@ def variants(suite: str) -> dict[str, dict]:
             "ppo_entry": dict(algo="ppo", flexible=None, params={}, conf=PPO_ENTRY),
             **candidates("flexible_intra_policies", "flexible_intra", "flexible_normalized", "flexible_intra_normalized"),
         }
+    if suite == "mujoco":  # the shipped entries at their 1M steps; PPO with the same hyperparameters and network
+        return {
+            "original": dict(algo="option_critic", flexible=None, params={}),
+            "flexible": dict(algo="option_critic", flexible=ENTRY, params={}),
+            "one_option": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1}),
+            "ppo_entry": dict(algo="ppo", flexible=None, params={}, conf=PPO_ENTRY),
+            **candidates("flexible_intra_normalized"),
+        }
     if suite == "options":  # candidates against the option collapse join here, one change each
         return {
             "original": dict(algo="option_critic", flexible=None, params={}),
@@ -154,6 +167,8 @@ def budget(suite: str, env_id: str) -> tuple[int, int | None]:
     """(steps passed as -n, episodes or None)."""
     if suite == "steps":
         return STEP_BUDGETS[env_id], None
+    if suite == "mujoco":
+        return MUJOCO_STEPS[env_id], None
     episodes = PAPER_EPISODES.get(env_id) if suite.startswith("table1") else SENSITIVITY_EPISODES.get(env_id)  # options too
     if episodes is not None:
         return episodes * MAX_EPISODE_STEPS[env_id], episodes
@@ -198,9 +213,18 @@ def ppo_entry(env_id: str) -> dict:
 
     entry = {key: value for key, value in entry_of(env_id, None).items() if key not in own(OptionCritic, PPO) | {"callback"}}
     if "policy_kwargs" in entry:
-        if "shared_net_arch" in policy_kwargs_call(entry["policy_kwargs"]):
-            raise ValueError(f"{env_id}: PPO has no trunk shared by its heads (shared_net_arch); no PPO twin of this entry")
-        entry["policy_kwargs"] = edit_policy_kwargs(entry["policy_kwargs"], drop=own(OptionCriticPolicy, ActorCriticPolicy))
+        keywords = policy_kwargs_call(entry["policy_kwargs"])
+        folded = {}
+        if "shared_net_arch" in keywords:
+            # PPO's heads share no layers (SB3 >= 1.8): the option-critic trunk becomes the first layers of PPO's
+            # separate policy and value networks, so both learners get networks of the same shape
+            trunk = literal(keywords["shared_net_arch"])
+            heads = literal(keywords["net_arch"]) if "net_arch" in keywords else dict(pi=[64, 64], vf=[64, 64])
+            heads = dict(pi=heads, vf=heads) if isinstance(heads, list) else heads
+            folded["net_arch"] = {head: list(trunk) + list(heads.get(head, [])) for head in ("pi", "vf")}
+        entry["policy_kwargs"] = edit_policy_kwargs(
+            entry["policy_kwargs"], drop=own(OptionCriticPolicy, ActorCriticPolicy), **folded
+        )
     return entry
 
 
@@ -210,6 +234,13 @@ def policy_kwargs_call(text: str) -> dict[str, ast.expr]:
     if not (isinstance(call, ast.Call) and getattr(call.func, "id", None) == "dict" and not call.args):
         raise ValueError(f"policy_kwargs must be written dict(key=value, ...), got {text!r}")
     return {keyword.arg: keyword.value for keyword in call.keywords}
+
+
+def literal(expr: ast.expr):
+    """The value of a literal expression of a policy_kwargs string, ``dict(key=...)`` calls included."""
+    if isinstance(expr, ast.Call) and getattr(expr.func, "id", None) == "dict" and not expr.args:
+        return {keyword.arg: literal(keyword.value) for keyword in expr.keywords}
+    return ast.literal_eval(expr)
 
 
 def edit_policy_kwargs(text: str | None, drop: set[str] = frozenset(), **values) -> str:
@@ -283,17 +314,30 @@ def _option_index(column: str) -> int:
     return int(column.split("_")[1])
 
 
-def zoo_n_envs(algo: str, env_id: str, conf: str | None, params: dict) -> int:
-    """n_envs the zoo will use: ``params`` (-params) over the entry (ours for option_critic, the zoo's own otherwise)."""
-    if "n_envs" in params:
-        return int(params["n_envs"])
+def zoo_entry(algo: str, env_id: str, conf: str | None) -> dict:
+    """The hyperparameter entry the zoo trains ``algo`` on ``env_id`` with (ours for option_critic, the zoo's otherwise)."""
     import rl_zoo3
     import yaml
 
     if conf is not None and Path(conf).is_absolute():  # a file written for the run (ppo_entry)
-        return int(ppo_entry(env_id).get("n_envs", 1))
+        return ppo_entry(env_id)
     folder = ROOT / "hyperparams" if algo == "option_critic" else Path(rl_zoo3.__file__).parent / "hyperparams"
-    return int(yaml.safe_load((folder / (conf or f"{algo}.yml")).read_text())[env_id].get("n_envs", 1))
+    return yaml.safe_load((folder / (conf or f"{algo}.yml")).read_text())[env_id]
+
+
+def zoo_n_envs(algo: str, env_id: str, conf: str | None, params: dict) -> int:
+    """n_envs the zoo will use: ``params`` (-params) over the entry."""
+    return int(params["n_envs"]) if "n_envs" in params else int(zoo_entry(algo, env_id, conf).get("n_envs", 1))
+
+
+def vecnormalize_of(model_path: Path, env_id: str) -> Path:
+    """
+    The VecNormalize statistics saved with a model: ``rl_model_vecnormalize_{n}_steps.pkl`` next to a checkpoint of
+    SB3's CheckpointCallback, ``{env_id}/vecnormalize.pkl`` next to the zoo's final model.
+    """
+    if model_path.name.startswith("rl_model_"):
+        return model_path.with_name(model_path.name.replace("rl_model_", "rl_model_vecnormalize_").replace(".zip", ".pkl"))
+    return model_path.parent / env_id / "vecnormalize.pkl"
 
 
 def matched_rollout(algo: str, env_id: str) -> dict:
@@ -355,6 +399,8 @@ class Run:
             }
         elif self.spec["flexible"] is not None:
             self.deliberation_kwargs = {"kappa_rule": self.spec["flexible"]}
+        # a file written for the run (ppo_entry) is the entry it is written from
+        self.normalize = bool(zoo_entry(self.spec["algo"], env_id, self.spec.get("conf")).get("normalize", False))
         self.out_dir = results / suite / env_id
         self.result_path = self.out_dir / result_name(dict(variant=variant, seed=seed))
         self.steps, self.episodes = budget(suite, env_id)
@@ -365,6 +411,10 @@ class Run:
     def save_path(self, attempt: Path) -> Path | None:
         found = sorted((attempt / self.spec["algo"]).glob(f"{self.env_id}_*"))
         return found[-1] if found else None
+
+    def resumable(self, model_path: Path) -> bool:
+        """A readable model, with its VecNormalize statistics where the entry normalizes (saved after the model)."""
+        return readable(model_path) and (not self.normalize or vecnormalize_of(model_path, self.env_id).exists())
 
     def complete(self, attempt: Path) -> bool:
         """Whether the zoo process of ``attempt`` returned normally (``steps.txt`` is written only then)."""
@@ -392,10 +442,9 @@ class Run:
             if complete:
                 cut_steps, cut_wall, last = int((attempt / DONE).read_text()), float("inf"), final
             else:
-                candidates = [final] if readable(final) else []
-                candidates += sorted(
-                    (p for p in folder.glob("rl_model_*_steps.zip") if readable(p)), key=lambda p: -int(p.stem.split("_")[2])
-                )
+                checkpoints = [*folder.glob("rl_model_*_steps.zip"), *(attempt / CHECKPOINTS).glob("rl_model_*_steps.zip")]
+                candidates = [final, *sorted(checkpoints, key=lambda p: -int(p.stem.split("_")[2]))]
+                candidates = [p for p in candidates if self.resumable(p)]
                 if not candidates:
                     continue  # nothing to continue from: this attempt is lost, the next one restarts from here
                 last = candidates[0]
@@ -423,8 +472,14 @@ class Run:
             seconds += episodes[-1]["wall"] - t_start if episodes else 0.0
         return seconds
 
-    def callbacks(self, episodes_csv: Path, remaining_episodes: int | None) -> list:
+    def callbacks(self, attempt: Path, remaining_episodes: int | None) -> list:
+        episodes_csv = attempt / "episodes.csv"
+        n_envs = zoo_n_envs(self.spec["algo"], self.env_id, self.spec.get("conf"), self.spec["params"])
         callbacks: list = []
+        if self.normalize:  # instead of the zoo's checkpoints (--save-freq -1), which have no VecNormalize statistics
+            checkpoint = dict(save_freq=max(self.save_freq // n_envs, 1), save_path=str(attempt / CHECKPOINTS))
+            checkpoint["save_vecnormalize"] = True
+            callbacks.append({"stable_baselines3.common.callbacks.CheckpointCallback": checkpoint})
         if self.deliberation_kwargs is not None:
             callbacks.append({"sb3_options.DeliberationCostCallback": self.deliberation_kwargs})
         if self.spec["algo"] == "option_critic":
@@ -434,7 +489,6 @@ class Run:
             callbacks.append({"sb3_options.OptionEpisodeRecorder": recorder})
         if remaining_episodes is not None:
             # SB3's StopTrainingOnMaxEpisodes counts episodes per env; the extra episodes of the last step are dropped
-            n_envs = zoo_n_envs(self.spec["algo"], self.env_id, self.spec.get("conf"), self.spec["params"])
             per_env = -(-remaining_episodes // n_envs)
             stop = "stable_baselines3.common.callbacks.StopTrainingOnMaxEpisodes"
             callbacks.append({stop: {"max_episodes": per_env}})
@@ -453,15 +507,22 @@ class Run:
 
             Path(self.spec["conf"]).write_text(yaml.safe_dump({self.env_id: ppo_entry(self.env_id)}, sort_keys=False))
         params = dict(self.spec["params"])
-        if self.spec["algo"] == "option_critic" or remaining_episodes is not None:
-            params["callback"] = self.callbacks(attempt / "episodes.csv", remaining_episodes)
+        if self.spec["algo"] == "option_critic" or remaining_episodes is not None or self.normalize:
+            params["callback"] = self.callbacks(attempt, remaining_episodes)
         command = [
             sys.executable, "-m", "rl_zoo3.train", "--algo", self.spec["algo"], "--env", self.env_id,
             "--seed", str(self.seed), "-n", str(remaining_steps), "-f", str(attempt), "--num-threads", "1",
-            "--eval-freq", "-1", "--save-freq", str(self.save_freq), "--verbose", "0",
+            "--eval-freq", "-1", "--save-freq", str(-1 if self.normalize else self.save_freq), "--verbose", "0",
         ]  # fmt: skip
         if self.spec.get("conf"):
             command += ["-conf", self.spec["conf"]]
+        if checkpoint is not None and self.normalize and checkpoint.name.startswith("rl_model_"):
+            # the zoo reads the statistics of -i X.zip from X's folder/{env}/vecnormalize.pkl
+            resume = attempt / "resume"
+            (resume / self.env_id).mkdir(parents=True)
+            shutil.copy(checkpoint, resume / checkpoint.name)
+            shutil.copy(vecnormalize_of(checkpoint, self.env_id), resume / self.env_id / "vecnormalize.pkl")
+            checkpoint = resume / checkpoint.name
         if checkpoint is not None:
             command += ["-i", str(checkpoint)]
         if params:
@@ -476,6 +537,7 @@ class Run:
         import torch as th
         from stable_baselines3.common.env_util import make_vec_env
         from stable_baselines3.common.evaluation import evaluate_policy
+        from stable_baselines3.common.vec_env import VecNormalize
 
         from sb3_options.common.statistics import option_structure
 
@@ -485,12 +547,14 @@ class Run:
         if self.episodes is not None:
             episodes = episodes[: self.episodes]  # several envs can end episodes in the step that reaches the budget
         model = load(self.spec["algo"], checkpoint)
-        env_kwargs = None
+        env_kwargs = dict(zoo_entry(self.spec["algo"], self.env_id, self.spec.get("conf")).get("env_kwargs", {}))
         final_goal = episodes[-1].get("goal") if episodes else None
         if final_goal is not None:  # Four-Rooms: evaluated on the goal training ended with, which no longer moves
-            env_kwargs = {**entry_of(self.env_id, self.spec.get("conf")).get("env_kwargs", {})}
             env_kwargs.update(goal=final_goal, goal_change_episodes=None)
         env = make_vec_env(self.env_id, n_envs=1, seed=10_000 + self.seed, env_kwargs=env_kwargs)
+        if self.normalize:  # the statistics training ended with, frozen; returns in the env's own units
+            env = VecNormalize.load(str(vecnormalize_of(checkpoint, self.env_id)), env)
+            env.training, env.norm_reward = False, False
         eval_option_steps = np.zeros(getattr(model, "num_options", 1), dtype=np.int64)
         options_per_episode: list[int] = []
         episode_options: set[int] = set()
@@ -531,6 +595,7 @@ class Run:
             "train_wall_seconds": round(self.train_seconds(), 1),
             "zoo_params": {key: repr(value) for key, value in self.spec["params"].items()},
             "zoo_conf": PPO_ENTRY if self.variant == PPO_ENTRY else self.spec.get("conf") or "default",
+            "normalize": self.normalize,
             "kappa_rule": None if self.deliberation_kwargs is None else self.deliberation_kwargs.get("kappa_rule", "duration"),
         }
         train_option_steps = [row.get("option_steps") for row in episodes]
@@ -663,7 +728,7 @@ def execute(pending: list[dict], args: argparse.Namespace) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--suite", choices=SUITES, default="table1")
-    parser.add_argument("--env", default="CartPole-v1", choices=["CartPole-v1", "LunarLander-v3", "FourRooms-v0"])
+    parser.add_argument("--env", default="CartPole-v1", choices=[*PAPER_EPISODES, "FourRooms-v0", *MUJOCO_STEPS])
     parser.add_argument("--variants", nargs="+", help="default: every variant of the suite")
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     parser.add_argument("--save-freq", type=int, default=50_000, help="steps between the zoo's checkpoints")
@@ -681,7 +746,8 @@ def main() -> None:
     warnings.filterwarnings("ignore", category=DeprecationWarning)
     if args.list:
         for suite in SUITES:
-            for env_id in {"sensitivity": SENSITIVITY_ENVS, "options": OPTIONS_ENVS}.get(suite, PAPER_EPISODES):
+            envs = {"sensitivity": SENSITIVITY_ENVS, "options": OPTIONS_ENVS, "mujoco": MUJOCO_STEPS}
+            for env_id in envs.get(suite, PAPER_EPISODES):
                 steps, episodes = budget(suite, env_id)
                 limit = f"{episodes} episodes" if episodes else f"{steps} steps"
                 print(f"{suite:12s} {env_id:15s} {limit:15s} {' '.join(variants(suite))}")
@@ -695,8 +761,10 @@ def main() -> None:
         parser.error(f"--variants: unknown {unknown} for suite {args.suite}; accepted: {list(variants(args.suite))}")
     if args.suite == "options" and args.env not in OPTIONS_ENVS:
         parser.error(f"--env: suite options covers {list(OPTIONS_ENVS)}")
-    if args.suite not in ("sensitivity", "options") and args.env not in PAPER_EPISODES:
-        parser.error(f"--env: suite {args.suite} covers {list(PAPER_EPISODES)} (MuJoCo: benchmarks/mujoco_1m.py)")
+    if args.suite == "mujoco" and args.env not in MUJOCO_STEPS:
+        parser.error(f"--env: suite mujoco covers {list(MUJOCO_STEPS)}")
+    if args.suite not in ("sensitivity", "options", "mujoco") and args.env not in PAPER_EPISODES:
+        parser.error(f"--env: suite {args.suite} covers {list(PAPER_EPISODES)} (MuJoCo: --suite mujoco)")
     if args.workers < 1:
         parser.error(f"--workers must be a positive integer, got {args.workers}")
     listed = jobs(args.suite, args.env, names, args.seeds)

@@ -90,6 +90,43 @@ def test_zoo_suite_resumes_from_the_zoo_checkpoint(tmp_path):
     assert "flexible seed 0" not in _suite(tmp_path, "--variants", "flexible", "--episodes", "30").stdout
 
 
+def test_zoo_suite_resumes_vecnormalize_statistics(tmp_path):
+    import pickle
+
+    def suite(steps: int) -> dict:
+        command = [sys.executable, str(BENCHMARKS / "zoo_suite.py"), "--results", str(tmp_path / "results")]
+        command += ["--runs", str(tmp_path / "runs"), "--suite", "mujoco", "--env", "Ant-v5", "--seeds", "0"]
+        command += ["--variants", "flexible", "--steps", str(steps), "--save-freq", "2048", "--eval-episodes", "1"]
+        subprocess.run(command, capture_output=True, text=True, timeout=300, check=True)
+        return json.loads((tmp_path / "results" / "mujoco" / "Ant-v5" / "flexible_seed0.json").read_text())
+
+    def count(path: Path) -> float:  # observations the VecNormalize statistics have seen
+        with path.open("rb") as file:
+            return pickle.load(file).obs_rms.count
+
+    first = suite(4096)
+    assert first["normalize"] and first["timesteps"] == 4096
+    run_dir = tmp_path / "runs" / "mujoco" / "Ant-v5" / "flexible_seed0"
+    checkpoints = run_dir / "attempt_0" / "checkpoints"
+    # the zoo's own checkpoints are off: SB3's CheckpointCallback keeps the statistics with each model
+    assert sorted(path.name for path in checkpoints.iterdir()) == [
+        "rl_model_2048_steps.zip", "rl_model_4096_steps.zip",
+        "rl_model_vecnormalize_2048_steps.pkl", "rl_model_vecnormalize_4096_steps.pkl",
+    ]  # fmt: skip
+    # cut off after the 2048-step checkpoint; a checkpoint whose statistics were not written yet is not resumed from
+    final = run_dir / "attempt_0" / "option_critic" / "Ant-v5_1"
+    for path in [final / "Ant-v5.zip", run_dir / "attempt_0" / "steps.txt", checkpoints / "rl_model_vecnormalize_4096_steps.pkl"]:
+        path.unlink()
+    (tmp_path / "results" / "mujoco" / "Ant-v5" / "flexible_seed0.json").unlink()
+    at_cut = count(checkpoints / "rl_model_vecnormalize_2048_steps.pkl")
+    second = suite(6144)
+    assert second["attempts"] == 2 and second["timesteps"] == 6144
+    resumed = run_dir / "attempt_1" / "resume"
+    assert count(resumed / "Ant-v5" / "vecnormalize.pkl") == at_cut  # what the zoo loaded with -i
+    # the statistics continue from the cut: 4096 more steps and the 8 envs' first reset
+    assert count(run_dir / "attempt_1" / "option_critic" / "Ant-v5_1" / "Ant-v5" / "vecnormalize.pkl") == at_cut + 4096 + 8
+
+
 def test_zoo_suite_rejects_unknown_variants(tmp_path):
     with pytest.raises(subprocess.CalledProcessError) as error:
         _suite(tmp_path, "--variants", "flexibel")
@@ -293,8 +330,10 @@ def test_variants_built_on_the_entry(tmp_path):
     assert {"num_options", "epsilon", "termination_coef", "deliberation_cost", "callback"} & set(ppo) == set()
     assert all(ppo[key] == entry[key] for key in ("n_envs", "n_steps", "batch_size", "learning_rate", "gae_lambda"))
     assert ppo["policy_kwargs"] == "dict(net_arch=dict(pi=[64, 64], vf=[64, 64]), activation_fn=nn.ReLU)"
-    with pytest.raises(ValueError, match="shared_net_arch"):
-        zoo_suite.ppo_entry("Ant-v5")
+    # PPO's heads share nothing: the option-critic trunk becomes the first layers of both (the same network shape)
+    ant = zoo_suite.ppo_entry("Ant-v5")
+    assert ant["policy_kwargs"] == "dict(log_std_init=-1, net_arch={'pi': [64, 64], 'vf': [64, 64]})"
+    assert ant["normalize"] is True and ant["env_kwargs"] == {"include_cfrc_ext_in_observation": False}
     run = zoo_suite.Run("steps", "LunarLander-v3", "ppo_entry", 0, 1000, tmp_path, tmp_path)
     assert run.spec["algo"] == "ppo" and run.spec["conf"] == str(
         tmp_path / "steps/LunarLander-v3/ppo_entry_seed0/ppo_entry.yml"
