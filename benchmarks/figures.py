@@ -6,7 +6,8 @@ The paper's figures from the committed raw results (no training), written to ben
 - ``figure5_switches.png``: option changes per training episode, LunarLander-v3 and HalfCheetah-v5;
 - ``sensitivity.png``: score and mean option duration against the deliberation cost (suite sensitivity);
 - ``figure2_four_rooms.png``: where the options end on Four-Rooms, every seed of each variant (suite options);
-- ``steps_budget.png``: training return against timesteps at the fixed step budget, every variant (suite steps).
+- ``steps_budget.png``: training return against timesteps at the fixed step budget, every variant (suite steps);
+- ``mujoco_suite.png``: the same for suite mujoco (HalfCheetah-v5, Ant-v5 at 1M steps through the zoo).
 
 Curves: mean over seeds with a 95% bootstrap band of the mean (none with one seed). Only finished runs (their JSON
 exists) are drawn.
@@ -129,20 +130,32 @@ def figure4(results: Path, out: Path) -> Path | None:
     return save(fig, out / "figure4_mujoco.png")
 
 
-def steps_budget(results: Path, out: Path) -> Path | None:
-    """Suite steps: the training return of every variant against timesteps, one panel per env."""
-    from zoo_suite import STEP_BUDGETS
-
-    envs = [env for env in STEP_BUDGETS if list((results / "zoo" / "steps" / env).glob("*.json"))]
+def curves_on_budget(results: Path, out: Path, suite: str, budgets: dict[str, int], name: str) -> Path | None:
+    """A step-budget suite: the training return of every variant against timesteps, one panel per env."""
+    envs = [env for env in budgets if list((results / "zoo" / suite / env).glob("*.json"))]
     if not envs:
         return None
     fig, axes = plt.subplots(len(envs), 1, figsize=(7, 3.4 * len(envs)), squeeze=False)
     for ax, env in zip(axes[:, 0], envs, strict=True):
-        step = STEP_BUDGETS[env] // 30
-        per_timestep_panel(ax, finished_runs(results / "zoo" / "steps" / env), "return", step, STEP_BUDGETS[env])
+        step = budgets[env] // 30
+        per_timestep_panel(ax, finished_runs(results / "zoo" / suite / env), "return", step, budgets[env])
         ax.set(title=f"{env}: training return (episodes ending in {step}-step bins)", xlabel="timesteps", ylabel="return")
         ax.legend(fontsize=7)
-    return save(fig, out / "steps_budget.png")
+    return save(fig, out / name)
+
+
+def steps_budget(results: Path, out: Path) -> Path | None:
+    """Suite steps (CartPole-v1, LunarLander-v3 at a fixed step budget)."""
+    from zoo_suite import STEP_BUDGETS
+
+    return curves_on_budget(results, out, "steps", STEP_BUDGETS, "steps_budget.png")
+
+
+def mujoco_suite(results: Path, out: Path) -> Path | None:
+    """Suite mujoco (HalfCheetah-v5, Ant-v5 at 1M steps, zoo processes)."""
+    from zoo_suite import MUJOCO_STEPS
+
+    return curves_on_budget(results, out, "mujoco", MUJOCO_STEPS, "mujoco_suite.png")
 
 
 def figure5(results: Path, out: Path) -> Path | None:
@@ -263,7 +276,7 @@ def make_all(results: Path = RESULTS) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     return [
         path
-        for make in (figure2, figure3, figure4, figure5, sensitivity, steps_budget)
+        for make in (figure2, figure3, figure4, figure5, sensitivity, steps_budget, mujoco_suite)
         if (path := make(results, out)) is not None
     ]
 

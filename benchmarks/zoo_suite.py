@@ -18,6 +18,10 @@ Suites:
   with ``num_options=1``: the price of options). Its PPO and A2C rows are table1's (the same protocol).
 - ``steps``: the tuned entry (``flexible``) against PPO's zoo entry (``ppo``) at a fixed step budget (CartPole-v1 150k,
   LunarLander-v3 300k), seed for seed.
+- ``mujoco``: HalfCheetah-v5 and Ant-v5 on the shipped entries at their 1M steps: ``flexible``, ``original``,
+  ``one_option``, ``ppo_entry`` (PPO on the entry's hyperparameters and network shape) and the intra-option /
+  normalisation candidate. Their VecNormalize statistics are checkpointed with each model (SB3's CheckpointCallback,
+  ``save_vecnormalize``) and a run cut off resumes with them.
 - ``sensitivity`` (the default ``option_critic.yml``): fixed deliberation costs 0 (the original option-critic),
   0.001, 0.01, 0.1 and 1 against the flexible cost with each kappa rule (duration, reselect, literal), on a step
   budget (--list shows them).
