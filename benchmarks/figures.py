@@ -1,6 +1,8 @@
 """
 The paper's figures from the committed raw results (no training), written to benchmarks/results/figures/:
 
+- ``figure1_four_rooms.png``: steps to goal per training episode on Four-Rooms, before and after the goal moves
+  (suite options: original, flexible and a fixed cost, at two termination learning rates);
 - ``figure3_discrete.png``: training return per episode, CartPole-v1 and LunarLander-v3 (suite table1);
 - ``figure4_mujoco.png``: training return against timesteps, Ant-v5 and HalfCheetah-v5 (benchmarks/mujoco_1m.py);
 - ``figure5_switches.png``: option changes per training episode, LunarLander-v3 and HalfCheetah-v5;
@@ -32,6 +34,7 @@ from zoo_suite import SENSITIVITY_ENVS, suite_results  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
 COLORS = {
+    "fixed_0.02": "tab:gray",
     "original": "tab:red",
     "flexible": "tab:blue",
     "ppo": "tab:green",
@@ -101,6 +104,32 @@ def per_timestep_panel(ax, runs: dict[str, list[list[dict]]], key: str, step: in
         band(ax, edges[1:], curves, variant, COLORS.get(variant, "gray"))
         drawn = True
     return drawn
+
+
+def figure1(results: Path, out: Path) -> Path | None:
+    """
+    Four-Rooms (suite options): steps to goal per training episode for the original option-critic, the flexible
+    cost and a fixed cost, one panel per termination learning rate; the dashed line is the goal change.
+    """
+    from zoo_suite import FOUR_ROOMS_FIXED_COST, FOUR_ROOMS_SLOW_TERMINATIONS
+
+    runs = finished_runs(results / "zoo" / "options" / "FourRooms-v0") if (results / "zoo" / "options").exists() else {}
+    costs = ("original", "flexible", f"fixed_{FOUR_ROOMS_FIXED_COST:g}")
+    panels = [("terminations at the entry's learning rate", {cost: cost for cost in costs})]
+    slow = f"_tls{FOUR_ROOMS_SLOW_TERMINATIONS:g}"
+    panels.append((f"terminations at {FOUR_ROOMS_SLOW_TERMINATIONS:g}x that rate", {cost + slow: cost for cost in costs}))
+    panels = [(title, names) for title, names in panels if any(name in runs for name in names)]
+    if not panels:
+        return None
+    fig, axes = plt.subplots(len(panels), 1, figsize=(7, 3.2 * len(panels)), squeeze=False)
+    for ax, (title, names) in zip(axes[:, 0], panels, strict=True):
+        # drawn under the cost's name, so the two panels share colours and labels
+        per_episode_panel(ax, {cost: runs[name] for name, cost in names.items() if name in runs}, "length", 20)
+        ax.axvline(1000, color="gray", linestyle="--", linewidth=1)
+        ax.set(title=f"Four-Rooms, {title}", xlabel="episode", ylabel="steps to goal (20-episode bins)")
+        ax.set_yscale("log")
+        ax.legend(fontsize=8)
+    return save(fig, out / "figure1_four_rooms.png")
 
 
 def figure3(results: Path, out: Path) -> Path | None:
@@ -276,7 +305,7 @@ def make_all(results: Path = RESULTS) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     return [
         path
-        for make in (figure2, figure3, figure4, figure5, sensitivity, steps_budget, mujoco_suite)
+        for make in (figure1, figure2, figure3, figure4, figure5, sensitivity, steps_budget, mujoco_suite)
         if (path := make(results, out)) is not None
     ]
 

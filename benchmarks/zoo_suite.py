@@ -71,6 +71,8 @@ SUITES = ("table1", "table1_tuned", "steps", "sensitivity", "options", "mujoco")
 OPTIONS_ENVS = ("FourRooms-v0",)  # suite "options": the option structure of the default entry, variant by variant
 RECOVERY_WINDOW, RECOVERY_SLACK = 50, 1.25  # Four-Rooms recovery after the goal moves (Run.four_rooms_structure)
 FIXED_COSTS = (0.0, 0.001, 0.01, 0.1, 1.0)
+# Figure 1 on Four-Rooms (suite options): the fixed cost it compares with and the slower termination learning rate
+FOUR_ROOMS_FIXED_COST, FOUR_ROOMS_SLOW_TERMINATIONS = 0.02, 0.25
 KAPPA_RULES = ("duration", "reselect", "literal")
 PAPER_CONF = "option_critic_paper.yml"  # the paper's protocol, shipped with sb3-options (-conf takes its bare name)
 MAX_EPISODE_STEPS = {"CartPole-v1": 500, "LunarLander-v3": 1000, "FourRooms-v0": 1000}
@@ -106,6 +108,24 @@ def candidates(*names: str) -> dict[str, dict]:
         "flexible_intra_normalized": {**intra, "normalize_termination_advantage": True},
     }
     return {name: dict(algo="option_critic", flexible=ENTRY, params=dict(params[name])) for name in names}
+
+
+def four_rooms_figure1() -> dict[str, dict]:
+    """
+    The rest of the paper's Figure 1 protocol on Four-Rooms (suite options, whose original and flexible are its other
+    runs): a fixed deliberation cost, and the three costs with the terminations learning at a quarter of the rate.
+    """
+    fixed = f"fixed_{FOUR_ROOMS_FIXED_COST:g}"
+    costs = {"original": (None, {}), "flexible": (ENTRY, {}), fixed: (None, {"deliberation_cost": FOUR_ROOMS_FIXED_COST})}
+    table = {fixed: dict(algo="option_critic", flexible=None, params={"deliberation_cost": FOUR_ROOMS_FIXED_COST})}
+    for name, (flexible, params) in costs.items():
+        table[f"{name}_tls{FOUR_ROOMS_SLOW_TERMINATIONS:g}"] = dict(
+            algo="option_critic",
+            flexible=flexible,
+            params=dict(params),
+            policy_kwargs={"termination_lr_scale": FOUR_ROOMS_SLOW_TERMINATIONS},
+        )
+    return table
 
 
 def variants(suite: str) -> dict[str, dict]:
@@ -158,6 +178,7 @@ def variants(suite: str) -> dict[str, dict]:
             "flexible_termination_init_0.1": dict(
                 algo="option_critic", flexible=ENTRY, params={}, policy_kwargs={"termination_init": 0.1}
             ),
+            **four_rooms_figure1(),
         }
     table = {
         f"fixed_{cost:g}": dict(algo="option_critic", flexible=None, params={"deliberation_cost": cost})
