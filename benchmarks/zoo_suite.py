@@ -22,6 +22,10 @@ Suites:
   ``one_option``, ``ppo_entry`` (PPO on the entry's hyperparameters and network shape) and the intra-option /
   normalisation candidate. Their VecNormalize statistics are checkpointed with each model (SB3's CheckpointCallback,
   ``save_vecnormalize``) and a run cut off resumes with them.
+- ``defaults``: do the defaults learn? ``benchmarks/defaults.yml`` names only the policy and the budget (CartPole-v1
+  100k steps, HalfCheetah-v5 200k; Pendulum-v1 100k with the zoo's PPO hyperparameters for both), so the zoo builds
+  OptionCritic (``flexible``: with ``DeliberationCostCallback()``) and PPO with their constructor defaults;
+  ``random`` evaluates uniform actions (nothing trained).
 - ``sensitivity`` (the default ``option_critic.yml``): fixed deliberation costs 0 (the original option-critic),
   0.001, 0.01, 0.1 and 1 against the flexible cost with each kappa rule (duration, reselect, literal), on a step
   budget (--list shows them).
@@ -67,10 +71,22 @@ SENSITIVITY_EPISODES = {"CartPole-v1": 1700, "FourRooms-v0": 2000}
 SENSITIVITY_ENVS = ("CartPole-v1", "LunarLander-v3", "FourRooms-v0")
 STEP_BUDGETS = {"CartPole-v1": 150_000, "LunarLander-v3": 300_000}  # suite "steps"
 MUJOCO_STEPS = {"HalfCheetah-v5": 1_000_000, "Ant-v5": 1_000_000}  # suite "mujoco": the entries' n_timesteps
-SUITES = ("table1", "table1_tuned", "steps", "sensitivity", "options", "mujoco")
+# suite "defaults": OptionCritic and PPO with their constructor defaults (benchmarks/defaults.yml), and a random policy
+DEFAULTS_CONF = str(Path(__file__).parent / "defaults.yml")
+DEFAULTS_ENVS = ("CartPole-v1", "HalfCheetah-v5", "Pendulum-v1")
+SUITES = ("table1", "table1_tuned", "steps", "sensitivity", "options", "mujoco", "defaults")
 OPTIONS_ENVS = ("FourRooms-v0",)  # suite "options": the option structure of the default entry, variant by variant
 RECOVERY_WINDOW, RECOVERY_SLACK = 50, 1.25  # Four-Rooms recovery after the goal moves (Run.four_rooms_structure)
 FIXED_COSTS = (0.0, 0.001, 0.01, 0.1, 1.0)
+SUITE_ENVS = {
+    "table1": tuple(PAPER_EPISODES),
+    "table1_tuned": tuple(PAPER_EPISODES),
+    "steps": tuple(STEP_BUDGETS),
+    "sensitivity": SENSITIVITY_ENVS,
+    "options": OPTIONS_ENVS,
+    "mujoco": tuple(MUJOCO_STEPS),
+    "defaults": DEFAULTS_ENVS,
+}
 # Figure 1 on Four-Rooms (suite options): the fixed cost it compares with and the slower termination learning rate
 FOUR_ROOMS_FIXED_COST, FOUR_ROOMS_SLOW_TERMINATIONS = 0.02, 0.25
 KAPPA_RULES = ("duration", "reselect", "literal")
@@ -154,6 +170,12 @@ def variants(suite: str) -> dict[str, dict]:
             "ppo_entry": dict(algo="ppo", flexible=None, params={}, conf=PPO_ENTRY),
             **candidates("flexible_intra_policies", "flexible_intra", "flexible_normalized", "flexible_intra_normalized"),
         }
+    if suite == "defaults":
+        return {
+            "flexible": dict(algo="option_critic", flexible="duration", params={}, conf=DEFAULTS_CONF),
+            "ppo": dict(algo="ppo", flexible=None, params={}, conf=DEFAULTS_CONF),
+            "random": dict(algo="random", flexible=None, params={}, conf=DEFAULTS_CONF),  # uniform actions, no training
+        }
     if suite == "mujoco":  # the shipped entries at their 1M steps; PPO with the same hyperparameters and network
         return {
             "original": dict(algo="option_critic", flexible=None, params={}),
@@ -194,6 +216,8 @@ def budget(suite: str, env_id: str) -> tuple[int, int | None]:
         return STEP_BUDGETS[env_id], None
     if suite == "mujoco":
         return MUJOCO_STEPS[env_id], None
+    if suite == "defaults":
+        return int(entry_of(env_id, DEFAULTS_CONF)["n_timesteps"]), None
     episodes = PAPER_EPISODES.get(env_id) if suite.startswith("table1") else SENSITIVITY_EPISODES.get(env_id)  # options too
     if episodes is not None:
         return episodes * MAX_EPISODE_STEPS[env_id], episodes
@@ -276,6 +300,13 @@ def edit_policy_kwargs(text: str | None, drop: set[str] = frozenset(), **values)
     return ast.unparse(call)
 
 
+def conf_name(conf: str | None) -> str:
+    """How a result file names the hyperparameter file of its run: "default", a bare name, or a path in the repository."""
+    if conf is None:
+        return "default"
+    return str(Path(conf).relative_to(ROOT)) if Path(conf).is_absolute() and Path(conf).is_relative_to(ROOT) else conf
+
+
 def trained_as(suite: str, env_id: str, variant: str) -> tuple[str, str]:
     """The (suite, variant) whose run gives ``variant``'s results: itself, or its Table 1 twin."""
     if suite == "sensitivity" and (env_id, variant) in TABLE1_TWINS:
@@ -344,9 +375,9 @@ def zoo_entry(algo: str, env_id: str, conf: str | None) -> dict:
     import rl_zoo3
     import yaml
 
-    if conf is not None and Path(conf).is_absolute():  # a file written for the run (ppo_entry)
-        return ppo_entry(env_id)
-    folder = ROOT / "hyperparams" if algo == "option_critic" else Path(rl_zoo3.__file__).parent / "hyperparams"
+    if conf is not None and Path(conf).is_absolute():  # a benchmark's file, or one written for the run (ppo_entry)
+        return ppo_entry(env_id) if Path(conf).name == "ppo_entry.yml" else yaml.safe_load(Path(conf).read_text())[env_id]
+    folder = ROOT / "hyperparams" if algo in ("option_critic", "random") else Path(rl_zoo3.__file__).parent / "hyperparams"
     return yaml.safe_load((folder / (conf or f"{algo}.yml")).read_text())[env_id]
 
 
@@ -382,6 +413,17 @@ def result_name(job: dict) -> str:
 def readable(path: Path) -> bool:
     """A model file that a kill during its save did not leave truncated."""
     return path.exists() and zipfile.is_zipfile(path)
+
+
+class RandomPolicy:
+    """Uniform actions, with the ``predict`` signature of ``evaluate_policy``: the floor of suite defaults."""
+
+    def __init__(self, action_space, seed: int):
+        self.action_space = action_space
+        self.action_space.seed(seed)
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=False):
+        return np.array([self.action_space.sample() for _ in range(len(obs))]), None
 
 
 def load(algo: str, path: Path):
@@ -619,7 +661,7 @@ class Run:
             "attempts": len(self.attempt_dirs()),
             "train_wall_seconds": round(self.train_seconds(), 1),
             "zoo_params": {key: repr(value) for key, value in self.spec["params"].items()},
-            "zoo_conf": PPO_ENTRY if self.variant == PPO_ENTRY else self.spec.get("conf") or "default",
+            "zoo_conf": PPO_ENTRY if self.variant == PPO_ENTRY else conf_name(self.spec.get("conf")),
             "normalize": self.normalize,
             "kappa_rule": None if self.deliberation_kwargs is None else self.deliberation_kwargs.get("kappa_rule", "duration"),
         }
@@ -648,6 +690,22 @@ class Run:
                 result.update(self.four_rooms_structure(model, env.envs[0].unwrapped, episodes, eval_option_steps))
         self.result_path.write_text(json.dumps(result, indent=2) + "\n")
         print(json.dumps({k: v for k, v in result.items() if not isinstance(v, (list, dict))}), flush=True)
+
+    def evaluate_random(self, n_episodes: int) -> None:
+        """Suite defaults' floor: uniform actions on the evaluation env of the trained variants, nothing trained."""
+        from stable_baselines3.common.env_util import make_vec_env
+        from stable_baselines3.common.evaluation import evaluate_policy
+
+        env = make_vec_env(self.env_id, n_envs=1, seed=10_000 + self.seed)
+        returns, lengths = evaluate_policy(
+            RandomPolicy(env.action_space, self.seed), env, n_eval_episodes=n_episodes, return_episode_rewards=True
+        )
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        result = dict(suite=self.suite, env=self.env_id, variant=self.variant, algo="random", seed=self.seed, timesteps=0)
+        result.update(eval_mean=float(np.mean(returns)), eval_std=float(np.std(returns)))
+        result.update(eval_returns=[float(r) for r in returns], eval_lengths=[int(n) for n in lengths])
+        self.result_path.write_text(json.dumps(result, indent=2) + "\n")
+        print(json.dumps({k: v for k, v in result.items() if not isinstance(v, list)}), flush=True)
 
     @staticmethod
     def four_rooms_structure(model, four_rooms, episodes: list[dict], eval_option_steps: np.ndarray) -> dict:
@@ -713,8 +771,11 @@ def run_job(job: dict, save_freq: int, results: Path, runs: Path, eval_episodes:
     run.steps = budget_override.get("steps") or run.steps
     run.episodes = budget_override.get("episodes") or run.episodes
     if not run.result_path.exists():
-        run.train()
-        run.evaluate(eval_episodes)
+        if run.spec["algo"] == "random":
+            run.evaluate_random(eval_episodes)
+        else:
+            run.train()
+            run.evaluate(eval_episodes)
     return str(run.result_path)
 
 
@@ -753,7 +814,7 @@ def execute(pending: list[dict], args: argparse.Namespace) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--suite", choices=SUITES, default="table1")
-    parser.add_argument("--env", default="CartPole-v1", choices=[*PAPER_EPISODES, "FourRooms-v0", *MUJOCO_STEPS])
+    parser.add_argument("--env", default="CartPole-v1", choices=sorted({env for envs in SUITE_ENVS.values() for env in envs}))
     parser.add_argument("--variants", nargs="+", help="default: every variant of the suite")
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     parser.add_argument("--save-freq", type=int, default=50_000, help="steps between the zoo's checkpoints")
@@ -771,8 +832,7 @@ def main() -> None:
     warnings.filterwarnings("ignore", category=DeprecationWarning)
     if args.list:
         for suite in SUITES:
-            envs = {"sensitivity": SENSITIVITY_ENVS, "options": OPTIONS_ENVS, "mujoco": MUJOCO_STEPS}
-            for env_id in envs.get(suite, PAPER_EPISODES):
+            for env_id in SUITE_ENVS[suite]:
                 steps, episodes = budget(suite, env_id)
                 limit = f"{episodes} episodes" if episodes else f"{steps} steps"
                 print(f"{suite:12s} {env_id:15s} {limit:15s} {' '.join(variants(suite))}")
@@ -784,12 +844,8 @@ def main() -> None:
     unknown = sorted(set(names) - set(variants(args.suite)))
     if unknown:
         parser.error(f"--variants: unknown {unknown} for suite {args.suite}; accepted: {list(variants(args.suite))}")
-    if args.suite == "options" and args.env not in OPTIONS_ENVS:
-        parser.error(f"--env: suite options covers {list(OPTIONS_ENVS)}")
-    if args.suite == "mujoco" and args.env not in MUJOCO_STEPS:
-        parser.error(f"--env: suite mujoco covers {list(MUJOCO_STEPS)}")
-    if args.suite not in ("sensitivity", "options", "mujoco") and args.env not in PAPER_EPISODES:
-        parser.error(f"--env: suite {args.suite} covers {list(PAPER_EPISODES)} (MuJoCo: --suite mujoco)")
+    if args.env not in SUITE_ENVS[args.suite]:
+        parser.error(f"--env: suite {args.suite} covers {list(SUITE_ENVS[args.suite])}")
     if args.workers < 1:
         parser.error(f"--workers must be a positive integer, got {args.workers}")
     listed = jobs(args.suite, args.env, names, args.seeds)

@@ -115,7 +115,8 @@ def test_zoo_suite_resumes_vecnormalize_statistics(tmp_path):
     ]  # fmt: skip
     # cut off after the 2048-step checkpoint; a checkpoint whose statistics were not written yet is not resumed from
     final = run_dir / "attempt_0" / "option_critic" / "Ant-v5_1"
-    for path in [final / "Ant-v5.zip", run_dir / "attempt_0" / "steps.txt", checkpoints / "rl_model_vecnormalize_4096_steps.pkl"]:
+    cut = [final / "Ant-v5.zip", run_dir / "attempt_0" / "steps.txt", checkpoints / "rl_model_vecnormalize_4096_steps.pkl"]
+    for path in cut:
         path.unlink()
     (tmp_path / "results" / "mujoco" / "Ant-v5" / "flexible_seed0.json").unlink()
     at_cut = count(checkpoints / "rl_model_vecnormalize_2048_steps.pkl")
@@ -125,6 +126,18 @@ def test_zoo_suite_resumes_vecnormalize_statistics(tmp_path):
     assert count(resumed / "Ant-v5" / "vecnormalize.pkl") == at_cut  # what the zoo loaded with -i
     # the statistics continue from the cut: 4096 more steps and the 8 envs' first reset
     assert count(run_dir / "attempt_1" / "option_critic" / "Ant-v5_1" / "Ant-v5" / "vecnormalize.pkl") == at_cut + 4096 + 8
+
+
+def test_zoo_suite_random_policy_floor(tmp_path):
+    zoo_suite = _module("zoo_suite")
+    job = dict(suite="defaults", env_id="CartPole-v1", variant="random", seed=3)
+    path = Path(zoo_suite.run_job(job, 1000, tmp_path / "results", tmp_path / "runs", 4, {}))
+    result = json.loads(path.read_text())
+    assert result["timesteps"] == 0 and len(result["eval_returns"]) == 4
+    assert 8 <= result["eval_mean"] <= 60  # uniform actions on CartPole: a couple of dozen steps
+    assert not (tmp_path / "runs").exists()  # nothing trained
+    assert zoo_suite.run_job(job, 1000, tmp_path / "results", tmp_path / "runs", 4, {}) == str(path)
+    assert json.loads(path.read_text()) == result  # a finished job is not redone
 
 
 def test_zoo_suite_rejects_unknown_variants(tmp_path):
@@ -349,6 +362,11 @@ def test_variants_built_on_the_entry(tmp_path):
         "policy_kwargs": "dict(net_arch=[], ortho_init=False, termination_lr_scale=0.25)",
     }
     assert zoo_suite.Run("options", "FourRooms-v0", "flexible_tls0.25", 0, 1, tmp_path, tmp_path).deliberation_kwargs == {}
+    # suite defaults: both algorithms from one file of bare entries, so each gets its constructor defaults
+    defaults = zoo_suite.Run("defaults", "HalfCheetah-v5", "ppo", 0, 1000, tmp_path, tmp_path)
+    assert (defaults.steps, defaults.episodes, defaults.normalize) == (200704, None, False)
+    assert zoo_suite.conf_name(defaults.spec["conf"]) == "benchmarks/defaults.yml"
+    assert zoo_suite.zoo_n_envs("option_critic", "Pendulum-v1", zoo_suite.DEFAULTS_CONF, {}) == 4
     gap = zoo_suite.Run("options", "FourRooms-v0", "flexible_option_gap", 0, 1000, tmp_path, tmp_path)
     assert gap.deliberation_kwargs == {"relative_to": "option_gap"}
     with pytest.raises(ValueError, match="policy_kwargs must be written dict"):
