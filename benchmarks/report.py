@@ -84,10 +84,10 @@ def defaults_suite_table() -> list[str]:
         "`python benchmarks/zoo_suite.py --suite defaults --env ENV --seeds 0 1 2`: `benchmarks/defaults.yml` names "
         "only the policy and the budget, so the zoo builds each algorithm with its constructor defaults (Pendulum-v1: "
         "the zoo's PPO hyperparameters for both, without gSDE); `random`: uniform actions. Deterministic evaluation of "
-        "the final policy, 10 episodes a seed.",
+        "the final policy (episodes a seed in the table).",
         "",
-        "| env | steps | variant | eval return, mean +/- std over seeds | per seed | mean option duration (train) |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| env | steps | variant | eval episodes | eval return, mean +/- std over seeds | per seed | mean option duration |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     for (env_id, variant), group in _by(rows, "env", "variant").items():
         steps = max(row["timesteps"] for row in rows if row["env"] == env_id)
@@ -95,7 +95,8 @@ def defaults_suite_table() -> list[str]:
         duration = _mean_std([r["train_mean_option_duration"] for r in group]) if options else "-"
         per_seed = ", ".join(f"{row['eval_mean']:.0f}" for row in group)
         mean = _mean_std([r["eval_mean"] for r in group])
-        lines.append(f"| {env_id} | {steps} | {variant} | {mean} | {per_seed} | {duration} |")
+        episodes = "/".join(sorted({str(len(r["eval_returns"])) for r in group}))
+        lines.append(f"| {env_id} | {steps} | {variant} | {episodes} | {mean} | {per_seed} | {duration} |")
     return [*lines, ""]
 
 
