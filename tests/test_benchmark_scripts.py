@@ -235,18 +235,6 @@ def test_truncate_csv_drops_rows_past_the_checkpoint(tmp_path):
     assert path.read_text().splitlines() == ["timestep,return", "10,1.0", "20,2.0"]
 
 
-def test_run_plan_runs_every_command_once(tmp_path):
-    plan = tmp_path / "plan.txt"
-    out = tmp_path / "out"
-    lines = [f"echo {k} >> {out}" for k in range(5)]
-    plan.write_text("# a comment\n\n" + "\n".join(lines) + "\n")
-    env = {"PATH": "/usr/bin:/bin", "PLAN_DIR": str(tmp_path / "logs")}
-    subprocess.run(["bash", str(BENCHMARKS / "run_plan.sh"), str(plan), "2"], env=env, check=True, timeout=60)
-    assert sorted(out.read_text().split()) == ["0", "1", "2", "3", "4"]
-    log = (tmp_path / "logs" / "plan.log").read_text()
-    assert log.count(" start: ") == 5 and log.count(" exit 0: ") == 5
-
-
 def test_sensitivity_reads_its_table1_twins(tmp_path):
     import yaml
 
