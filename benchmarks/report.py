@@ -229,6 +229,12 @@ def _per_seed(rows: list[dict], key: str, digits: int = 0) -> str:
     return _mean_std([row[key] for row in rows], digits) + "; " + ", ".join(f"{row[key]:.{digits}f}" for row in rows)
 
 
+def _finite_weights(rows: list[dict]) -> str:
+    if any("parameters_finite" not in row for row in rows):
+        return "-"  # results written before the check
+    return f"{all(row['parameters_finite'] for row in rows)} ({max(row['max_abs_parameter'] for row in rows):.1f})"
+
+
 def mujoco_suite_table() -> list[str]:
     """Suite mujoco: return and option structure of each variant on the shipped MuJoCo entries."""
     rows = zoo_rows("mujoco")
@@ -241,11 +247,13 @@ def mujoco_suite_table() -> list[str]:
         "(`ppo_entry`: PPO on the same hyperparameters and network, the shared trunk as the first layers of both "
         "heads), its VecNormalize statistics resumed with each checkpoint; deterministic evaluation over 10 episodes of "
         "the final policy with the statistics frozen. Live options: at least 10% of the steps (training: all steps; "
-        "evaluation: the 10 episodes). Mean +/- std over seeds (per seed).",
+        "evaluation: the 10 episodes). Weights: whether every weight of the final model is finite, and the largest in "
+        "absolute value (the check of `long_run.py`). Mean +/- std over seeds (per seed).",
         "",
         "| env | variant | seeds | eval return (per seed) | train average return | live options train (per seed) "
-        "| live options eval (per seed) | option shares eval, seed by seed | mean option duration | wall time (min) |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| live options eval (per seed) | option shares eval, seed by seed | mean option duration | weights finite (max abs) "
+        "| wall time (min) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for (env_id, variant), group in _by(rows, "env", "variant").items():
         options = "train_live_options" in group[0]
@@ -259,6 +267,7 @@ def mujoco_suite_table() -> list[str]:
             _per_seed(group, "eval_live_options") if options else "-",
             "; ".join("/".join(f"{share:.2f}" for share in r["eval_option_shares"]) for r in group) if options else "-",
             _mean_std([r["train_mean_option_duration"] for r in group]) if options else "-",
+            _finite_weights(group),
             f"{np.mean([r['train_wall_seconds'] for r in group]) / 60:.0f}",
         ]
         lines.append("| " + " | ".join(cells) + " |")

@@ -106,6 +106,7 @@ def test_zoo_suite_resumes_vecnormalize_statistics(tmp_path):
 
     first = suite(4096)
     assert first["normalize"] and first["timesteps"] == 4096
+    assert first["parameters_finite"] is True and 0 < first["max_abs_parameter"] < 100
     run_dir = tmp_path / "runs" / "mujoco" / "Ant-v5" / "flexible_seed0"
     checkpoints = run_dir / "attempt_0" / "checkpoints"
     # the zoo's own checkpoints are off: SB3's CheckpointCallback keeps the statistics with each model
