@@ -431,7 +431,7 @@ def table1_tuned() -> list[str]:
             )
     by_seed = _returns_by_seed(rows)
     lines += ["", "Paired on common seeds (mean difference, 95% percentile-bootstrap interval over seeds):", ""]
-    pairs = [("original", "flexible"), ("ppo", "flexible"), ("flexible_constant_lr", "flexible")]
+    pairs = [("original", "flexible"), ("ppo", "flexible"), ("ppo_entry", "flexible"), ("flexible_constant_lr", "flexible")]
     pairs += [("ppo", "one_option"), ("ppo_entry", "one_option"), ("one_option", "flexible")]
     for env_id in PAPER_EPISODES:
         for base, other in pairs:

@@ -665,8 +665,8 @@ class Run:
             "normalize": self.normalize,
             # what benchmarks/long_run.py checked: training ends with finite weights (OptionCritic stops at the first
             # non-finite reward or observation, so a non-finite weight shows up there or here)
-            "parameters_finite": bool(all(th.isfinite(p).all() for p in model.policy.parameters())),
-            "max_abs_parameter": round(float(max(p.abs().max() for p in model.policy.parameters())), 4),
+            "parameters_finite": bool(all(th.isfinite(p.detach()).all() for p in model.policy.parameters())),
+            "max_abs_parameter": round(float(max(p.detach().abs().max() for p in model.policy.parameters())), 4),
             "kappa_rule": None if self.deliberation_kwargs is None else self.deliberation_kwargs.get("kappa_rule", "duration"),
         }
         train_option_steps = [row.get("option_steps") for row in episodes]
