@@ -399,8 +399,10 @@ def table1_tuned() -> list[str]:
         "## Table 1 with the tuned entries: average training return",
         "",
         "The paper's protocol (its episode budgets) with the default `option_critic.yml`, whose CartPole-v1 entry comes "
-        "from the Optuna study in `benchmarks/tuning/studies/` (the entry's comment names the trial): "
-        "`python benchmarks/zoo_suite.py --suite table1_tuned --env ENV`. PPO and A2C: the runs of the block above. "
+        "from the Optuna study in `benchmarks/tuning/studies/` (the entry's comment names the trial) and whose "
+        "LunarLander-v3 entry has the intra-option and normalisation keys measured in suite steps: "
+        "`python benchmarks/zoo_suite.py --suite table1_tuned --env ENV`. PPO and A2C: the runs of the block above; "
+        "`ppo_entry`: PPO on the option_critic entry's hyperparameters. "
         "Average training return and final deterministic evaluation (10 episodes a seed, pooled): mean +/- std over "
         "seeds (number of seeds). Options: live options (at least 10% of the steps) and the entropy of the options' "
         "shares (normalised: 1 uniform, 0 one option), in training and in the greedy evaluation, mean over seeds.",
