@@ -26,7 +26,8 @@ Suites:
   100k steps, HalfCheetah-v5 200k; Pendulum-v1 100k with the zoo's PPO hyperparameters for both), so the zoo builds
   OptionCritic (``flexible``: with ``DeliberationCostCallback()``) and PPO with their constructor defaults;
   ``random`` evaluates uniform actions (nothing trained).
-- ``sensitivity`` (the default ``option_critic.yml``): fixed deliberation costs 0 (the original option-critic),
+- ``sensitivity`` (the default ``option_critic.yml``; for CartPole-v1 and LunarLander-v3 the paper file, whose entries
+  are what the defaults were when the study ran): fixed deliberation costs 0 (the original option-critic),
   0.001, 0.01, 0.1 and 1 against the flexible cost with each kappa rule (duration, reselect, literal), on a step
   budget (--list shows them).
 

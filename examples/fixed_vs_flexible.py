@@ -15,6 +15,7 @@ import os
 from pathlib import Path
 
 import numpy as np
+import torch as th
 from stable_baselines3.common.callbacks import CallbackList
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
@@ -23,6 +24,10 @@ from sb3_options import DeliberationCostCallback, OptionCritic, OptionEpisodeRec
 
 TIMESTEPS = int(os.environ.get("SB3_OPTIONS_EXAMPLE_TIMESTEPS", 100_000))
 OUTPUT = Path(os.environ.get("SB3_OPTIONS_EXAMPLE_OUTPUT", "."))
+
+# One torch thread: for networks this small more threads only contend for the cores (several times slower on a busy
+# machine)
+th.set_num_threads(1)
 SEED = 0
 
 # name -> (OptionCritic's fixed deliberation_cost, whether DeliberationCostCallback replaces it)

@@ -13,6 +13,7 @@ import os
 from pathlib import Path
 
 import gymnasium as gym
+import torch as th
 from stable_baselines3.common.env_util import make_vec_env
 
 import sb3_options  # noqa: F401  (registers FourRooms-v0)
@@ -27,6 +28,10 @@ from sb3_options.plots import (
 TIMESTEPS = int(os.environ.get("SB3_OPTIONS_EXAMPLE_TIMESTEPS", 30_000))
 OUTPUT = Path(os.environ.get("SB3_OPTIONS_EXAMPLE_OUTPUT", "."))
 OUTPUT.mkdir(parents=True, exist_ok=True)
+
+# One torch thread: for networks this small more threads only contend for the cores (several times slower on a busy
+# machine)
+th.set_num_threads(1)
 
 # A fixed goal (the east doorway) for the whole run: no goal change, so that the maps show one task's options
 env_kwargs = dict(goal_change_episodes=None)

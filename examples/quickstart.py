@@ -1,6 +1,7 @@
 """
 Train, evaluate, save and load an OptionCritic on CartPole-v1 with the flexible deliberation cost, then run it with
-the stateful predict loop. This is the configuration of benchmarks/cartpole_flexible.py (seed 0).
+the stateful predict loop. This is the configuration of suite defaults' CartPole-v1 flexible run
+(benchmarks/zoo_suite.py, seed 0).
 
     python examples/quickstart.py
 
@@ -12,6 +13,7 @@ import os
 from pathlib import Path
 
 import numpy as np
+import torch as th
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
 
@@ -20,9 +22,14 @@ from sb3_options import DeliberationCostCallback, OptionCritic
 TIMESTEPS = int(os.environ.get("SB3_OPTIONS_EXAMPLE_TIMESTEPS", 100_000))
 OUTPUT = Path(os.environ.get("SB3_OPTIONS_EXAMPLE_OUTPUT", "."))
 
+# One torch thread: for networks this small more threads only contend for the cores (several times slower on a busy
+# machine)
+th.set_num_threads(1)
+
 # Train: PPO-style updates (the defaults) on 4 options; the callback sets eta = 1 / (1 + kappa) per env
 env = make_vec_env("CartPole-v1", n_envs=1, seed=0)
 model = OptionCritic("MlpPolicy", env, num_options=4, seed=0)
+print(f"training {TIMESTEPS} steps on CartPole-v1 (about two minutes on one core)...", flush=True)
 model.learn(total_timesteps=TIMESTEPS, callback=DeliberationCostCallback())
 
 # Evaluate on other seeds; evaluate_policy carries the options across steps through predict's `state`
