@@ -134,7 +134,7 @@ def four_rooms_figure1() -> dict[str, dict]:
     """
     fixed = f"fixed_{FOUR_ROOMS_FIXED_COST:g}"
     costs = {"original": (None, {}), "flexible": (ENTRY, {}), fixed: (None, {"deliberation_cost": FOUR_ROOMS_FIXED_COST})}
-    table = {fixed: dict(algo="option_critic", flexible=None, params={"deliberation_cost": FOUR_ROOMS_FIXED_COST})}
+    table = {fixed: dict(algo="option_critic", flexible=costs[fixed][0], params=dict(costs[fixed][1]))}
     for name, (flexible, params) in costs.items():
         table[f"{name}_tls{FOUR_ROOMS_SLOW_TERMINATIONS:g}"] = dict(
             algo="option_critic",
@@ -467,8 +467,9 @@ class Run:
             }
         elif self.spec["flexible"] is not None:
             self.deliberation_kwargs = {"kappa_rule": self.spec["flexible"]}
-        # a file written for the run (ppo_entry) is the entry it is written from
-        self.normalize = bool(zoo_entry(self.spec["algo"], env_id, self.spec.get("conf")).get("normalize", False))
+        # the entry the zoo trains with (a file written for the run, ppo_entry, is the entry it is written from)
+        self.entry = zoo_entry(self.spec["algo"], env_id, self.spec.get("conf"))
+        self.normalize = bool(self.entry.get("normalize", False))
         self.out_dir = results / suite / env_id
         self.result_path = self.out_dir / result_name(dict(variant=variant, seed=seed))
         self.steps, self.episodes = budget(suite, env_id)
@@ -615,7 +616,7 @@ class Run:
         if self.episodes is not None:
             episodes = episodes[: self.episodes]  # several envs can end episodes in the step that reaches the budget
         model = load(self.spec["algo"], checkpoint)
-        env_kwargs = dict(zoo_entry(self.spec["algo"], self.env_id, self.spec.get("conf")).get("env_kwargs", {}))
+        env_kwargs = dict(self.entry.get("env_kwargs", {}))
         final_goal = episodes[-1].get("goal") if episodes else None
         if final_goal is not None:  # Four-Rooms: evaluated on the goal training ended with, which no longer moves
             env_kwargs.update(goal=final_goal, goal_change_episodes=None)
@@ -680,7 +681,7 @@ class Run:
         if self.suite in ("table1_tuned", "steps", "options"):  # the entry changes: keep the one this run used
             result["deliberation_kwargs"] = self.deliberation_kwargs
             if self.spec["algo"] == "option_critic" or self.variant == PPO_ENTRY:
-                result["entry"] = {key: repr(value) for key, value in entry_of(self.env_id, self.spec.get("conf")).items()}
+                result["entry"] = {key: repr(value) for key, value in self.entry.items()}
         if episodes and episodes[0]["switches"] != "":
             switches = np.array([row["switches"] for row in episodes], dtype=float)
             lengths_train = np.array([row["length"] for row in episodes], dtype=float)
@@ -701,7 +702,7 @@ class Run:
         from stable_baselines3.common.env_util import make_vec_env
         from stable_baselines3.common.evaluation import evaluate_policy
 
-        env = make_vec_env(self.env_id, n_envs=1, seed=10_000 + self.seed)
+        env = make_vec_env(self.env_id, n_envs=1, seed=10_000 + self.seed, env_kwargs=self.entry.get("env_kwargs"))
         returns, lengths = evaluate_policy(
             RandomPolicy(env.action_space, self.seed), env, n_eval_episodes=n_episodes, return_episode_rewards=True
         )

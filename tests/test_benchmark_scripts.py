@@ -49,9 +49,9 @@ def test_iqm_and_bootstrap():
     assert np.all(lower <= mean) and np.all(mean <= upper)
 
 
-def _suite(tmp_path: Path, *args: str) -> subprocess.CompletedProcess:
+def _suite(tmp_path: Path, *args: str, suite: str = "table1", env: str = "CartPole-v1") -> subprocess.CompletedProcess:
     command = [sys.executable, str(BENCHMARKS / "zoo_suite.py"), "--results", str(tmp_path / "results")]
-    command += ["--runs", str(tmp_path / "runs"), "--suite", "table1", "--env", "CartPole-v1", "--seeds", "0", *args]
+    command += ["--runs", str(tmp_path / "runs"), "--suite", suite, "--env", env, "--seeds", "0", *args]
     return subprocess.run(command, capture_output=True, text=True, timeout=300, check=True)
 
 
@@ -94,10 +94,8 @@ def test_zoo_suite_resumes_vecnormalize_statistics(tmp_path):
     import pickle
 
     def suite(steps: int) -> dict:
-        command = [sys.executable, str(BENCHMARKS / "zoo_suite.py"), "--results", str(tmp_path / "results")]
-        command += ["--runs", str(tmp_path / "runs"), "--suite", "mujoco", "--env", "Ant-v5", "--seeds", "0"]
-        command += ["--variants", "flexible", "--steps", str(steps), "--save-freq", "2048", "--eval-episodes", "1"]
-        subprocess.run(command, capture_output=True, text=True, timeout=300, check=True)
+        args = ("--variants", "flexible", "--steps", str(steps), "--save-freq", "2048", "--eval-episodes", "1")
+        _suite(tmp_path, *args, suite="mujoco", env="Ant-v5")
         return json.loads((tmp_path / "results" / "mujoco" / "Ant-v5" / "flexible_seed0.json").read_text())
 
     def count(path: Path) -> float:  # observations the VecNormalize statistics have seen
