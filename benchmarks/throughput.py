@@ -7,7 +7,7 @@ in one process (runs interleaved, median of the repeats), one torch thread each.
 - vs PPO: n_envs=1, n_steps=2048, batch_size=64, n_epochs=10 (PPO's defaults, OptionCritic's defaults).
 
     python benchmarks/throughput.py                 # writes benchmarks/results/throughput.json
-    python benchmarks/throughput.py --quick         # shorter budgets
+    python benchmarks/throughput.py --quick --output /tmp/throughput.json  # shorter budgets, a probe
 """
 
 import argparse
@@ -69,6 +69,7 @@ def main() -> None:
     parser.add_argument("--envs", nargs="+", default=["CartPole-v1", "HalfCheetah-v5"])
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--output", type=Path, default=RESULT, help="result file (default: the committed one)")
     args = parser.parse_args()
     th.set_num_threads(1)
     warnings.filterwarnings("ignore", message=".*settotalmass.*")
@@ -98,8 +99,8 @@ def main() -> None:
                 f"{env_id:16s} vs {name.upper():3s}: OptionCritic {oc:8.0f} steps/s, "
                 f"{name.upper()} {base:8.0f}, ratio {oc / base:.2f}"
             )
-    RESULT.parent.mkdir(parents=True, exist_ok=True)
-    RESULT.write_text(
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    args.output.write_text(
         json.dumps({"machine": platform.processor() or platform.machine(), "torch_threads": 1, "rows": rows}, indent=2) + "\n"
     )
 

@@ -48,6 +48,7 @@ class OptionStatistics:
         self._current_switches = np.zeros(n_envs, dtype=np.int64)
         self._previous_options = np.zeros(n_envs, dtype=np.int64)
         self._current_option_steps = np.zeros((n_envs, num_options), dtype=np.int64)
+        self._rows = np.arange(n_envs)
         self.reset_counters()
 
     def reset_counters(self) -> None:
@@ -64,17 +65,18 @@ class OptionStatistics:
         :param options: Option of each env at ``s_t``
         :param episode_starts: Whether ``s_t`` starts an episode
         """
-        switched = options != self._previous_options
-        switched &= ~episode_starts
+        switched = (options != self._previous_options) & ~episode_starts
         if switched.any():
             self.segment_lengths.extend(self._current_length[switched].tolist())
-        restart = switched | episode_starts
+            self._current_switches += switched
+            self._current_length[switched] = 0
         self._current_length += 1
-        self._current_length[restart] = 1
-        self._current_switches += switched
-        self._current_switches[episode_starts] = 0
-        self._current_option_steps[episode_starts] = 0
-        self._current_option_steps[np.arange(self.n_envs), options] += 1
+        self._current_option_steps[self._rows, options] += 1
+        if episode_starts.any():
+            self._current_length[episode_starts] = 1
+            self._current_switches[episode_starts] = 0
+            self._current_option_steps[episode_starts] = 0
+            self._current_option_steps[episode_starts, options[episode_starts]] = 1
         self._previous_options = options
 
     def on_rollout(

@@ -1,5 +1,6 @@
 """OptionCritic: the option-critic architecture with (fixed or flexible) deliberation cost, for SB3."""
 
+import math
 import warnings
 from typing import Any, ClassVar, TypeVar
 
@@ -370,10 +371,9 @@ class OptionCritic(OnPolicyAlgorithm):
     def _check_finite(self, observations: np.ndarray | dict[str, np.ndarray], rewards: np.ndarray) -> None:
         """Stop at the first NaN or infinite reward or observation, before it reaches the buffer and the weights."""
         arrays = observations.items() if isinstance(observations, dict) else [("", observations)]
-        # A sum is finite when every term is (barring overflow, which the exact check below then sorts out)
-        if np.isfinite(rewards.sum()) and all(
-            not np.issubdtype(array.dtype, np.floating) or np.isfinite(array.sum()) for _, array in arrays
-        ):
+        # A sum is finite when every term is (barring overflow, which the exact check below then sorts out); integer
+        # observations sum to an integer, always finite
+        if math.isfinite(float(rewards.sum()) + sum(float(array.sum()) for _, array in arrays)):
             return
         if not np.all(np.isfinite(rewards)):
             envs = np.flatnonzero(~np.isfinite(rewards)).tolist()
@@ -635,8 +635,9 @@ class OptionCritic(OnPolicyAlgorithm):
         with th.no_grad():
             state_values = self.policy.option_state_value(heads.option_values, epsilon)
             margins = gather_options(heads.option_values, previous_options) - state_values + rollout_data.termination_etas
-        n_valid = masks.sum().clamp(min=1.0)
-        return (betas * margins * masks).sum() / n_valid, ((margins * masks).sum() / n_valid).item()
+            margins = margins * masks
+            n_valid = masks.sum().clamp(min=1.0)
+        return (betas * margins).sum() / n_valid, (margins.sum() / n_valid).item()
 
     def _every_option_log_prob(self, heads: OptionHeads, actions: th.Tensor) -> th.Tensor:
         """``log pi_w(a_t | s_t)`` of every option ``w``, shape (batch, num_options)."""

@@ -272,7 +272,8 @@ class OptionCriticPolicy(BasePolicy):
         params = gather_options(heads.action_params, options)
         if self.discrete_actions:
             return IntraOptionDistribution(params)
-        return IntraOptionDistribution(params, self.log_std[options.long()])
+        # index_select: its backward is an index_add, cheaper than advanced indexing's accumulating index_put
+        return IntraOptionDistribution(params, self.log_std.index_select(0, options.long()))
 
     def evaluate_actions(self, obs: PyTorchObs, actions: th.Tensor, options: th.Tensor) -> OptionEvaluation:
         """
@@ -362,7 +363,8 @@ class OptionCriticPolicy(BasePolicy):
             epsilon,
             deterministic,
         )
-        distribution = self.action_distribution(heads, th.as_tensor(options, device=self.device))
+        # The device of the heads: the policy's ``device`` property walks every parameter, on every step
+        distribution = self.action_distribution(heads, th.as_tensor(options, device=heads.option_values.device))
         actions = distribution.mode() if deterministic else distribution.sample()
         return OptionStep(heads, options, terminations, previous_betas, distribution, actions)
 
