@@ -301,6 +301,20 @@ def edit_policy_kwargs(text: str | None, drop: set[str] = frozenset(), **values)
     return ast.unparse(call)
 
 
+def code_version() -> dict:
+    """
+    The commit of the code a run measured (sb3_options, zoo_plugin and the hyperparameter files of this checkout) and
+    whether it had uncommitted changes: finished runs are skipped, so a result file may be older than the code.
+    """
+
+    def git(*args: str) -> str:
+        done = subprocess.run(["git", "-C", str(ROOT), *args], capture_output=True, text=True, check=False)
+        return done.stdout.strip() if done.returncode == 0 else ""
+
+    modified = git("status", "--porcelain", "--", "sb3_options", "zoo_plugin", "hyperparams", "benchmarks/defaults.yml")
+    return {"commit": git("rev-parse", "HEAD") or None, "modified": bool(modified)}
+
+
 def conf_name(conf: str | None) -> str:
     """How a result file names the hyperparameter file of its run: "default", a bare name, or a path in the repository."""
     if conf is None:
@@ -670,6 +684,7 @@ class Run:
             "parameters_finite": bool(all(th.isfinite(p.detach()).all() for p in model.policy.parameters())),
             "max_abs_parameter": round(float(max(p.detach().abs().max() for p in model.policy.parameters())), 4),
             "kappa_rule": None if self.deliberation_kwargs is None else self.deliberation_kwargs.get("kappa_rule", "duration"),
+            "code": code_version(),
         }
         train_option_steps = [row.get("option_steps") for row in episodes]
         if self.spec["algo"] == "option_critic" and train_option_steps and all(train_option_steps):
