@@ -57,17 +57,20 @@ def throughput_table() -> list[str]:
         return []
     data = json.loads(path.read_text())
     lines = [
-        "## Throughput (env-steps per second, one torch thread, median of interleaved repeats)",
+        "## Throughput (env-steps per second, one torch thread, alternating chunks)",
         "",
-        "`python benchmarks/throughput.py` (configurations in the script's docstring)",
+        "`python benchmarks/throughput.py` (configurations in the script's docstring): OptionCritic and the baseline "
+        "train in alternating chunks; steps per second over all of a model's chunks, ratio the median of the chunk "
+        "pairs' ratios (their range in brackets).",
         "",
-        "| env | baseline | n_envs | timesteps | OptionCritic | baseline | ratio |",
+        "| env | baseline | n_envs | chunks x steps | OptionCritic | baseline | ratio (chunk range) |",
         "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     for row in data["rows"]:
+        spread = f"{min(row['chunk_ratios']):.2f}-{max(row['chunk_ratios']):.2f}"
         lines.append(
-            f"| {row['env']} | {row['baseline']} | {row['n_envs']} | {row['timesteps']} | {row['option_critic_fps']:.0f} "
-            f"| {row['baseline_fps']:.0f} | {row['ratio']:.2f} |"
+            f"| {row['env']} | {row['baseline']} | {row['n_envs']} | {row['chunks']} x {row['chunk_steps']} "
+            f"| {row['option_critic_fps']:.0f} | {row['baseline_fps']:.0f} | {row['ratio']:.2f} ({spread}) |"
         )
     return [*lines, ""]
 

@@ -1,6 +1,8 @@
 """
 Env-steps per second of OptionCritic against SB3's A2C and PPO with matched configurations, measured side by side
-in one process (runs interleaved, median of the repeats), one torch thread each.
+in one process, one torch thread each. The two models train in alternating chunks (a few rollouts and their updates
+each), so that the machine's drift in speed, large on a shared host, falls on both alike: the ratio is the median of
+the chunk pairs' ratios, and the steps per second are each model's over all its chunks.
 
 - vs A2C: n_envs=8, n_steps=5, net_arch pi/vf [64, 64], RMSprop(alpha=0.99, eps=1e-5), lr 7e-4, one update per
   rollout on the whole rollout (OptionCritic: n_epochs=1, batch_size=None, gae_lambda=1: the A2OC form).
@@ -56,48 +58,63 @@ def configs() -> dict[str, dict]:
     }
 
 
-def steps_per_second(algo: type, kwargs: dict, env_id: str, n_envs: int, timesteps: int) -> float:
-    env = make_vec_env(env_id, n_envs=n_envs, seed=0)
-    model = algo("MlpPolicy", env, seed=0, device="cpu", **kwargs)
-    start = time.perf_counter()
-    model.learn(timesteps, log_interval=100)
-    return model.num_timesteps / (time.perf_counter() - start)
+def alternating_chunks(config: dict, env_id: str, chunk_steps: int, chunks: int) -> dict[str, list[float]]:
+    """
+    Train OptionCritic and the baseline alternately, ``chunk_steps`` at a time after one warm-up chunk each.
+
+    :return: The seconds of each chunk, per model
+    """
+    models = {}
+    for key in ("option_critic", "baseline"):
+        algo, kwargs = config[key]
+        models[key] = algo("MlpPolicy", make_vec_env(env_id, n_envs=config["n_envs"], seed=0), seed=0, device="cpu", **kwargs)
+        models[key].learn(chunk_steps, log_interval=None)
+    seconds: dict[str, list[float]] = {"option_critic": [], "baseline": []}
+    for _ in range(chunks):
+        for key, model in models.items():
+            start = time.perf_counter()
+            model.learn(chunk_steps, reset_num_timesteps=False, log_interval=None)
+            seconds[key].append(time.perf_counter() - start)
+    return seconds
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--envs", nargs="+", default=["CartPole-v1", "HalfCheetah-v5"])
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--chunks", type=int, default=12, help="alternating chunks per model and configuration")
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--output", type=Path, default=RESULT, help="result file (default: the committed one)")
     args = parser.parse_args()
     th.set_num_threads(1)
     warnings.filterwarnings("ignore", message=".*settotalmass.*")
-    budgets = {"a2c": 8_000 if args.quick else 40_000, "ppo": 4_096 if args.quick else 8_192}
+    # chunk steps: 200 rollouts of 8 x 5 (A2C form), one rollout of 2048 and its 10 epochs (PPO form)
+    chunk_steps = {"a2c": 8_000, "ppo": 2_048}
+    chunks = 4 if args.quick else args.chunks
     rows = []
     for env_id in args.envs:
         for name, config in configs().items():
-            samples: dict[str, list[float]] = {"baseline": [], "option_critic": []}
-            for _ in range(args.repeats):
-                for key in ("option_critic", "baseline"):
-                    algo, kwargs = config[key]
-                    samples[key].append(steps_per_second(algo, kwargs, env_id, config["n_envs"], budgets[name]))
-            oc, base = statistics.median(samples["option_critic"]), statistics.median(samples["baseline"])
+            seconds = alternating_chunks(config, env_id, chunk_steps[name], chunks)
+            ratios = [base / oc for oc, base in zip(seconds["option_critic"], seconds["baseline"])]
+            oc = chunk_steps[name] * chunks / sum(seconds["option_critic"])
+            base = chunk_steps[name] * chunks / sum(seconds["baseline"])
+            ratio = statistics.median(ratios)
             rows.append(
                 {
                     "env": env_id,
                     "baseline": name.upper(),
                     "n_envs": config["n_envs"],
-                    "timesteps": budgets[name],
+                    "chunk_steps": chunk_steps[name],
+                    "chunks": chunks,
                     "option_critic_fps": round(oc, 1),
                     "baseline_fps": round(base, 1),
-                    "ratio": round(oc / base, 3),
-                    "samples": samples,
+                    "ratio": round(ratio, 3),
+                    "chunk_ratios": [round(r, 3) for r in ratios],
+                    "chunk_seconds": {key: [round(x, 3) for x in values] for key, values in seconds.items()},
                 }
             )
             print(
                 f"{env_id:16s} vs {name.upper():3s}: OptionCritic {oc:8.0f} steps/s, "
-                f"{name.upper()} {base:8.0f}, ratio {oc / base:.2f}"
+                f"{name.upper()} {base:8.0f}, ratio {ratio:.2f} (chunks {min(ratios):.2f}-{max(ratios):.2f})"
             )
     args.output.parent.mkdir(parents=True, exist_ok=True)
     args.output.write_text(
