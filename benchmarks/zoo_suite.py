@@ -315,6 +315,17 @@ def code_version() -> dict:
     return {"commit": git("rev-parse", "HEAD") or None, "modified": bool(modified)}
 
 
+def stale_results(paths: list[Path]) -> list[Path]:
+    """The trained results among ``paths`` whose recorded code is not this checkout's clean commit."""
+    current = code_version()
+    stale = []
+    for path in paths:
+        result = json.loads(path.read_text())
+        if result.get("algo") != "random" and result.get("code", {}) != {**current, "modified": False}:
+            stale.append(path)
+    return stale if current["commit"] else []
+
+
 def conf_name(conf: str | None) -> str:
     """How a result file names the hyperparameter file of its run: "default", a bare name, or a path in the repository."""
     if conf is None:
@@ -872,6 +883,14 @@ def main() -> None:
     listed = jobs(args.suite, args.env, names, args.seeds)
     pending = [job for job in listed if not (args.results / job["suite"] / job["env_id"] / result_name(job)).exists()]
     print(f"{len(listed)} jobs, {len(listed) - len(pending)} finished, {len(pending)} to run ({args.executor})", flush=True)
+    stale = stale_results([args.results / job["suite"] / job["env_id"] / result_name(job) for job in listed if job not in pending])
+    if stale:
+        print(
+            f"{len(stale)} finished result(s) measured with other code than this checkout's (another commit, uncommitted "
+            "changes, or before result files recorded it); delete a result file and its runs folder to remeasure it: "
+            + ", ".join(str(path.relative_to(args.results)) for path in stale),
+            flush=True,
+        )
     execute(pending, args)
 
 

@@ -307,6 +307,7 @@ def test_four_rooms_recovery_counts_episodes_back_to_the_level_before_the_change
 
 def test_zoo_suite_runs_its_job_list_on_local_workers(tmp_path):
     pytest.importorskip("submitit")
+    zoo_suite = _module("zoo_suite")
     command = [sys.executable, str(BENCHMARKS / "zoo_suite.py"), "--results", str(tmp_path / "results")]
     command += ["--runs", str(tmp_path / "runs"), "--suite", "options", "--env", "FourRooms-v0", "--seeds", "0", "1"]
     command += ["--variants", "original", "--episodes", "5", "--eval-episodes", "1", "--executor", "local", "--workers", "2"]
@@ -316,8 +317,16 @@ def test_zoo_suite_runs_its_job_list_on_local_workers(tmp_path):
     assert results == ["original_seed0.json", "original_seed1.json"]
     logs = list((tmp_path / "runs" / "submitit").glob("*_log.out"))
     assert len(logs) == 2  # one submitit job per run
+    result_dir = tmp_path / "results" / "options" / "FourRooms-v0"
+    assert json.loads((result_dir / "original_seed0.json").read_text())["code"] == zoo_suite.code_version()
+    # a result measured at another commit is kept, and named as such
+    older = json.loads((result_dir / "original_seed1.json").read_text())
+    (result_dir / "original_seed1.json").write_text(json.dumps({**older, "code": {"commit": "0" * 40, "modified": False}}))
     again = subprocess.run(command, check=True, capture_output=True, text=True, timeout=300)
     assert "2 jobs, 2 finished, 0 to run (local)" in again.stdout
+    if zoo_suite.code_version()["commit"] is not None and not zoo_suite.code_version()["modified"]:
+        assert "1 finished result(s) measured with other code" in again.stdout
+        assert "options/FourRooms-v0/original_seed1.json" in again.stdout
 
 
 def test_variants_built_on_the_entry(tmp_path):
