@@ -332,6 +332,7 @@ def _paired(env_id: str, by_seed: dict, base: str, other: str) -> str | None:
 TUNED_VARIANTS = {  # table1_tuned's variants, and the rows taken from table1, in the order shown
     "flexible": "tuned entry, flexible cost (as shipped)",
     "flexible_constant_lr": "tuned entry, learning rate constant (the trial as selected)",
+    "flexible_intra_normalized": "tuned entry + intra-option policies and values, normalised termination advantage",
     "original": "tuned entry, no deliberation cost",
     "one_option": "tuned entry, num_options=1",
     "ppo_entry": "PPO, the tuned entry's hyperparameters",
