@@ -94,7 +94,7 @@ def main() -> None:
     for env_id in args.envs:
         for name, config in configs().items():
             seconds = alternating_chunks(config, env_id, chunk_steps[name], chunks)
-            ratios = [base / oc for oc, base in zip(seconds["option_critic"], seconds["baseline"])]
+            ratios = [base / oc for oc, base in zip(seconds["option_critic"], seconds["baseline"], strict=True)]
             oc = chunk_steps[name] * chunks / sum(seconds["option_critic"])
             base = chunk_steps[name] * chunks / sum(seconds["baseline"])
             ratio = statistics.median(ratios)

@@ -885,7 +885,8 @@ def main() -> None:
     listed = jobs(args.suite, args.env, names, args.seeds)
     pending = [job for job in listed if not (args.results / job["suite"] / job["env_id"] / result_name(job)).exists()]
     print(f"{len(listed)} jobs, {len(listed) - len(pending)} finished, {len(pending)} to run ({args.executor})", flush=True)
-    stale = stale_results([args.results / job["suite"] / job["env_id"] / result_name(job) for job in listed if job not in pending])
+    finished = [args.results / job["suite"] / job["env_id"] / result_name(job) for job in listed if job not in pending]
+    stale = stale_results(finished)
     if stale:
         print(
             f"{len(stale)} finished result(s) measured with other code than this checkout's (another commit, uncommitted "

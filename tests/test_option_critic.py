@@ -356,6 +356,9 @@ def test_intra_option_values_correct_the_options_that_did_not_run():
     heads.option_values.retain_grad()
     log_prob = model.policy.action_distribution(heads, options).log_prob(batch.actions)
     loss = model._other_options_value_loss(heads, batch, options, log_prob)
+    # the policy loss's log probabilities of every option, when it computed them, give the same loss
+    every_log_prob = model._every_option_log_prob(heads, batch.actions)
+    assert model._other_options_value_loss(heads, batch, options, log_prob, every_log_prob).item() == loss.item()
     loss.backward()
     grad = heads.option_values.grad
     own = th.zeros_like(grad, dtype=th.bool).scatter_(1, options.view(-1, 1), True)

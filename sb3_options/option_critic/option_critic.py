@@ -523,20 +523,20 @@ class OptionCritic(OnPolicyAlgorithm):
                 # ratio between old and new policy, should be one at the first iteration
                 ratio = th.exp(log_prob - rollout_data.old_log_prob)
 
-                if clip_range is None:  # A2OC: the plain policy gradient
-                    policy_loss = -(advantages * ratio).mean()
-                    clip_fraction = 0.0
-                else:
-                    # clipped surrogate loss
-                    policy_loss_1 = advantages * ratio
-                    policy_loss_2 = advantages * th.clamp(ratio, 1 - clip_range, 1 + clip_range)
-                    policy_loss = -th.min(policy_loss_1, policy_loss_2).mean()
-                    clip_fraction = th.mean((th.abs(ratio - 1) > clip_range).float()).item()
+                every_log_prob = None  # log pi_w(a_t | s_t) of every option w, when some loss needs it
                 if self.intra_option_policies:
                     every_log_prob = self._every_option_log_prob(heads, rollout_data.actions)
                     policy_loss = self._intra_option_policy_loss(
                         every_log_prob, rollout_data.old_log_prob, options, advantages, clip_range
                     )
+                elif clip_range is None:  # A2OC: the plain policy gradient
+                    policy_loss = -(advantages * ratio).mean()
+                else:
+                    # clipped surrogate loss
+                    policy_loss_1 = advantages * ratio
+                    policy_loss_2 = advantages * th.clamp(ratio, 1 - clip_range, 1 + clip_range)
+                    policy_loss = -th.min(policy_loss_1, policy_loss_2).mean()
+                clip_fraction = 0.0 if clip_range is None else th.mean((th.abs(ratio - 1) > clip_range).float()).item()
                 # Logging
                 pg_losses.append(policy_loss.item())
                 clip_fractions.append(clip_fraction)
@@ -552,7 +552,9 @@ class OptionCritic(OnPolicyAlgorithm):
                 # Value loss of the option in force, using the TD(gae_lambda) target
                 value_loss = F.mse_loss(rollout_data.returns, values_pred)
                 if self.intra_option_values:
-                    value_loss = value_loss + self._other_options_value_loss(heads, rollout_data, options, log_prob)
+                    value_loss = value_loss + self._other_options_value_loss(
+                        heads, rollout_data, options, log_prob, every_log_prob
+                    )
                 value_losses.append(value_loss.item())
 
                 # Entropy loss favor exploration
@@ -676,16 +678,25 @@ class OptionCritic(OnPolicyAlgorithm):
             agreement = th.exp(log_probs - log_probs.gather(1, options.view(-1, 1))).clamp(max=1.0)
         return -(surrogate.sum(dim=1) / agreement.sum(dim=1)).mean()
 
-    def _other_options_value_loss(self, heads: Any, rollout_data: Any, options: th.Tensor, log_prob: th.Tensor) -> th.Tensor:
+    def _other_options_value_loss(
+        self,
+        heads: Any,
+        rollout_data: Any,
+        options: th.Tensor,
+        log_prob: th.Tensor,
+        every_log_prob: th.Tensor | None = None,
+    ) -> th.Tensor:
         """
         ``sum_{w != w_t} rho_w (G_t - Q_Omega(s_t, w))^2``, averaged over the (transition, option) pairs, with
         ``rho_w = min(1, pi_w(a_t | s_t) / pi_{w_t}(a_t | s_t))``, a constant (see ``intra_option_values``).
+
+        :param every_log_prob: ``log pi_w(a_t | s_t)`` of every option if the policy loss computed it already
         """
         others = th.ones_like(heads.option_values, dtype=th.bool).scatter_(1, options.view(-1, 1), False)
         if not others.any():  # one option
             return th.zeros((), device=heads.option_values.device)
         with th.no_grad():
-            log_probs = self._every_option_log_prob(heads, rollout_data.actions)
+            log_probs = self._every_option_log_prob(heads, rollout_data.actions) if every_log_prob is None else every_log_prob
             weights = th.exp(log_probs - log_prob.detach().unsqueeze(1)).clamp(max=1.0) * others
         errors = (rollout_data.returns.unsqueeze(1) - heads.option_values).pow(2)
         return (weights * errors).sum() / others.sum()
