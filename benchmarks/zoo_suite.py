@@ -320,12 +320,11 @@ def code_version() -> dict:
 def stale_results(paths: list[Path]) -> list[Path]:
     """The trained results among ``paths`` whose recorded code is not this checkout's clean commit."""
     current = code_version()
-    stale = []
-    for path in paths:
-        result = json.loads(path.read_text())
-        if result.get("algo") != "random" and result.get("code", {}) != {**current, "modified": False}:
-            stale.append(path)
-    return stale if current["commit"] else []
+    if current["commit"] is None:  # not a git checkout: nothing to compare with
+        return []
+    clean = {**current, "modified": False}
+    results = [(path, json.loads(path.read_text())) for path in paths]
+    return [path for path, result in results if result.get("algo") != "random" and result.get("code") != clean]
 
 
 def conf_name(conf: str | None) -> str:
@@ -883,10 +882,10 @@ def main() -> None:
     if args.workers < 1:
         parser.error(f"--workers must be a positive integer, got {args.workers}")
     listed = jobs(args.suite, args.env, names, args.seeds)
-    pending = [job for job in listed if not (args.results / job["suite"] / job["env_id"] / result_name(job)).exists()]
+    paths = [args.results / job["suite"] / job["env_id"] / result_name(job) for job in listed]
+    pending = [job for job, path in zip(listed, paths, strict=True) if not path.exists()]
     print(f"{len(listed)} jobs, {len(listed) - len(pending)} finished, {len(pending)} to run ({args.executor})", flush=True)
-    finished = [args.results / job["suite"] / job["env_id"] / result_name(job) for job in listed if job not in pending]
-    stale = stale_results(finished)
+    stale = stale_results([path for path in paths if path.exists()])
     if stale:
         print(
             f"{len(stale)} finished result(s) measured with other code than this checkout's (another commit, uncommitted "

@@ -70,13 +70,12 @@ class OptionStatistics:
             self.segment_lengths.extend(self._current_length[switched].tolist())
             self._current_switches += switched
             self._current_length[switched] = 0
-        self._current_length += 1
-        self._current_option_steps[self._rows, options] += 1
         if episode_starts.any():
-            self._current_length[episode_starts] = 1
+            self._current_length[episode_starts] = 0
             self._current_switches[episode_starts] = 0
             self._current_option_steps[episode_starts] = 0
-            self._current_option_steps[episode_starts, options[episode_starts]] = 1
+        self._current_length += 1
+        self._current_option_steps[self._rows, options] += 1
         self._previous_options = options
 
     def on_rollout(
