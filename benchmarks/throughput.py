@@ -5,11 +5,13 @@ each), so that the machine's drift in speed, large on a shared host, falls on bo
 the chunk pairs' ratios, and the steps per second are each model's over all its chunks.
 
 - vs A2C: n_envs=8, n_steps=5, net_arch pi/vf [64, 64], RMSprop(alpha=0.99, eps=1e-5), lr 7e-4, one update per
-  rollout on the whole rollout (OptionCritic: n_epochs=1, batch_size=None, gae_lambda=1: the A2OC form).
+  rollout on the whole rollout, advantages not normalised (A2C's default; OptionCritic: n_epochs=1, batch_size=None,
+  gae_lambda=1, normalize_advantage=False: the A2OC form).
 - vs PPO: n_envs=1, n_steps=2048, batch_size=64, n_epochs=10 (PPO's defaults, OptionCritic's defaults).
 
     python benchmarks/throughput.py                 # writes benchmarks/results/throughput.json
     python benchmarks/throughput.py --quick --output /tmp/throughput.json  # shorter budgets, a probe
+    python benchmarks/throughput.py --optimizer-loop --output benchmarks/results/throughput_optimizer_loop.json
 """
 
 import argparse
@@ -28,12 +30,21 @@ from sb3_options import OptionCritic
 
 RESULT = Path(__file__).parent / "results" / "throughput.json"
 
-A2C_MATCH = dict(n_steps=5, learning_rate=7e-4, gamma=0.99, ent_coef=0.0, vf_coef=0.5, max_grad_norm=0.5)
+A2C_MATCH = dict(
+    n_steps=5, learning_rate=7e-4, gamma=0.99, ent_coef=0.0, vf_coef=0.5, max_grad_norm=0.5, normalize_advantage=False
+)
 RMSPROP = dict(optimizer_class=th.optim.RMSprop, optimizer_kwargs=dict(alpha=0.99, eps=1e-5, weight_decay=0))
 NET = dict(net_arch=dict(pi=[64, 64], vf=[64, 64]))
 
 
-def configs() -> dict[str, dict]:
+def configs(optimizer_loop: bool = False) -> dict[str, dict]:
+    """
+    :param optimizer_loop: OptionCritic's optimizer with ``foreach=False``, the per-tensor loop that torch runs on CPU
+        unless told and that A2C and PPO run here (OptionCritic's default is ``foreach=True``: the same numbers, faster)
+    """
+    loop = dict(foreach=False) if optimizer_loop else {}
+    oc_a2c_kwargs = dict(optimizer_class=RMSPROP["optimizer_class"], optimizer_kwargs={**RMSPROP["optimizer_kwargs"], **loop})
+    oc_ppo_kwargs = dict(optimizer_kwargs=dict(eps=1e-5, **loop)) if optimizer_loop else {}
     return {
         "a2c": {
             "n_envs": 8,
@@ -46,14 +57,17 @@ def configs() -> dict[str, dict]:
                     n_epochs=1,
                     batch_size=None,
                     clip_range=None,
-                    policy_kwargs=dict(**NET, **RMSPROP),
+                    policy_kwargs=dict(**NET, **oc_a2c_kwargs),
                 ),
             ),
         },
         "ppo": {
             "n_envs": 1,
             "baseline": (PPO, dict(n_steps=2048, batch_size=64, n_epochs=10, policy_kwargs=NET)),
-            "option_critic": (OptionCritic, dict(n_steps=2048, batch_size=64, n_epochs=10, policy_kwargs=NET)),
+            "option_critic": (
+                OptionCritic,
+                dict(n_steps=2048, batch_size=64, n_epochs=10, policy_kwargs=dict(**NET, **oc_ppo_kwargs)),
+            ),
         },
     }
 
@@ -82,6 +96,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--envs", nargs="+", default=["CartPole-v1", "HalfCheetah-v5"])
     parser.add_argument("--chunks", type=int, default=12, help="alternating chunks per model and configuration")
+    parser.add_argument("--forms", nargs="+", default=["a2c", "ppo"], choices=["a2c", "ppo"], help="configurations to run")
+    parser.add_argument(
+        "--optimizer-loop", action="store_true", help="OptionCritic's optimizer with foreach=False, as A2C's and PPO's run"
+    )
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--output", type=Path, default=RESULT, help="result file (default: the committed one)")
     args = parser.parse_args()
@@ -92,7 +110,9 @@ def main() -> None:
     chunks = 4 if args.quick else args.chunks
     rows = []
     for env_id in args.envs:
-        for name, config in configs().items():
+        for name, config in configs(args.optimizer_loop).items():
+            if name not in args.forms:
+                continue
             seconds = alternating_chunks(config, env_id, chunk_steps[name], chunks)
             ratios = [base / oc for oc, base in zip(seconds["option_critic"], seconds["baseline"], strict=True)]
             oc = chunk_steps[name] * chunks / sum(seconds["option_critic"])
@@ -118,7 +138,16 @@ def main() -> None:
             )
     args.output.parent.mkdir(parents=True, exist_ok=True)
     args.output.write_text(
-        json.dumps({"machine": platform.processor() or platform.machine(), "torch_threads": 1, "rows": rows}, indent=2) + "\n"
+        json.dumps(
+            {
+                "machine": platform.processor() or platform.machine(),
+                "torch_threads": 1,
+                "option_critic_optimizer": "loop (foreach=False)" if args.optimizer_loop else "foreach (the default)",
+                "rows": rows,
+            },
+            indent=2,
+        )
+        + "\n"
     )
 
 

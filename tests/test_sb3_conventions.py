@@ -105,3 +105,35 @@ def test_intra_option_distribution_matches_torch_distributions():
     samples = IntraOptionDistribution(means[:1].expand(20_000, 3), log_std[:1].expand(20_000, 3)).sample()
     assert th.allclose(samples.mean(dim=0), means[0], atol=4 * log_std[0].exp().max().item() / 141)
     assert th.allclose(samples.std(dim=0), log_std[0].exp(), rtol=0.03)
+
+
+@pytest.mark.parametrize("discrete", [True, False])
+def test_sample_with_log_prob_draws_as_sample_and_scores_as_log_prob(discrete: bool):
+    from sb3_options.option_critic.policies import IntraOptionDistribution
+
+    generator = th.Generator().manual_seed(1)
+    params = th.randn(7, 3, generator=generator)
+    log_std = None if discrete else th.randn(7, 3, generator=generator) * 0.5
+    distribution = IntraOptionDistribution(params, log_std)
+    th.manual_seed(3)
+    expected = distribution.sample()
+    th.manual_seed(3)
+    actions, log_prob = distribution.sample_with_log_prob()
+    assert th.allclose(actions.float(), expected.float())
+    assert th.allclose(log_prob, distribution.log_prob(actions), atol=1e-5)
+
+
+def test_optimizer_runs_foreach_by_default_with_the_same_numbers_as_the_loop():
+    def trained(policy_kwargs: dict) -> OptionCritic:
+        model = OptionCritic(
+            "MlpPolicy", "CartPole-v1", n_steps=32, batch_size=16, n_epochs=2, seed=0, policy_kwargs=policy_kwargs
+        )
+        return model.learn(64)
+
+    default = trained({})
+    assert default.policy.optimizer.defaults["foreach"] is True
+    assert "foreach" not in default.policy.optimizer_kwargs  # saved as given
+    loop = trained(dict(optimizer_kwargs=dict(eps=1e-5, foreach=False)))
+    assert loop.policy.optimizer.defaults["foreach"] is False
+    for name, tensor in default.policy.state_dict().items():
+        assert th.equal(tensor, loop.policy.state_dict()[name]), name

@@ -107,7 +107,7 @@ class _OptionFields:
             to_torch(self.options[batch_inds].flatten()),
             to_torch(self.previous_options[batch_inds].flatten()),
             to_torch(self.termination_etas[batch_inds].flatten()),
-            to_torch(self.termination_masks[batch_inds].flatten().astype(np.float32)),
+            to_torch(self.termination_masks[batch_inds].flatten()),
         )
 
 

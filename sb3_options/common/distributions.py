@@ -34,6 +34,19 @@ class IntraOptionDistribution:
         assert self.log_std is not None
         return self.params + self.log_std.exp() * th.randn_like(self.params)
 
+    def sample_with_log_prob(self) -> tuple[th.Tensor, th.Tensor]:
+        """
+        :return: Actions drawn as :meth:`sample` draws them, and their log probability (for the Gaussian, from the
+            standard normal draw itself: the rollout step then skips the subtraction and division of :meth:`log_prob`)
+        """
+        if self.discrete:
+            actions = self.sample()
+            return actions, self.log_prob(actions)
+        assert self.log_std is not None
+        noise = th.randn_like(self.params)
+        actions = self.params + self.log_std.exp() * noise
+        return actions, (-0.5 * noise.pow(2) - self.log_std - 0.5 * np.log(2 * np.pi)).sum(dim=-1)
+
     def mode(self) -> th.Tensor:
         return self.params.argmax(dim=-1) if self.discrete else self.params
 

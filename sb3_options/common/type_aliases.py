@@ -34,6 +34,10 @@ class OptionStep(NamedTuple):
     #: The intra-option policy of each row's option
     distribution: "IntraOptionDistribution"
     actions: th.Tensor
+    #: ``Q_Omega(s, w)`` of each row's option, shape (batch,)
+    values: th.Tensor
+    #: ``log pi_w(a | s)`` of the actions, shape (batch,)
+    log_prob: th.Tensor
 
 
 class OptionEvaluation(NamedTuple):

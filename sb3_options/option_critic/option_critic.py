@@ -2,6 +2,7 @@
 
 import math
 import warnings
+from statistics import fmean
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
@@ -414,15 +415,12 @@ class OptionCritic(OnPolicyAlgorithm):
             episode_starts = np.asarray(self._last_episode_starts, dtype=bool)
             with th.no_grad():
                 obs_tensor = obs_as_tensor(self._last_obs, self.device)  # type: ignore[arg-type]
-                heads, options, terminations, previous_betas, distribution, actions = self.policy._act(
-                    obs_tensor, self._last_options, episode_starts, epsilon, deterministic=False
-                )
-                log_probs = distribution.log_prob(actions)
-                values = gather_options(heads.option_values, th.as_tensor(options, device=self.device))
+                step = self.policy._act(obs_tensor, self._last_options, episode_starts, epsilon, deterministic=False)
+            options, terminations = step.options, step.terminations
             etas = self._deliberation_costs(options, self._last_options, terminations, episode_starts)
             self.option_stats.on_options(options, episode_starts)
 
-            actions = actions.cpu().numpy()
+            actions = step.actions.cpu().numpy()
             clipped_actions = actions
             if isinstance(self.action_space, spaces.Box):
                 # Clip to avoid out of bound error, as we sample from an unbounded Gaussian distribution
@@ -461,14 +459,14 @@ class OptionCritic(OnPolicyAlgorithm):
                 actions,
                 rewards,
                 self._last_episode_starts,  # type: ignore[arg-type]
-                values,
-                log_probs,
+                step.values,
+                step.log_prob,
                 option=options,
                 previous_option=np.where(episode_starts, options, self._last_options),
                 termination=terminations,
                 eta=etas,
                 termination_eta=self._last_etas,
-                termination_prob=previous_betas,
+                termination_prob=step.previous_betas,
             )
             self._last_obs = new_obs  # type: ignore[assignment]
             self._last_episode_starts = dones
@@ -521,7 +519,8 @@ class OptionCritic(OnPolicyAlgorithm):
                     advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
 
                 # ratio between old and new policy, should be one at the first iteration
-                ratio = th.exp(log_prob - rollout_data.old_log_prob)
+                log_ratio = log_prob - rollout_data.old_log_prob
+                ratio = th.exp(log_ratio)
 
                 every_log_prob = None  # log pi_w(a_t | s_t) of every option w, when some loss needs it
                 if self.intra_option_policies:
@@ -579,8 +578,7 @@ class OptionCritic(OnPolicyAlgorithm):
                 # and discussion in PR #419: https://github.com/DLR-RM/stable-baselines3/pull/419
                 # and Schulman blog: http://joschu.net/blog/kl-approx.html
                 with th.no_grad():
-                    log_ratio = log_prob - rollout_data.old_log_prob
-                    approx_kl_div = th.mean((th.exp(log_ratio) - 1) - log_ratio).cpu().numpy()
+                    approx_kl_div = th.mean((ratio - 1) - log_ratio).item()
                     approx_kl_divs.append(approx_kl_div)
 
                 if self.target_kl is not None and approx_kl_div > 1.5 * self.target_kl:
@@ -602,14 +600,14 @@ class OptionCritic(OnPolicyAlgorithm):
 
         explained_var = explained_variance(self.rollout_buffer.values.flatten(), self.rollout_buffer.returns.flatten())
 
-        # Logs
-        self.logger.record("train/entropy_loss", np.mean(entropy_losses))
-        self.logger.record("train/policy_gradient_loss", np.mean(pg_losses))
-        self.logger.record("train/value_loss", np.mean(value_losses))
-        self.logger.record("train/termination_loss", np.mean(termination_losses))
-        self.logger.record("train/termination_advantage", np.mean(termination_margins))
-        self.logger.record("train/approx_kl", np.mean(approx_kl_divs))
-        self.logger.record("train/clip_fraction", np.mean(clip_fractions))
+        # Logs (fmean: np.mean turns each list into an array first, a few percent of an A2OC update)
+        self.logger.record("train/entropy_loss", fmean(entropy_losses))
+        self.logger.record("train/policy_gradient_loss", fmean(pg_losses))
+        self.logger.record("train/value_loss", fmean(value_losses))
+        self.logger.record("train/termination_loss", fmean(termination_losses))
+        self.logger.record("train/termination_advantage", fmean(termination_margins))
+        self.logger.record("train/approx_kl", fmean(approx_kl_divs))
+        self.logger.record("train/clip_fraction", fmean(clip_fractions))
         self.logger.record("train/loss", loss.item())
         self.logger.record("train/explained_variance", explained_var)
         self.logger.record("train/epsilon", epsilon)
@@ -638,8 +636,8 @@ class OptionCritic(OnPolicyAlgorithm):
             state_values = self.policy.option_state_value(heads.option_values, epsilon)
             margins = gather_options(heads.option_values, previous_options) - state_values + rollout_data.termination_etas
             margins = margins * masks
-            n_valid = masks.sum().clamp(min=1.0)
-        return (betas * margins).sum() / n_valid, (margins.sum() / n_valid).item()
+        n_valid = max(float(masks.sum()), 1.0)
+        return (betas * margins).sum() / n_valid, float(margins.sum()) / n_valid
 
     def _every_option_log_prob(self, heads: OptionHeads, actions: th.Tensor) -> th.Tensor:
         """``log pi_w(a_t | s_t)`` of every option ``w``, shape (batch, num_options)."""
