@@ -12,7 +12,6 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
-import four_rooms  # noqa: E402
 from aggregate import SENSITIVITY_ORDER, bootstrap_ci, iqm, sensitivity_score  # noqa: E402
 from zoo_suite import PAPER_EPISODES, SENSITIVITY_ENVS, STEP_BUDGETS, suite_results  # noqa: E402
 
@@ -52,45 +51,31 @@ def defaults_suite_table() -> list[str]:
 
 
 def throughput_table() -> list[str]:
-    path = RESULTS / "throughput.json"
-    if not path.exists():
+    files = {"throughput.json": "", "throughput_optimizer_loop.json": " --optimizer-loop"}
+    runs = {flag: json.loads((RESULTS / name).read_text()) for name, flag in files.items() if (RESULTS / name).exists()}
+    if not runs:
         return []
-    data = json.loads(path.read_text())
     lines = [
         "## Throughput (env-steps per second, one torch thread, alternating chunks)",
         "",
         "`python benchmarks/throughput.py` (configurations in the script's docstring): OptionCritic and the baseline "
         "train in alternating chunks; steps per second over all of a model's chunks, ratio the median of the chunk "
-        "pairs' ratios (their range in brackets).",
+        "pairs' ratios (their range in brackets). OptionCritic's optimizer runs torch's foreach kernels by default "
+        "(the same numbers); `--optimizer-loop` gives it the per-tensor loop that A2C and PPO run on CPU.",
         "",
-        "| env | baseline | n_envs | chunks x steps | OptionCritic | baseline | ratio (chunk range) |",
-        "| --- | --- | --- | --- | --- | --- | --- |",
+        "| env | baseline | n_envs | OptionCritic optimizer | chunks x steps | OptionCritic | baseline "
+        "| ratio (chunk range) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
-    for row in data["rows"]:
-        spread = f"{min(row['chunk_ratios']):.2f}-{max(row['chunk_ratios']):.2f}"
-        lines.append(
-            f"| {row['env']} | {row['baseline']} | {row['n_envs']} | {row['chunks']} x {row['chunk_steps']} "
-            f"| {row['option_critic_fps']:.0f} | {row['baseline_fps']:.0f} | {row['ratio']:.2f} ({spread}) |"
-        )
+    for flag, data in runs.items():
+        for row in data["rows"]:
+            spread = f"{min(row['chunk_ratios']):.2f}-{max(row['chunk_ratios']):.2f}"
+            lines.append(
+                f"| {row['env']} | {row['baseline']} | {row['n_envs']} | {'loop' if flag else 'foreach'} "
+                f"| {row['chunks']} x {row['chunk_steps']} "
+                f"| {row['option_critic_fps']:.0f} | {row['baseline_fps']:.0f} | {row['ratio']:.2f} ({spread}) |"
+            )
     return [*lines, ""]
-
-
-def four_rooms_table() -> list[str]:
-    rows = _load(RESULTS / "four_rooms")
-    if not rows:
-        return []
-    seeds = sorted({row["seed"] for row in rows})
-    return [
-        "## Four-Rooms: steps to goal and recovery after the goal change (paper Figure 1)",
-        "",
-        f"`python benchmarks/four_rooms.py --seeds {' '.join(map(str, seeds))}`: {rows[0]['episodes']} episodes, "
-        f"goal moved to a random cell after episode {rows[0]['goal_change_after']}; recovery = episodes until the "
-        "20-episode moving average is within 1.5x of its level over the 100 episodes before the change. Figure: "
-        "`benchmarks/results/four_rooms/figure1_four_rooms.png`.",
-        "",
-        *four_rooms.summarise(rows),
-        "",
-    ]
 
 
 def long_run_table() -> list[str]:
@@ -556,9 +541,10 @@ def options_table() -> list[str]:
         "left out). Recovery: episodes after the goal moved until the 50-episode mean steps to goal, relative to the "
         "optimum, is within 1.25x of its level before the change. Mean +/- std over seeds (seeds).",
         "",
-        "| env | variant | steps to goal before the change | recovery episodes (per seed) | live options train | "
-        "live options eval | options per greedy episode | doorway ratio | option entropy train | eval return |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| env | variant | steps to goal before the change | recovery episodes (per seed) | switches per episode train "
+        "| live options train | live options eval | options per greedy episode | doorway ratio | option entropy train "
+        "| eval return |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for (env_id, variant), group in _by(rows, "env", "variant").items():
         recovery = [row.get("train_recovery_episodes") for row in group]
@@ -569,7 +555,8 @@ def options_table() -> list[str]:
             f"| {env_id} | {variant} | {_mean_std([row['train_steps_before_change'] for row in group])} "
             f"| {_mean_std(finite, 0) if finite else 'none'}, median {_fmt(np.median(finite) if finite else None, 0)}; "
             + ", ".join(_fmt(r, 0) for r in recovery)
-            + f" | {_mean_std([row['train_live_options'] for row in group])} "
+            + f" | {_mean_std([row['train_switches_per_episode'] for row in group], 2)} "
+            f"| {_mean_std([row['train_live_options'] for row in group])} "
             f"| {_mean_std([row['eval_live_options'] for row in group])} "
             f"| {_mean_std([row['eval_options_per_episode'] for row in group], 2)} "
             f"| {_mean_std(ratios, 2) + f', median {np.median(ratios):.2f}' if ratios else 'n/a'} "
@@ -588,7 +575,7 @@ def main(argv: list[str] | None = None) -> None:
     lines = ["# Benchmark results", "", "Generated by `python benchmarks/report.py` from `benchmarks/results/`.", ""]
     lines += table1() + table1_tuned() + steps_table() + options_table()
     lines += mujoco_suite_table() + mujoco_table() + mujoco_tuning_table() + zoo_style_table() + sensitivity_tables()
-    lines += defaults_suite_table() + four_rooms_table() + long_run_table()
+    lines += defaults_suite_table() + long_run_table()
     lines += throughput_table()
     OUT.write_text("\n".join(lines))
     print(OUT.read_text())

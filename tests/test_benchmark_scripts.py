@@ -351,7 +351,7 @@ def test_variants_built_on_the_entry(tmp_path):
     # a variant's policy keys go on top of the entry's own
     init = zoo_suite.Run("options", "FourRooms-v0", "flexible_termination_init_0.1", 0, 1000, tmp_path, tmp_path)
     assert init.spec["params"] == {"policy_kwargs": "dict(net_arch=[], ortho_init=False, termination_init=0.1)"}
-    # Figure 1's fixed cost and slow terminations (what benchmarks/four_rooms.py ran), on the same entry
+    # Figure 1's fixed cost and slow terminations (the paper's Figure 1 protocol), on the same entry
     slow_fixed = zoo_suite.Run("options", "FourRooms-v0", "fixed_0.02_tls0.25", 0, 1000, tmp_path, tmp_path)
     assert slow_fixed.deliberation_kwargs is None and slow_fixed.spec["params"] == {
         "deliberation_cost": 0.02,

@@ -37,7 +37,7 @@ class IntraOptionDistribution:
     def sample_with_log_prob(self) -> tuple[th.Tensor, th.Tensor]:
         """
         :return: Actions drawn as :meth:`sample` draws them, and their log probability (for the Gaussian, from the
-            standard normal draw itself: the rollout step then skips the subtraction and division of :meth:`log_prob`)
+            standard normal draw itself, which :meth:`log_prob` would recompute from the actions)
         """
         if self.discrete:
             actions = self.sample()
