@@ -7,6 +7,7 @@ from gymnasium import spaces
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.envs import IdentityEnv
+from stable_baselines3.common.logger import configure
 
 from sb3_options import DeliberationCostCallback, OptionCritic
 from sb3_options.option_critic.policies import gather_options
@@ -402,6 +403,58 @@ def test_intra_option_policies_with_one_option_is_the_option_critic_loss():
     intra = OptionCritic("MlpPolicy", "CartPole-v1", intra_option_policies=True, **kwargs).learn(64)
     for a, b in zip(plain.policy.parameters(), intra.policy.parameters(), strict=True):
         assert th.allclose(a, b, atol=1e-6)
+
+
+@pytest.mark.parametrize(
+    "option_keys",
+    [{}, dict(intra_option_policies=True, intra_option_values=True, normalize_termination_advantage=True)],
+    ids=["option-critic", "lunarlander-keys"],
+)
+def test_one_option_update_is_ppos_update(option_keys: dict):
+    """num_options=1 with a deliberation cost: the same weights and samples give PPO's update (issue #15)."""
+    common = dict(n_steps=32, batch_size=16, n_epochs=2, ent_coef=0.01, seed=0)
+    ppo = PPO("MlpPolicy", "CartPole-v1", **common)
+    model = OptionCritic("MlpPolicy", "CartPole-v1", num_options=1, deliberation_cost=0.5, **option_keys, **common)
+    # the one option's heads are PPO's action and value nets; the termination head and epsilon are the option parts
+    shared = {name: name.replace("option_value_net", "value_net") for name in model.policy.state_dict()}
+    shared = {name: ppo_name for name, ppo_name in shared.items() if ppo_name in ppo.policy.state_dict()}
+    assert len(shared) == len(ppo.policy.state_dict())
+    state = model.policy.state_dict()
+    state.update({name: ppo.policy.state_dict()[ppo_name].clone() for name, ppo_name in shared.items()})
+    model.policy.load_state_dict(state)
+
+    rng = np.random.default_rng(0)
+    for algo in (ppo, model):
+        algo.set_logger(configure(None, []))
+        algo.rollout_buffer.reset()
+    for _ in range(common["n_steps"]):
+        step = dict(
+            obs=rng.normal(size=(1, 4)).astype(np.float32),
+            action=rng.integers(2, size=(1, 1)),
+            reward=rng.normal(size=1).astype(np.float32),
+            episode_start=rng.random(1) < 0.1,
+            value=th.as_tensor(rng.normal(size=1), dtype=th.float32),
+            log_prob=th.as_tensor(np.log(rng.uniform(0.3, 0.7, size=1)), dtype=th.float32),
+        )
+        ppo.rollout_buffer.add(**step)
+        zero = np.zeros(1, dtype=np.int64)
+        model.rollout_buffer.add(
+            **step,
+            option=zero,
+            previous_option=zero,
+            termination=np.zeros(1),
+            eta=np.full(1, 0.5),
+            termination_eta=np.full(1, 0.5),
+        )
+    for algo in (ppo, model):
+        algo.rollout_buffer.compute_returns_and_advantage(last_values=th.zeros(1), dones=np.zeros(1))
+        np.random.seed(1)  # the same minibatches
+        algo.train()
+
+    updated = ppo.policy.state_dict()
+    assert not th.allclose(updated["action_net.weight"], state["action_net.weight"])  # it did learn
+    for name, ppo_name in shared.items():
+        assert th.allclose(model.policy.state_dict()[name], updated[ppo_name], atol=1e-6), name
 
 
 def test_termination_init_sets_the_initial_termination_probability(tmp_path):

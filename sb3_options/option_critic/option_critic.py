@@ -560,9 +560,14 @@ class OptionCritic(OnPolicyAlgorithm):
                 entropy_loss = -th.mean(entropy)
                 entropy_losses.append(entropy_loss.item())
 
-                termination_loss, termination_margin = self._termination_loss(heads, rollout_data, epsilon)
-                if self.normalize_termination_advantage and len(advantages) > 1:
-                    termination_loss = termination_loss / (rollout_data.advantages.std() + 1e-8)
+                if self.num_options > 1:
+                    termination_loss, termination_margin = self._termination_loss(heads, rollout_data, epsilon)
+                    if self.normalize_termination_advantage and len(advantages) > 1:
+                        termination_loss = termination_loss / (rollout_data.advantages.std() + 1e-8)
+                else:
+                    # One option: ending it chooses it again, so the terminations have nothing to learn, and their
+                    # gradient would only reach the layers they share with the policy (one option would then not be PPO)
+                    termination_loss, termination_margin = th.zeros((), device=advantages.device), 0.0
                 termination_losses.append(termination_loss.item())
                 termination_margins.append(termination_margin)
 
