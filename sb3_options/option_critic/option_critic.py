@@ -72,6 +72,8 @@ class OptionCritic(OnPolicyAlgorithm):
     - termination (Eq. 5 of the flexible-deliberation-cost paper), at ``s_{t+1}`` for ``w_t``, masked where the
       episode ended: ``beta_w(s_{t+1}) * stopgrad(Q_Omega(s_{t+1}, w) - V_Omega(s_{t+1}) + eta_t)``, with
       ``V_Omega`` the value of the epsilon-greedy policy over options. A larger ``eta`` makes terminating costlier.
+      With ``num_options=1`` there is no termination loss (ending the only option chooses it again): the update is
+      PPO's.
       (The code computes it one row of the rollout later, for ``w_{t-1}`` at the stored ``s_t``: ``_termination_loss``.)
 
     :param policy: The policy model to use (MlpPolicy, CnnPolicy, MultiInputPolicy, ...)
