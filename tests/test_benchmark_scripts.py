@@ -367,3 +367,19 @@ def test_variants_built_on_the_entry(tmp_path):
     assert gap.deliberation_kwargs == {"relative_to": "option_gap"}
     with pytest.raises(ValueError, match="policy_kwargs must be written dict"):
         zoo_suite.edit_policy_kwargs("{'net_arch': []}", termination_init=0.1)
+
+
+def test_throughput_trains_both_models_in_alternating_chunks_with_matched_configs():
+    throughput = _module("throughput")
+    config = throughput.configs()["a2c"]
+    oc_kwargs, a2c_kwargs = config["option_critic"][1], config["baseline"][1]
+    assert oc_kwargs["normalize_advantage"] is a2c_kwargs["normalize_advantage"] is False  # A2C's default, on both
+    assert oc_kwargs["policy_kwargs"]["net_arch"] == a2c_kwargs["policy_kwargs"]["net_arch"]
+    loop = throughput.configs(optimizer_loop=True)
+    assert loop["a2c"]["option_critic"][1]["policy_kwargs"]["optimizer_kwargs"]["foreach"] is False
+    assert loop["ppo"]["option_critic"][1]["policy_kwargs"]["optimizer_kwargs"] == dict(eps=1e-5, foreach=False)
+    assert "foreach" not in loop["a2c"]["baseline"][1]["policy_kwargs"]["optimizer_kwargs"]  # A2C keeps torch's default
+
+    seconds = throughput.alternating_chunks(config, "CartPole-v1", chunk_steps=80, chunks=2)
+    assert set(seconds) == {"option_critic", "baseline"}
+    assert all(len(chunks) == 2 and min(chunks) > 0 for chunks in seconds.values())
