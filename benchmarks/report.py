@@ -51,8 +51,10 @@ def defaults_suite_table() -> list[str]:
 
 
 def throughput_table() -> list[str]:
-    files = {"throughput.json": "", "throughput_optimizer_loop.json": " --optimizer-loop"}
-    runs = {flag: json.loads((RESULTS / name).read_text()) for name, flag in files.items() if (RESULTS / name).exists()}
+    files = {"throughput.json": "foreach", "throughput_optimizer_loop.json": "loop"}  # OptionCritic's optimizer
+    runs = {
+        optimizer: json.loads((RESULTS / name).read_text()) for name, optimizer in files.items() if (RESULTS / name).exists()
+    }
     if not runs:
         return []
     lines = [
@@ -67,11 +69,11 @@ def throughput_table() -> list[str]:
         "| ratio (chunk range) |",
         "| --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
-    for flag, data in runs.items():
+    for optimizer, data in runs.items():
         for row in data["rows"]:
             spread = f"{min(row['chunk_ratios']):.2f}-{max(row['chunk_ratios']):.2f}"
             lines.append(
-                f"| {row['env']} | {row['baseline']} | {row['n_envs']} | {'loop' if flag else 'foreach'} "
+                f"| {row['env']} | {row['baseline']} | {row['n_envs']} | {optimizer} "
                 f"| {row['chunks']} x {row['chunk_steps']} "
                 f"| {row['option_critic_fps']:.0f} | {row['baseline_fps']:.0f} | {row['ratio']:.2f} ({spread}) |"
             )

@@ -41,6 +41,7 @@ def configs(optimizer_loop: bool = False) -> dict[str, dict]:
     """
     :param optimizer_loop: OptionCritic's optimizer with ``foreach=False``, the per-tensor loop that torch runs on CPU
         unless told and that A2C and PPO run here (OptionCritic's default is ``foreach=True``: the same numbers, faster)
+    :return: Per form (``a2c``, ``ppo``): the number of envs and the (class, keyword arguments) of each model
     """
     loop = dict(foreach=False) if optimizer_loop else {}
     oc_a2c_kwargs = dict(optimizer_class=RMSPROP["optimizer_class"], optimizer_kwargs={**RMSPROP["optimizer_kwargs"], **loop})

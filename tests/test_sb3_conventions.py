@@ -137,3 +137,25 @@ def test_optimizer_runs_foreach_by_default_with_the_same_numbers_as_the_loop():
     assert loop.policy.optimizer.defaults["foreach"] is False
     for name, tensor in default.policy.state_dict().items():
         assert th.equal(tensor, loop.policy.state_dict()[name]), name
+
+
+def test_foreach_default_leaves_fused_differentiable_and_optimizers_without_it_alone(tmp_path):
+    from sb3_options.option_critic.policies import with_foreach_default
+
+    assert with_foreach_default(th.optim.Adam, {"eps": 1e-5}) == {"eps": 1e-5, "foreach": True}
+    assert with_foreach_default(th.optim.Adam, {"foreach": None}) == {"foreach": None}
+    assert with_foreach_default(th.optim.Adam, {"fused": True}) == {"fused": True}
+    assert with_foreach_default(th.optim.Adam, {"differentiable": True}) == {"differentiable": True}
+    assert with_foreach_default(th.optim.LBFGS, {}) == {}  # no foreach argument
+    model = OptionCritic(
+        "MlpPolicy", "CartPole-v1", n_steps=16, batch_size=16, policy_kwargs=dict(optimizer_kwargs=dict(fused=True))
+    )
+    model.learn(16)
+
+    # A model saved before the default (its optimizer groups hold foreach=None) loads with the foreach kernels
+    model = OptionCritic("MlpPolicy", "CartPole-v1", n_steps=16, batch_size=16)
+    for group in model.policy.optimizer.param_groups:
+        group["foreach"] = None
+    model.save(tmp_path / "model.zip")
+    loaded = OptionCritic.load(tmp_path / "model.zip")
+    assert all(group["foreach"] is True for group in loaded.policy.optimizer.param_groups)

@@ -566,11 +566,12 @@ class OptionCritic(OnPolicyAlgorithm):
                     termination_loss, termination_margin = self._termination_loss(heads, rollout_data, epsilon)
                     if self.normalize_termination_advantage and len(advantages) > 1:
                         termination_loss = termination_loss / (rollout_data.advantages.std() + 1e-8)
+                    termination_losses.append(termination_loss.item())
                 else:
                     # One option: ending it chooses it again, so the terminations have nothing to learn, and their
                     # gradient would only reach the layers they share with the policy (one option would then not be PPO)
-                    termination_loss, termination_margin = th.zeros((), device=advantages.device), 0.0
-                termination_losses.append(termination_loss.item())
+                    termination_loss, termination_margin = 0.0, 0.0
+                    termination_losses.append(0.0)
                 termination_margins.append(termination_margin)
 
                 loss = (
@@ -643,8 +644,8 @@ class OptionCritic(OnPolicyAlgorithm):
             state_values = self.policy.option_state_value(heads.option_values, epsilon)
             margins = gather_options(heads.option_values, previous_options) - state_values + rollout_data.termination_etas
             margins = margins * masks
-        n_valid = max(float(masks.sum()), 1.0)
-        return (betas * margins).sum() / n_valid, float(margins.sum()) / n_valid
+            n_valid = masks.sum().clamp(min=1.0)
+        return (betas * margins).sum() / n_valid, (margins.sum() / n_valid).item()
 
     def _every_option_log_prob(self, heads: OptionHeads, actions: th.Tensor) -> th.Tensor:
         """``log pi_w(a_t | s_t)`` of every option ``w``, shape (batch, num_options)."""
@@ -731,6 +732,20 @@ class OptionCritic(OnPolicyAlgorithm):
             reset_num_timesteps=reset_num_timesteps,
             progress_bar=progress_bar,
         )
+
+    def set_parameters(
+        self,
+        load_path_or_dict: str | dict[str, dict],
+        exact_match: bool = True,
+        device: th.device | str = "auto",
+    ) -> None:
+        super().set_parameters(load_path_or_dict, exact_match, device)
+        # A loaded optimizer state brings the saved groups' foreach (None in models saved before it defaulted to True):
+        # keep the one this model was built with
+        foreach = self.policy.optimizer.defaults.get("foreach")
+        for group in self.policy.optimizer.param_groups:
+            if "foreach" in group:
+                group["foreach"] = foreach
 
     def _excluded_save_params(self) -> list[str]:
         return [*super()._excluded_save_params(), "option_stats", "deliberation_cost_source"]

@@ -52,6 +52,24 @@ def scale_learning_rates(optimizer: th.optim.Optimizer) -> None:
         group["lr"] = group["lr"] * group.get("lr_scale", 1.0)
 
 
+def with_foreach_default(optimizer_class: type[th.optim.Optimizer], optimizer_kwargs: dict[str, Any]) -> dict[str, Any]:
+    """
+    ``foreach=True`` unless the kwargs choose an implementation: torch runs the per-tensor loop on CPU unless told, and
+    its foreach kernels give the same numbers in about 2/3 of the time (an A2OC update's optimizer step on
+    HalfCheetah: ~200 against ~320 us). ``fused`` and ``differentiable`` exclude foreach, so they are left alone.
+
+    :param optimizer_class: The optimizer class
+    :param optimizer_kwargs: The keyword arguments given for it (not modified)
+    :return: The keyword arguments to build it with
+    """
+    try:
+        accepts_foreach = "foreach" in inspect.signature(optimizer_class).parameters
+    except (TypeError, ValueError):  # a callable without a readable signature
+        accepts_foreach = False
+    chosen = "foreach" in optimizer_kwargs or any(optimizer_kwargs.get(key) for key in ("fused", "differentiable"))
+    return {**optimizer_kwargs, "foreach": True} if accepts_foreach and not chosen else dict(optimizer_kwargs)
+
+
 class OptionCriticPolicy(BasePolicy):
     """
     Policy of the option-critic architecture (Bacon et al. 2017).
@@ -89,6 +107,8 @@ class OptionCriticPolicy(BasePolicy):
     :param normalize_images: Whether to normalize images or not, dividing by 255.0
     :param optimizer_class: The optimizer to use, ``th.optim.Adam`` by default
     :param optimizer_kwargs: Additional keyword arguments, excluding the learning rate, to pass to the optimizer
+        (``foreach=True`` is added unless they set ``foreach``, ``fused`` or ``differentiable``: see
+        :func:`with_foreach_default`)
     :param termination_lr_scale: Learning rate of the termination head relative to the other parameters (its own
         parameter group, so that it holds for Adam too, where a loss coefficient would be normalised away)
     :param termination_init: Initial termination probability in (0, 1): the termination head's bias starts at its
@@ -243,12 +263,9 @@ class OptionCriticPolicy(BasePolicy):
             {"params": [p for p in self.parameters() if id(p) not in termination_ids], "lr_scale": 1.0},
             {"params": termination_params, "lr_scale": self.termination_lr_scale},
         ]
-        optimizer_kwargs = dict(self.optimizer_kwargs)
-        if "foreach" in inspect.signature(self.optimizer_class).parameters:
-            # torch picks the per-tensor loop on CPU unless told; the foreach kernels give the same numbers in about 2/3
-            # of the time (an A2OC update's optimizer step on HalfCheetah: ~200 against ~320 us)
-            optimizer_kwargs.setdefault("foreach", True)
-        self.optimizer = self.optimizer_class(groups, lr=lr_schedule(1), **optimizer_kwargs)  # type: ignore[call-arg]
+        self.optimizer = self.optimizer_class(  # type: ignore[call-arg]
+            groups, lr=lr_schedule(1), **with_foreach_default(self.optimizer_class, self.optimizer_kwargs)
+        )
         scale_learning_rates(self.optimizer)
 
     def forward_heads(self, obs: PyTorchObs) -> OptionHeads:
@@ -436,7 +453,8 @@ class OptionCriticPolicy(BasePolicy):
             starts = starts.reshape(n_envs)
         with th.no_grad():
             step = self._act(obs_tensor, previous_options, starts, float(self.epsilon), deterministic)
-        options, actions = step.options, step.actions.cpu().numpy().reshape((-1, *self.action_space.shape))  # type: ignore[misc]
+        options = step.options
+        actions = step.actions.cpu().numpy().reshape((-1, *self.action_space.shape))  # type: ignore[misc]
         if isinstance(self.action_space, spaces.Box):
             actions = np.clip(actions, self.action_space.low, self.action_space.high)
         if not vectorized_env:
