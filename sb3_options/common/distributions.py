@@ -44,8 +44,7 @@ class IntraOptionDistribution:
             return actions, self.log_prob(actions)
         assert self.log_std is not None
         noise = th.randn_like(self.params)
-        actions = self.params + self.log_std.exp() * noise
-        return actions, (-0.5 * noise.pow(2) - self.log_std - 0.5 * np.log(2 * np.pi)).sum(dim=-1)
+        return self.params + self.log_std.exp() * noise, self._standardised_log_prob(noise)
 
     def mode(self) -> th.Tensor:
         return self.params.argmax(dim=-1) if self.discrete else self.params
@@ -55,7 +54,11 @@ class IntraOptionDistribution:
             return self.log_probs.gather(1, actions.long().view(-1, 1)).squeeze(1)
         assert self.log_std is not None
         actions = actions.view_as(self.params)
-        z = (actions - self.params) * th.exp(-self.log_std)
+        return self._standardised_log_prob((actions - self.params) * th.exp(-self.log_std))
+
+    def _standardised_log_prob(self, z: th.Tensor) -> th.Tensor:
+        """:return: the Gaussian log density of the actions whose standardised values are ``z``, summed over dims"""
+        assert self.log_std is not None
         return (-0.5 * z.pow(2) - self.log_std - 0.5 * np.log(2 * np.pi)).sum(dim=-1)
 
     def entropy(self) -> th.Tensor:
