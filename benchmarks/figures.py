@@ -4,12 +4,12 @@ The paper's figures from the committed raw results (no training), written to ben
 - ``figure1_four_rooms.png``: steps to goal per training episode on Four-Rooms, before and after the goal moves
   (suite options: original, flexible and a fixed cost, at two termination learning rates);
 - ``figure3_discrete.png``: training return per episode, CartPole-v1 and LunarLander-v3 (suite table1);
-- ``figure4_mujoco.png``: training return against timesteps, Ant-v5 and HalfCheetah-v5 (benchmarks/mujoco_1m.py);
+- ``figure4_mujoco.png``: training return against timesteps, Ant-v5 and HalfCheetah-v5 at 1M steps, every variant
+  (suite mujoco);
 - ``figure5_switches.png``: option changes per training episode, LunarLander-v3 and HalfCheetah-v5;
 - ``sensitivity.png``: score and mean option duration against the deliberation cost (suite sensitivity);
 - ``figure2_four_rooms.png``: where the options end on Four-Rooms, every seed of each variant (suite options);
-- ``steps_budget.png``: training return against timesteps at the fixed step budget, every variant (suite steps);
-- ``mujoco_suite.png``: the same for suite mujoco (HalfCheetah-v5, Ant-v5 at 1M steps through the zoo).
+- ``steps_budget.png``: training return against timesteps at the fixed step budget, every variant (suite steps).
 
 Curves: mean over seeds with a 95% bootstrap band of the mean (none with one seed). Only finished runs (their JSON
 exists) are drawn.
@@ -147,18 +147,6 @@ def figure3(results: Path, out: Path) -> Path | None:
     return save(fig, out / "figure3_discrete.png")
 
 
-def figure4(results: Path, out: Path) -> Path | None:
-    envs = [env for env in ("Ant-v5", "HalfCheetah-v5") if list((results / "mujoco" / env).glob("*.json"))]
-    if not envs:
-        return None
-    fig, axes = plt.subplots(len(envs), 1, figsize=(7, 3.2 * len(envs)), squeeze=False)
-    for ax, env in zip(axes[:, 0], envs, strict=True):
-        per_timestep_panel(ax, finished_runs(results / "mujoco" / env), "return", 25_000, 1_000_000)
-        ax.set(title=f"{env}: training return (episodes ending in 25k-step bins)", xlabel="timesteps", ylabel="return")
-        ax.legend(fontsize=8)
-    return save(fig, out / "figure4_mujoco.png")
-
-
 def curves_on_budget(results: Path, out: Path, suite: str, budgets: dict[str, int], name: str) -> Path | None:
     """A step-budget suite: the training return of every variant against timesteps, one panel per env."""
     envs = [env for env in budgets if list((results / "zoo" / suite / env).glob("*.json"))]
@@ -180,11 +168,11 @@ def steps_budget(results: Path, out: Path) -> Path | None:
     return curves_on_budget(results, out, "steps", STEP_BUDGETS, "steps_budget.png")
 
 
-def mujoco_suite(results: Path, out: Path) -> Path | None:
-    """Suite mujoco (HalfCheetah-v5, Ant-v5 at 1M steps, zoo processes)."""
+def figure4(results: Path, out: Path) -> Path | None:
+    """The paper's Figure 4 from suite mujoco (Ant-v5, HalfCheetah-v5 at 1M steps), every variant."""
     from zoo_suite import MUJOCO_STEPS
 
-    return curves_on_budget(results, out, "mujoco", MUJOCO_STEPS, "mujoco_suite.png")
+    return curves_on_budget(results, out, "mujoco", MUJOCO_STEPS, "figure4_mujoco.png")
 
 
 def figure5(results: Path, out: Path) -> Path | None:
@@ -192,7 +180,7 @@ def figure5(results: Path, out: Path) -> Path | None:
     lunar = results / "zoo" / "table1" / "LunarLander-v3"
     if list(lunar.glob("*.json")):
         panels.append(("LunarLander-v3", finished_runs(lunar), "episode"))
-    cheetah = results / "mujoco" / "HalfCheetah-v5"
+    cheetah = results / "zoo" / "mujoco" / "HalfCheetah-v5"
     if list(cheetah.glob("*.json")):
         panels.append(("HalfCheetah-v5", finished_runs(cheetah), "timestep"))
     if not panels:
@@ -305,7 +293,7 @@ def make_all(results: Path = RESULTS) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     return [
         path
-        for make in (figure1, figure2, figure3, figure4, figure5, sensitivity, steps_budget, mujoco_suite)
+        for make in (figure1, figure2, figure3, figure4, figure5, sensitivity, steps_budget)
         if (path := make(results, out)) is not None
     ]
 

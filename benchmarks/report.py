@@ -19,10 +19,6 @@ RESULTS = Path(__file__).parent / "results"
 OUT = Path(__file__).parent / "RESULTS.md"
 
 
-def _load(folder: Path) -> list[dict]:
-    return [json.loads(path.read_text()) for path in sorted(folder.glob("*.json"))]
-
-
 def defaults_suite_table() -> list[str]:
     """Suite defaults: OptionCritic (flexible cost) and PPO with their constructor defaults, and a random policy."""
     rows = zoo_rows("defaults")
@@ -80,27 +76,6 @@ def throughput_table() -> list[str]:
     return [*lines, ""]
 
 
-def long_run_table() -> list[str]:
-    rows = _load(RESULTS / "long_run")
-    if not rows:
-        return []
-    lines = [
-        "## Long runs: losses and parameters stay finite (1M steps, shipped zoo hyperparameters, flexible cost)",
-        "",
-        "`python benchmarks/long_run.py --env ENV --seed 0` (checked after every update; "
-        "deterministic evaluation over 10 episodes)",
-        "",
-        "| env | seed | timesteps | updates checked | all finite | max abs loss | max abs parameter | eval mean | eval std |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
-    ]
-    for row in rows:
-        lines.append(
-            f"| {row['env']} | {row['seed']} | {row['timesteps']} | {row['updates_checked']} | {row['all_finite']} "
-            f"| {row['max_abs_loss']:.1f} | {row['max_abs_parameter']:.2f} | {row['eval_mean']:.1f} | {row['eval_std']:.1f} |"
-        )
-    return [*lines, ""]
-
-
 # Table 1 of the paper: average training reward, original option-critic and flexible deliberation cost.
 PAPER_TABLE1 = {
     "CartPole-v1": (328.586, 415.418),
@@ -125,45 +100,9 @@ def _by(rows: list[dict], *keys: str) -> dict[tuple, list[dict]]:
     return {key: sorted(value, key=lambda r: r["seed"]) for key, value in sorted(groups.items())}
 
 
-def mujoco_rows() -> list[dict]:
-    return [row for folder in sorted((RESULTS / "mujoco").glob("*")) if folder.is_dir() for row in _load(folder)]
-
-
 def zoo_rows(suite: str) -> list[dict]:
     envs = SENSITIVITY_ENVS if suite == "sensitivity" else sorted(p.name for p in (RESULTS / "zoo" / suite).glob("*"))
     return [row for env_id in envs for row in suite_results(RESULTS / "zoo", suite, env_id)]
-
-
-def mujoco_table() -> list[str]:
-    rows = mujoco_rows()
-    if not rows:
-        return []
-    lines = [
-        "## MuJoCo at 1M steps: option-critic (flexible, original) and PPO, same entry, same VecNormalize",
-        "",
-        "`python benchmarks/mujoco_1m.py --env ENV --variant VARIANT --seed SEED`: the shipped zoo entry "
-        "(PPO: the keys it shares with OptionCritic); deterministic evaluation over 10 episodes of the final policy. "
-        "Cells: mean +/- std over seeds (number of seeds); option statistics of the last 100 training episodes.",
-        "",
-        "| env | variant | eval return | per seed | train average return | switches / episode | mean option duration "
-        "| smallest option share | wall time (min) |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
-    ]
-    for (env_id, variant), group in _by(rows, "env", "variant").items():
-        options = "train_option_share" in group[0]
-        cells = [
-            env_id,
-            variant,
-            _mean_std([r["eval_mean"] for r in group]),
-            ", ".join(f"{r['eval_mean']:.0f}" for r in group),
-            _mean_std([r["train_average_return"] for r in group]),
-            _mean_std([r["train_last100_switches_per_episode"] for r in group], 2) if options else "-",
-            _mean_std([r["train_last100_mean_option_duration"] for r in group]) if options else "-",
-            f"{min(min(r['train_option_share']) for r in group):.3f}" if options else "-",
-            f"{np.mean([r['wall_seconds'] for r in group]) / 60:.0f}",
-        ]
-        lines.append("| " + " | ".join(cells) + " |")
-    return [*lines, ""]
 
 
 def _per_seed(rows: list[dict], key: str, digits: int = 0) -> str:
@@ -176,20 +115,35 @@ def _finite_weights(rows: list[dict]) -> str:
     return f"{all(row['parameters_finite'] for row in rows)} ({max(row['max_abs_parameter'] for row in rows):.1f})"
 
 
-def mujoco_suite_table() -> list[str]:
-    """Suite mujoco: return and option structure of each variant on the shipped MuJoCo entries."""
-    rows = zoo_rows("mujoco")
+MUJOCO_SUITES = {  # suite -> heading and what its runs train
+    "mujoco": (
+        "MuJoCo at 1M steps (suite mujoco)",
+        "`python benchmarks/zoo_suite.py --suite mujoco --env ENV --variants VARIANT --seeds SEED`: the shipped entry "
+        "(`ppo_entry`: PPO on the same hyperparameters and network, the shared trunk as the first layers of both heads)",
+    ),
+    "mujoco_tuning": (
+        "Ant-v5 tuning candidates at 1M steps (suite mujoco_tuning)",
+        "`python benchmarks/zoo_suite.py --suite mujoco_tuning --env Ant-v5 --variants CANDIDATE --seeds SEED`: the "
+        "entry of `benchmarks/tuning/CANDIDATE.yml` (the reason for each candidate is in its header) with the flexible "
+        "cost, `CANDIDATE_original` without a cost",
+    ),
+}
+
+
+def mujoco_suite_table(suite: str) -> list[str]:
+    """Suite mujoco or mujoco_tuning: return and option structure of each variant."""
+    rows = zoo_rows(suite)
     if not rows:
         return []
+    heading, trains = MUJOCO_SUITES[suite]
     lines = [
-        "## MuJoCo at 1M steps through the zoo (suite mujoco)",
+        f"## {heading}",
         "",
-        "`python benchmarks/zoo_suite.py --suite mujoco --env ENV --variants VARIANT --seeds SEED`: the shipped entry "
-        "(`ppo_entry`: PPO on the same hyperparameters and network, the shared trunk as the first layers of both "
-        "heads), its VecNormalize statistics resumed with each checkpoint; deterministic evaluation over 10 episodes of "
+        f"{trains}, its VecNormalize statistics resumed with each checkpoint; deterministic evaluation over 10 episodes of "
         "the final policy with the statistics frozen. Live options: at least 10% of the steps (training: all steps; "
         "evaluation: the 10 episodes). Weights: whether every weight of the final model is finite, and the largest in "
-        "absolute value (the check of `long_run.py`). Mean +/- std over seeds (per seed).",
+        "absolute value ('-' where a result file predates the check). Rows written by `mujoco_1m.py` before it was "
+        "removed say so in their `written_by` field (the suite trains the same runs). Mean +/- std over seeds (per seed).",
         "",
         "| env | variant | seeds | eval return (per seed) | train average return | live options train (per seed) "
         "| live options eval (per seed) | option shares eval, seed by seed | mean option duration | weights finite (max abs) "
@@ -215,41 +169,6 @@ def mujoco_suite_table() -> list[str]:
     return [*lines, ""]
 
 
-def mujoco_tuning_table() -> list[str]:
-    rows = [
-        {**row, "candidate": folder.name}
-        for folder in sorted((RESULTS / "mujoco_tuning").glob("*"))
-        for env_dir in sorted(folder.glob("*"))
-        if env_dir.is_dir()
-        for row in _load(env_dir)
-    ]
-    if not rows:
-        return []
-    lines = [
-        "## MuJoCo tuning candidates (1M steps, a row per seed)",
-        "",
-        "`python benchmarks/mujoco_1m.py --conf benchmarks/tuning/CANDIDATE.yml ...` (the command and the reason for "
-        "each candidate are in its file); deterministic evaluation over 10 episodes.",
-        "",
-        "| candidate | env | variant | seed | eval return | train average return | last 100 train return "
-        "| switches / episode | wall time (min) |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
-    ]
-    for row in rows:
-        switches = row.get("train_last100_switches_per_episode")
-        cells = [
-            row["candidate"],
-            row["env"],
-            row["variant"],
-            row["seed"],
-            f"{row['eval_mean']:.1f} +/- {row['eval_std']:.1f}",
-        ]
-        cells += [f"{row['train_average_return']:.1f}", f"{row['train_last100_return']:.1f}"]
-        cells += ["-" if switches is None else f"{switches:.2f}", f"{row['wall_seconds'] / 60:.0f}"]
-        lines.append("| " + " | ".join(map(str, cells)) + " |")
-    return [*lines, ""]
-
-
 def _returns_by_seed(rows: list[dict]) -> dict[tuple, dict]:
     """(env, variant) -> {seed: average training return}; one result file per seed."""
     by_seed: dict[tuple, dict] = {}
@@ -259,7 +178,8 @@ def _returns_by_seed(rows: list[dict]) -> dict[tuple, dict]:
 
 
 def table1() -> list[str]:
-    by_seed = _returns_by_seed(zoo_rows("table1") + mujoco_rows())
+    mujoco = [{**row, "variant": "ppo"} if row["variant"] == "ppo_entry" else row for row in zoo_rows("mujoco")]
+    by_seed = _returns_by_seed(zoo_rows("table1") + mujoco)
     if not any(variant in ("original", "flexible") for _, variant in by_seed):
         return []
     lines = [
@@ -267,8 +187,8 @@ def table1() -> list[str]:
         "",
         "Average return of all training episodes of a run; cells: mean +/- std over seeds (number of seeds). "
         "CartPole and LunarLander: `python benchmarks/zoo_suite.py --suite table1 --env ENV` (the paper's episode "
-        "budget and learning rate through `rl_zoo3.train`); Ant and HalfCheetah: the 1M-step runs above (the paper's "
-        "HalfCheetah budget, 1000 episodes of 1000 steps; Ant: 1M steps instead of the paper's 4000 episodes). "
+        "budget and learning rate through `rl_zoo3.train`); Ant and HalfCheetah: suite mujoco's 1M-step runs above "
+        "(the paper's HalfCheetah budget, 1000 episodes of 1000 steps; Ant: 1M steps instead of the paper's 4000 episodes). "
         "PPO and A2C: the zoo's own hyperparameters for CartPole and LunarLander; for MuJoCo, PPO with the "
         "option-critic entry's shared keys.",
         "",
@@ -277,7 +197,7 @@ def table1() -> list[str]:
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for env_id, (paper_original, paper_flexible) in PAPER_TABLE1.items():
-        ours = f"{PAPER_EPISODES[env_id]} episodes" if env_id in PAPER_EPISODES else "1M steps"  # MuJoCo: mujoco_1m.py
+        ours = f"{PAPER_EPISODES[env_id]} episodes" if env_id in PAPER_EPISODES else "1M steps"  # MuJoCo: suite mujoco
         cells = [
             _mean_std(list(by_seed.get((env_id, variant), {}).values())) for variant in ("original", "flexible", "ppo", "a2c")
         ]
@@ -453,7 +373,7 @@ def steps_table() -> list[str]:
 
 
 def zoo_style_table() -> list[str]:
-    rows = zoo_rows("table1") + mujoco_rows()
+    rows = zoo_rows("table1") + zoo_rows("mujoco")
     if not rows:
         return []
     lines = [
@@ -576,8 +496,8 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     lines = ["# Benchmark results", "", "Generated by `python benchmarks/report.py` from `benchmarks/results/`.", ""]
     lines += table1() + table1_tuned() + steps_table() + options_table()
-    lines += mujoco_suite_table() + mujoco_table() + mujoco_tuning_table() + zoo_style_table() + sensitivity_tables()
-    lines += defaults_suite_table() + long_run_table()
+    lines += mujoco_suite_table("mujoco") + mujoco_suite_table("mujoco_tuning") + zoo_style_table() + sensitivity_tables()
+    lines += defaults_suite_table()
     lines += throughput_table()
     OUT.write_text("\n".join(lines))
     print(OUT.read_text())

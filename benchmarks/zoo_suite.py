@@ -22,6 +22,8 @@ Suites:
   ``one_option``, ``ppo_entry`` (PPO on the entry's hyperparameters and network shape) and the intra-option /
   normalisation candidate. Their VecNormalize statistics are checkpointed with each model (SB3's CheckpointCallback,
   ``save_vecnormalize``) and a run cut off resumes with them.
+- ``mujoco_tuning``: the candidate Ant-v5 entries of ``benchmarks/tuning/`` (one file each, its reason in its
+  header) at 1M steps, with the flexible cost (variant = the file's name) and without a cost (``{name}_original``).
 - ``defaults``: do the defaults learn? ``benchmarks/defaults.yml`` names only the policy and the budget (CartPole-v1
   100k steps, HalfCheetah-v5 200k; Pendulum-v1 100k with the zoo's PPO hyperparameters for both), so the zoo builds
   OptionCritic (``flexible``: with ``DeliberationCostCallback()``) and PPO with their constructor defaults;
@@ -72,10 +74,12 @@ SENSITIVITY_EPISODES = {"CartPole-v1": 1700, "FourRooms-v0": 2000}
 SENSITIVITY_ENVS = ("CartPole-v1", "LunarLander-v3", "FourRooms-v0")
 STEP_BUDGETS = {"CartPole-v1": 150_000, "LunarLander-v3": 300_000}  # suite "steps"
 MUJOCO_STEPS = {"HalfCheetah-v5": 1_000_000, "Ant-v5": 1_000_000}  # suite "mujoco": the entries' n_timesteps
+# suite "mujoco_tuning": the candidate entries the Ant-v5 entry was chosen from, one hyperparameter file each
+TUNING = Path(__file__).parent / "tuning"
 # suite "defaults": OptionCritic and PPO with their constructor defaults (benchmarks/defaults.yml), and a random policy
 DEFAULTS_CONF = str(Path(__file__).parent / "defaults.yml")
 DEFAULTS_ENVS = ("CartPole-v1", "HalfCheetah-v5", "Pendulum-v1")
-SUITES = ("table1", "table1_tuned", "steps", "sensitivity", "options", "mujoco", "defaults")
+SUITES = ("table1", "table1_tuned", "steps", "sensitivity", "options", "mujoco", "mujoco_tuning", "defaults")
 OPTIONS_ENVS = ("FourRooms-v0",)  # suite "options": the option structure of the default entry, variant by variant
 RECOVERY_WINDOW, RECOVERY_SLACK = 50, 1.25  # Four-Rooms recovery after the goal moves (Run.four_rooms_structure)
 FIXED_COSTS = (0.0, 0.001, 0.01, 0.1, 1.0)
@@ -86,6 +90,7 @@ SUITE_ENVS = {
     "sensitivity": SENSITIVITY_ENVS,
     "options": OPTIONS_ENVS,
     "mujoco": tuple(MUJOCO_STEPS),
+    "mujoco_tuning": ("Ant-v5",),
     "defaults": DEFAULTS_ENVS,
 }
 # Figure 1 on Four-Rooms (suite options): the fixed cost it compares with and the slower termination learning rate
@@ -187,6 +192,12 @@ def variants(suite: str) -> dict[str, dict]:
             "ppo_entry": dict(algo="ppo", flexible=None, params={}, conf=PPO_ENTRY),
             **candidates("flexible_intra_normalized"),
         }
+    if suite == "mujoco_tuning":  # each candidate file's entry with its flexible cost, and without a cost (_original)
+        table = {}
+        for path in sorted(TUNING.glob("*.yml")):
+            table[path.stem] = dict(algo="option_critic", flexible=ENTRY, params={}, conf=str(path))
+            table[f"{path.stem}_original"] = dict(algo="option_critic", flexible=None, params={}, conf=str(path))
+        return table
     if suite == "options":  # candidates against the option collapse join here, one change each
         return {
             "original": dict(algo="option_critic", flexible=None, params={}),
@@ -217,7 +228,7 @@ def budget(suite: str, env_id: str) -> tuple[int, int | None]:
     """(steps passed as -n, episodes or None)."""
     if suite == "steps":
         return STEP_BUDGETS[env_id], None
-    if suite == "mujoco":
+    if suite in ("mujoco", "mujoco_tuning"):
         return MUJOCO_STEPS[env_id], None
     if suite == "defaults":
         return int(entry_of(env_id, DEFAULTS_CONF)["n_timesteps"]), None
@@ -691,8 +702,8 @@ class Run:
             "zoo_params": {key: repr(value) for key, value in self.spec["params"].items()},
             "zoo_conf": PPO_ENTRY if self.variant == PPO_ENTRY else conf_name(self.spec.get("conf")),
             "normalize": self.normalize,
-            # what benchmarks/long_run.py checked: training ends with finite weights (OptionCritic stops at the first
-            # non-finite reward or observation, so a non-finite weight shows up there or here)
+            # training ends with finite weights (OptionCritic stops at the first non-finite reward or observation, so
+            # a non-finite weight shows up there or here)
             "parameters_finite": bool(all(th.isfinite(p.detach()).all() for p in model.policy.parameters())),
             "max_abs_parameter": round(float(max(p.detach().abs().max() for p in model.policy.parameters())), 4),
             "kappa_rule": None if self.deliberation_kwargs is None else self.deliberation_kwargs.get("kappa_rule", "duration"),

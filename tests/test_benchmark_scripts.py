@@ -1,4 +1,4 @@
-"""The benchmark suite's own machinery: aggregate statistics, resuming a zoo run from its checkpoint, the MuJoCo runner."""
+"""The benchmark suite's own machinery: aggregate statistics, resuming a zoo run from its checkpoint, figures."""
 
 import csv
 import importlib.util
@@ -125,6 +125,10 @@ def test_zoo_suite_resumes_vecnormalize_statistics(tmp_path):
     assert count(resumed / "Ant-v5" / "vecnormalize.pkl") == at_cut  # what the zoo loaded with -i
     # the statistics continue from the cut: 4096 more steps and the 8 envs' first reset
     assert count(run_dir / "attempt_1" / "option_critic" / "Ant-v5_1" / "Ant-v5" / "vecnormalize.pkl") == at_cut + 4096 + 8
+    # the paper's Figure 4 is drawn from this layout
+    shutil.copytree(tmp_path / "results", tmp_path / "layout" / "zoo")  # the suite's --results is the zoo folder
+    written = _module("figures").make_all(tmp_path / "layout")
+    assert [path.name for path in written] == ["figure4_mujoco.png"] and written[0].stat().st_size > 0
 
 
 def test_zoo_suite_random_policy_floor(tmp_path):
@@ -183,55 +187,20 @@ def test_tuned_suites_use_the_entry_as_shipped(tmp_path):
     assert zoo_suite.entry_deliberation_kwargs("LunarLander-v3", "option_critic_paper.yml") == {}
 
 
-def test_zoo_entry_as_constructor_arguments():
-    zoo_entry = _module("zoo_entry")
-    kwargs, n_envs, normalize, env_kwargs = zoo_entry.hyperparameters("Ant-v5")
-    assert (n_envs, normalize, env_kwargs) == (8, True, {"include_cfrc_ext_in_observation": False})
-    assert kwargs["learning_rate"] == "lin_3e-4" and kwargs["num_options"] == 4
-    schedule = zoo_entry.with_schedules(kwargs)["learning_rate"]
-    assert schedule(1.0) == pytest.approx(3e-4) and schedule(0.5) == pytest.approx(1.5e-4)
-    ppo_kwargs, *_ = zoo_entry.hyperparameters("Ant-v5", "ppo")
-    assert not set(zoo_entry.OPTION_KEYS) & set(ppo_kwargs) and ppo_kwargs["n_steps"] == kwargs["n_steps"]
-    # a trunk shared by the option-critic's heads: PPO gets the same layers, as the start of its two networks
-    shared = dict(log_std_init=-1, shared_net_arch=[64, 64], net_arch=dict(pi=[], vf=[32]))
-    assert zoo_entry.ppo_net_arch(shared) == dict(log_std_init=-1, net_arch=dict(pi=[64, 64], vf=[64, 64, 32]))
+def test_mujoco_tuning_suite_runs_each_candidate_file(tmp_path):
+    import yaml
 
-
-def test_mujoco_runner_and_figures(tmp_path):
-    results, runs = tmp_path / "results", tmp_path / "runs"
-    for variant in ("flexible", "ppo"):
-        command = [sys.executable, str(BENCHMARKS / "mujoco_1m.py"), "--env", "Ant-v5", "--variant", variant]
-        command += ["--timesteps", "1024", "--save-freq", "512", "--eval-episodes", "1", "--results", str(results)]
-        subprocess.run([*command, "--runs", str(runs)], capture_output=True, text=True, timeout=300, check=True)
-    flexible = json.loads((results / "Ant-v5" / "flexible_seed0.json").read_text())
-    assert flexible["timesteps"] == 2048  # whole rollouts of 2048
-    assert len(flexible["train_option_share"]) == 4 and sum(flexible["train_option_share"]) == pytest.approx(1.0, abs=1e-3)
-    assert sum(flexible["eval_option_share"]) == pytest.approx(1.0, abs=1e-3)
-    ppo = json.loads((results / "Ant-v5" / "ppo_seed0.json").read_text())
-    assert "train_option_share" not in ppo
-    # PPO gets every key of the entry that it shares with OptionCritic, with the same values
-    option_keys = {"num_options", "epsilon", "termination_coef", "deliberation_cost"}
-    # ...and the option-critic's shared trunk as the first layers of its own two networks
-    shared = {k: v for k, v in flexible["hyperparameters"].items() if k not in option_keys | {"policy_kwargs"}}
-    assert {k: v for k, v in ppo["hyperparameters"].items() if k != "policy_kwargs"} == shared
-    zoo_entry = _module("zoo_entry")
-    option_policy = eval(flexible["hyperparameters"]["policy_kwargs"])
-    assert ppo["hyperparameters"]["policy_kwargs"] == str(zoo_entry.ppo_net_arch(option_policy))
-    assert option_keys <= set(flexible["hyperparameters"])
-    # the figures of these raw results
-    figures = _module("figures")
-    layout = tmp_path / "layout"
-    shutil.copytree(results, layout / "mujoco")
-    written = figures.make_all(layout)
-    assert [path.name for path in written] == ["figure4_mujoco.png"] and written[0].stat().st_size > 0
-
-
-def test_truncate_csv_drops_rows_past_the_checkpoint(tmp_path):
-    mujoco = _module("mujoco_1m")
-    path = tmp_path / "rows.csv"
-    path.write_text("timestep,return\n10,1.0\n20,2.0\n30,3.0\n")
-    mujoco.truncate_csv(path, 20)
-    assert path.read_text().splitlines() == ["timestep,return", "10,1.0", "20,2.0"]
+    zoo_suite = _module("zoo_suite")
+    files = sorted((BENCHMARKS / "tuning").glob("*.yml"))
+    assert files and list(zoo_suite.variants("mujoco_tuning")) == [
+        name for path in files for name in (path.stem, f"{path.stem}_original")
+    ]
+    for path in files:
+        flexible = zoo_suite.Run("mujoco_tuning", "Ant-v5", path.stem, 0, 1000, tmp_path, tmp_path)
+        original = zoo_suite.Run("mujoco_tuning", "Ant-v5", f"{path.stem}_original", 0, 1000, tmp_path, tmp_path)
+        assert flexible.entry == original.entry == yaml.safe_load(path.read_text())["Ant-v5"]
+        assert flexible.deliberation_kwargs == {} and original.deliberation_kwargs is None  # the file's bare callback
+        assert (flexible.steps, flexible.episodes) == (1_000_000, None)
 
 
 def test_sensitivity_reads_its_table1_twins(tmp_path):

@@ -1,12 +1,11 @@
-# Tuning candidate for Ant-v5 (issue: tuned MuJoCo results), run with
-#   python benchmarks/mujoco_1m.py --env Ant-v5 --variant flexible --conf benchmarks/tuning/ant_v5_no_contact_obs.yml \
-#       --results benchmarks/results/mujoco_tuning/ant_v5_no_contact_obs --runs benchmarks/runs/mujoco_tuning/ant_v5_no_contact_obs
+# Tuning candidate for Ant-v5 (issue: tuned MuJoCo results), first trained by mujoco_1m.py; the suite runs it with
+#   python benchmarks/zoo_suite.py --suite mujoco_tuning --env Ant-v5 --variants ant_v5_no_contact_obs --seeds 0
 # Base: ant_v5_parallel_lowstd.yml (the shipped Ant-v5 entry: 1273.7 +/- 477.9 at 1M, seed 0, still rising; 256x256
 # networks were worse: ant_v5_parallel_lowstd_256.yml). This one: without the contact forces in the
 # observation (Ant-v5 adds 78 cfrc_ext values by default; v4 left them out), so 27 inputs instead of 105.
 # It was the shipped Ant-v5 entry until ant_v5_shared_trunk.yml beat it; seeds 1-2 of the flexible cost and seeds 0-2
-# of the original option-critic in the results folder were run then, by `mujoco_1m.py` on the shipped entry (their
-# "conf" field says hyperparams/option_critic.yml), and moved here when the entry changed.
+# of the original option-critic (variant ant_v5_no_contact_obs_original) were run then, on the shipped entry (their
+# "written_by" and "entry" fields say so), and moved here when the entry changed.
 Ant-v5:
   normalize: true
   env_kwargs:
