@@ -22,8 +22,10 @@ Suites:
   ``one_option``, ``ppo_entry`` (PPO on the entry's hyperparameters and network shape) and the intra-option /
   normalisation candidate. Their VecNormalize statistics are checkpointed with each model (SB3's CheckpointCallback,
   ``save_vecnormalize``) and a run cut off resumes with them.
-- ``mujoco_tuning``: the candidate Ant-v5 entries of ``benchmarks/tuning/`` (one file each, its reason in its
-  header) at 1M steps, with the flexible cost (variant = the file's name) and without a cost (``{name}_original``).
+- ``candidates``: the candidate entries of ``benchmarks/tuning/`` (one hyperparameter file each, its reason in its
+  header; an env runs the files that have an entry for it), with the flexible cost (variant = the file's name) and
+  without a cost (``{name}_original``), on the budget of the env's other results: the paper's episodes on CartPole-v1
+  and LunarLander-v3 (Table 1's protocol), 1M steps on Ant-v5.
 - ``defaults``: do the defaults learn? ``benchmarks/defaults.yml`` names only the policy and the budget (CartPole-v1
   100k steps, HalfCheetah-v5 200k; Pendulum-v1 100k with the zoo's PPO hyperparameters for both), so the zoo builds
   OptionCritic (``flexible``: with ``DeliberationCostCallback()``) and PPO with their constructor defaults;
@@ -74,12 +76,12 @@ SENSITIVITY_EPISODES = {"CartPole-v1": 1700, "FourRooms-v0": 2000}
 SENSITIVITY_ENVS = ("CartPole-v1", "LunarLander-v3", "FourRooms-v0")
 STEP_BUDGETS = {"CartPole-v1": 150_000, "LunarLander-v3": 300_000}  # suite "steps"
 MUJOCO_STEPS = {"HalfCheetah-v5": 1_000_000, "Ant-v5": 1_000_000}  # suite "mujoco": the entries' n_timesteps
-# suite "mujoco_tuning": the candidate entries the Ant-v5 entry was chosen from, one hyperparameter file each
+# suite "candidates": entries the shipped ones were chosen from (or are being compared with), one file each
 TUNING = Path(__file__).parent / "tuning"
 # suite "defaults": OptionCritic and PPO with their constructor defaults (benchmarks/defaults.yml), and a random policy
 DEFAULTS_CONF = str(Path(__file__).parent / "defaults.yml")
 DEFAULTS_ENVS = ("CartPole-v1", "HalfCheetah-v5", "Pendulum-v1")
-SUITES = ("table1", "table1_tuned", "steps", "sensitivity", "options", "mujoco", "mujoco_tuning", "defaults")
+SUITES = ("table1", "table1_tuned", "steps", "sensitivity", "options", "mujoco", "candidates", "defaults")
 OPTIONS_ENVS = ("FourRooms-v0",)  # suite "options": the option structure of the default entry, variant by variant
 RECOVERY_WINDOW, RECOVERY_SLACK = 50, 1.25  # Four-Rooms recovery after the goal moves (Run.four_rooms_structure)
 FIXED_COSTS = (0.0, 0.001, 0.01, 0.1, 1.0)
@@ -90,7 +92,7 @@ SUITE_ENVS = {
     "sensitivity": SENSITIVITY_ENVS,
     "options": OPTIONS_ENVS,
     "mujoco": tuple(MUJOCO_STEPS),
-    "mujoco_tuning": ("Ant-v5",),
+    "candidates": ("Ant-v5", "CartPole-v1", "LunarLander-v3"),
     "defaults": DEFAULTS_ENVS,
 }
 # Figure 1 on Four-Rooms (suite options): the fixed cost it compares with and the slower termination learning rate
@@ -150,8 +152,9 @@ def four_rooms_figure1() -> dict[str, dict]:
     return table
 
 
-def variants(suite: str) -> dict[str, dict]:
-    """Variant name -> algo and zoo ``-params`` (besides the callbacks)."""
+def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
+    """Variant name -> algo and zoo ``-params`` (besides the callbacks); ``env_id`` narrows suite candidates to the
+    files with an entry for it."""
     if suite == "table1":
         return {
             "original": dict(algo="option_critic", flexible=None, params={}, conf=PAPER_CONF),
@@ -192,9 +195,13 @@ def variants(suite: str) -> dict[str, dict]:
             "ppo_entry": dict(algo="ppo", flexible=None, params={}, conf=PPO_ENTRY),
             **candidates("flexible_intra_normalized"),
         }
-    if suite == "mujoco_tuning":  # each candidate file's entry with its flexible cost, and without a cost (_original)
+    if suite == "candidates":  # each candidate file's entry with its flexible cost, and without a cost (_original)
+        import yaml
+
         table = {}
         for path in sorted(TUNING.glob("*.yml")):
+            if env_id is not None and env_id not in yaml.safe_load(path.read_text()):
+                continue
             table[path.stem] = dict(algo="option_critic", flexible=ENTRY, params={}, conf=str(path))
             table[f"{path.stem}_original"] = dict(algo="option_critic", flexible=None, params={}, conf=str(path))
         return table
@@ -228,11 +235,12 @@ def budget(suite: str, env_id: str) -> tuple[int, int | None]:
     """(steps passed as -n, episodes or None)."""
     if suite == "steps":
         return STEP_BUDGETS[env_id], None
-    if suite in ("mujoco", "mujoco_tuning"):
+    if suite == "mujoco" or (suite == "candidates" and env_id in MUJOCO_STEPS):
         return MUJOCO_STEPS[env_id], None
     if suite == "defaults":
         return int(entry_of(env_id, DEFAULTS_CONF)["n_timesteps"]), None
-    episodes = PAPER_EPISODES.get(env_id) if suite.startswith("table1") else SENSITIVITY_EPISODES.get(env_id)  # options too
+    paper_protocol = suite.startswith("table1") or suite == "candidates"
+    episodes = PAPER_EPISODES.get(env_id) if paper_protocol else SENSITIVITY_EPISODES.get(env_id)  # options too
     if episodes is not None:
         return episodes * MAX_EPISODE_STEPS[env_id], episodes
     return SENSITIVITY_STEPS[env_id], None
@@ -477,7 +485,7 @@ class Run:
 
     def __init__(self, suite: str, env_id: str, variant: str, seed: int, save_freq: int, results: Path, runs: Path):
         self.suite, self.env_id, self.variant, self.seed, self.save_freq = suite, env_id, variant, seed, save_freq
-        self.spec = variants(suite)[variant]
+        self.spec = variants(suite, env_id)[variant]
         if suite == "table1":
             self.spec["params"] = {**self.spec["params"], **matched_rollout(self.spec["algo"], env_id)}
         if suite == "sensitivity" and env_id in PAPER_EPISODES:
@@ -716,7 +724,7 @@ class Run:
                 result[f"{where}_option_shares"] = [round(share, 4) for share in structure["shares"]]
                 result[f"{where}_option_entropy"] = round(structure["entropy"], 4)
                 result[f"{where}_live_options"] = structure["live_options"]
-        if self.suite in ("table1_tuned", "steps", "options"):  # the entry changes: keep the one this run used
+        if self.suite in ("table1_tuned", "steps", "options", "candidates"):  # the entry changes: keep the one this run used
             result["deliberation_kwargs"] = self.deliberation_kwargs
             if self.spec["algo"] == "option_critic" or self.variant == PPO_ENTRY:
                 result["entry"] = {key: repr(value) for key, value in self.entry.items()}
@@ -879,15 +887,15 @@ def main() -> None:
             for env_id in SUITE_ENVS[suite]:
                 steps, episodes = budget(suite, env_id)
                 limit = f"{episodes} episodes" if episodes else f"{steps} steps"
-                print(f"{suite:12s} {env_id:15s} {limit:15s} {' '.join(variants(suite))}")
+                print(f"{suite:12s} {env_id:15s} {limit:15s} {' '.join(variants(suite, env_id))}")
         return
     if (args.steps or args.episodes) and (args.results == RESULTS or args.runs == RUNS):
         parser.error("--steps/--episodes (smoke runs) need --results and --runs outside the benchmark's folders")
     args.results, args.runs = args.results.resolve(), args.runs.resolve()  # the zoo runs in the attempt's folder
-    names = args.variants or list(variants(args.suite))
-    unknown = sorted(set(names) - set(variants(args.suite)))
+    names = args.variants or list(variants(args.suite, args.env))
+    unknown = sorted(set(names) - set(variants(args.suite, args.env)))
     if unknown:
-        parser.error(f"--variants: unknown {unknown} for suite {args.suite}; accepted: {list(variants(args.suite))}")
+        parser.error(f"--variants: unknown {unknown} for suite {args.suite}; accepted: {list(variants(args.suite, args.env))}")
     if args.env not in SUITE_ENVS[args.suite]:
         parser.error(f"--env: suite {args.suite} covers {list(SUITE_ENVS[args.suite])}")
     if args.workers < 1:

@@ -187,20 +187,33 @@ def test_tuned_suites_use_the_entry_as_shipped(tmp_path):
     assert zoo_suite.entry_deliberation_kwargs("LunarLander-v3", "option_critic_paper.yml") == {}
 
 
-def test_mujoco_tuning_suite_runs_each_candidate_file(tmp_path):
+def test_candidates_suite_runs_each_candidate_file_on_its_env(tmp_path):
     import yaml
 
     zoo_suite = _module("zoo_suite")
     files = sorted((BENCHMARKS / "tuning").glob("*.yml"))
-    assert files and list(zoo_suite.variants("mujoco_tuning")) == [
+    assert files and list(zoo_suite.variants("candidates")) == [
         name for path in files for name in (path.stem, f"{path.stem}_original")
     ]
-    for path in files:
-        flexible = zoo_suite.Run("mujoco_tuning", "Ant-v5", path.stem, 0, 1000, tmp_path, tmp_path)
-        original = zoo_suite.Run("mujoco_tuning", "Ant-v5", f"{path.stem}_original", 0, 1000, tmp_path, tmp_path)
+    ant = [path for path in files if "Ant-v5" in yaml.safe_load(path.read_text())]
+    assert ant and list(zoo_suite.variants("candidates", "Ant-v5")) == [
+        name for path in ant for name in (path.stem, f"{path.stem}_original")
+    ]
+    for path in ant:
+        flexible = zoo_suite.Run("candidates", "Ant-v5", path.stem, 0, 1000, tmp_path, tmp_path)
+        original = zoo_suite.Run("candidates", "Ant-v5", f"{path.stem}_original", 0, 1000, tmp_path, tmp_path)
         assert flexible.entry == original.entry == yaml.safe_load(path.read_text())["Ant-v5"]
         assert flexible.deliberation_kwargs == {} and original.deliberation_kwargs is None  # the file's bare callback
         assert (flexible.steps, flexible.episodes) == (1_000_000, None)
+    # a file for a discrete env of the paper runs on Table 1's protocol (its episode budget)
+    (tmp_path / "tuning").mkdir()
+    entry = yaml.safe_load((ROOT / "hyperparams" / "option_critic.yml").read_text())["LunarLander-v3"]
+    (tmp_path / "tuning" / "lunar_candidate.yml").write_text(yaml.safe_dump({"LunarLander-v3": entry}))
+    zoo_suite.TUNING = tmp_path / "tuning"
+    assert list(zoo_suite.variants("candidates", "LunarLander-v3")) == ["lunar_candidate", "lunar_candidate_original"]
+    assert zoo_suite.variants("candidates", "Ant-v5") == {}
+    run = zoo_suite.Run("candidates", "LunarLander-v3", "lunar_candidate", 0, 1000, tmp_path, tmp_path)
+    assert (run.steps, run.episodes) == (2000 * 1000, 2000) and run.entry == entry
 
 
 def test_sensitivity_reads_its_table1_twins(tmp_path):

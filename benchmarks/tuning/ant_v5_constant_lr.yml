@@ -1,5 +1,5 @@
 # Tuning candidate for Ant-v5 (issue: tuned MuJoCo results), first trained by mujoco_1m.py; the suite runs it with
-#   python benchmarks/zoo_suite.py --suite mujoco_tuning --env Ant-v5 --variants ant_v5_constant_lr --seeds 0
+#   python benchmarks/zoo_suite.py --suite candidates --env Ant-v5 --variants ant_v5_constant_lr --seeds 0
 # Base: ant_v5_parallel_lowstd.yml (the shipped Ant-v5 entry: 1273.7 +/- 477.9 at 1M, seed 0, still rising; 256x256
 # networks were worse: ant_v5_parallel_lowstd_256.yml). This one: a constant learning rate of 3e-4,
 # since the base was still improving when its linearly decayed rate reached 0.

@@ -1,5 +1,5 @@
 # Tuning candidate for Ant-v5 (issue: tuned MuJoCo results), first trained by mujoco_1m.py; the suite runs it with
-#   python benchmarks/zoo_suite.py --suite mujoco_tuning --env Ant-v5 --variants ant_v5_no_contact_obs --seeds 0
+#   python benchmarks/zoo_suite.py --suite candidates --env Ant-v5 --variants ant_v5_no_contact_obs --seeds 0
 # Base: ant_v5_parallel_lowstd.yml (the shipped Ant-v5 entry: 1273.7 +/- 477.9 at 1M, seed 0, still rising; 256x256
 # networks were worse: ant_v5_parallel_lowstd_256.yml). This one: without the contact forces in the
 # observation (Ant-v5 adds 78 cfrc_ext values by default; v4 left them out), so 27 inputs instead of 105.

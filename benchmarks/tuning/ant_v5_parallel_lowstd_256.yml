@@ -1,5 +1,5 @@
 # Tuning candidate for Ant-v5 (issue: tuned MuJoCo results), first trained by mujoco_1m.py; the suite runs it with
-#   python benchmarks/zoo_suite.py --suite mujoco_tuning --env Ant-v5 --variants ant_v5_parallel_lowstd_256 --seeds 0
+#   python benchmarks/zoo_suite.py --suite candidates --env Ant-v5 --variants ant_v5_parallel_lowstd_256 --seeds 0
 # Why: the shipped entry (1 env, lr 1e-4, 256x256, log_std_init -1) works on HalfCheetah (8563 at 1M, seed 0) but
 # its Ant-v5 run was at ~400 training return (below standing still, ~1000) at 450k steps. This candidate follows
 # the settings of Tianshou's MuJoCo PPO benchmark (thu-ml/tianshou examples/mujoco), not SB3's zoo: parallel envs

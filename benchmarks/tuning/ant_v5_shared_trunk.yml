@@ -1,5 +1,5 @@
 # Tuning candidate for Ant-v5 (issue: tuned MuJoCo results), first trained by mujoco_1m.py; the suite runs it with
-#   python benchmarks/zoo_suite.py --suite mujoco_tuning --env Ant-v5 --variants ant_v5_shared_trunk --seeds 0
+#   python benchmarks/zoo_suite.py --suite candidates --env Ant-v5 --variants ant_v5_shared_trunk --seeds 0
 # Base: ant_v5_no_contact_obs.yml (the shipped Ant-v5 entry: 3127.0 +/- 53.0 at 1M, seed 0), whose option values,
 # terminations and intra-option policies sit on two separate 64x64 networks (value / policy latents, as in PPO).
 # This one: one 64x64 trunk shared by every head (Bacon et al.'s architecture), linear heads on it; the issue asks to
