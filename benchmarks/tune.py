@@ -18,6 +18,12 @@ directory, the committed SQLite copy is loaded into the server first. Trials lef
 that were killed are marked FAIL first, so that every trial of the study is accounted for. ``kill -INT`` or ``-TERM``
 of this script stops its workers cleanly (the zoo ends their running trials as FAIL) and exports the study;
 ``--export-only`` exports a study without running a worker.
+
+Every export also writes the selected trial as a candidate entry, ``benchmarks/tuning/{study}.yml``: the env's entry
+of ``hyperparams/option_critic.yml`` with the trial's parameters in the zoo's notation (``lin_`` schedules,
+``policy_kwargs`` as a ``dict(...)`` string, the flexible cost's arguments under ``callback``), which
+``python benchmarks/zoo_suite.py --suite candidates --env ENV --variants {study}`` runs on the env's benchmark budget
+before it replaces anything. ``--candidate-only`` writes it from the committed summary, with no server.
 """
 
 import argparse
@@ -30,7 +36,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).parents[1]
-STUDIES = Path(__file__).parent / "tuning" / "studies"
+TUNING = Path(__file__).parent / "tuning"
+STUDIES = TUNING / "studies"
 RUNS = Path(__file__).parent / "runs" / "tuning"
 
 
@@ -72,6 +79,62 @@ def select_trial(study):
     import optuna
 
     return max(study.get_trials(states=[optuna.trial.TrialState.COMPLETE]), key=selection_key)
+
+
+def zoo_notation(params: dict) -> dict:
+    """
+    A trial's raw parameters (``trial.params``) as the keys of a zoo hyperparameter entry: what
+    ``zoo_plugin.sampler.convert_option_critic_params`` builds from them, written the way the YAML files write it.
+    """
+    from zoo_plugin.sampler import ACTIVATION_FN, DELIBERATION_PARAMS, NET_ARCH
+
+    def schedule(name: str, value: float) -> float | str:
+        return f"lin_{value!r}" if params.get(f"{name}_schedule") == "linear" else value
+
+    entry = {
+        "learning_rate": f"lin_{params['learning_rate']!r}" if params["lr_schedule"] == "linear" else params["learning_rate"],
+        "n_steps": 2 ** params["n_steps_pow"],
+        "batch_size": 2 ** params["batch_size_pow"],
+        "n_epochs": params["n_epochs"],
+        "gamma": 1 - params["one_minus_gamma"],
+        "gae_lambda": 1 - params["one_minus_gae_lambda"],
+        "clip_range": params["clip_range"],
+        "ent_coef": params["ent_coef"],
+        "max_grad_norm": params["max_grad_norm"],
+        "num_options": params["num_options"],
+        "epsilon": schedule("epsilon", params["epsilon"]),
+        "termination_coef": params["termination_coef"],
+    }
+    activation = next(f"nn.{cls.__name__}" for name, cls in ACTIVATION_FN.items() if name == params["activation_fn"])
+    keywords = [f"{key}={value!r}" for key, value in NET_ARCH[params["net_arch"]].items()]
+    keywords.append(f"activation_fn={activation}")
+    keywords += [f"{key}={params[key]!r}" for key in ("log_std_init", "termination_lr_scale") if key in params]
+    entry["policy_kwargs"] = f"dict({', '.join(keywords)})"
+    cost = {argument: params[key] for key, argument in DELIBERATION_PARAMS.items() if key in params}
+    if cost:
+        entry["callback"] = [{"sb3_options.DeliberationCostCallback": cost}]
+    return entry
+
+
+def write_candidate(summary: dict, env_id: str, out_dir: Path = TUNING) -> Path:
+    """The selected trial of a study as ``{out_dir}/{study}.yml``: the shipped entry with the trial's parameters."""
+    import yaml
+
+    entry = dict(yaml.safe_load((ROOT / "hyperparams" / "option_critic.yml").read_text())[env_id])
+    entry.update(zoo_notation(summary["selected_params"]))
+    study = summary["study"]
+    header = [
+        f"# Candidate for {env_id}: trial {summary['selected_trial']} of the Optuna study {study}",
+        f"# (benchmarks/tuning/studies/{study}.db and .json: {summary['trials']} trials, "
+        + ", ".join(f"{count} {state}" for state, count in summary["states"].items())
+        + "), the trial",
+        "# with the best final evaluation (ties: the best mean of its evaluations). Written by benchmarks/tune.py: the",
+        "# shipped entry of hyperparams/option_critic.yml with the trial's parameters. Run on the env's benchmark budget:",
+        f"#   python benchmarks/zoo_suite.py --suite candidates --env {env_id} --variants {study}",
+    ]
+    path = out_dir / f"{study}.yml"
+    path.write_text("\n".join(header) + "\n" + yaml.safe_dump({env_id: entry}, sort_keys=False, width=1000))
+    return path
 
 
 def export_study(url: str, study_name: str, out_dir: Path) -> dict:
@@ -131,7 +194,12 @@ def main() -> None:
     parser.add_argument("-params", nargs="*", default=[], help="passed to the zoo as -params")
     parser.add_argument("--keep-server", action="store_true", help="leave the server running at the end")
     parser.add_argument("--export-only", action="store_true", help="run no worker: account for cut trials and export")
+    parser.add_argument("--candidate-only", action="store_true", help="write the candidate entry from the summary")
     args = parser.parse_args()
+    if args.candidate_only:
+        summary = json.loads((STUDIES / f"{args.study}.json").read_text())
+        print(f"wrote {write_candidate(summary, args.env)}")
+        return
 
     from zoo_plugin.postgres_server import LocalPostgres
 
@@ -188,6 +256,7 @@ def finish(server, url: str, args: argparse.Namespace, codes: list[int]) -> None
     if orphans:
         print(f"{orphans} trial(s) left RUNNING marked FAIL", flush=True)
     summary = export_study(url, args.study, STUDIES)
+    print(f"candidate entry: {write_candidate(summary, args.env)}", flush=True)
     print(json.dumps({k: summary[k] for k in ("trials", "states", "trials_per_worker", "best_trial", "selected_trial")}))
     print(json.dumps(summary["selected_entry"], indent=2))
     if not args.keep_server:
