@@ -254,6 +254,10 @@ WHERE = ("train", "eval")
 def table1_tuned() -> list[str]:
     """Table 1's protocol with the tuned entries, beside the same PPO and A2C runs as the paper-protocol block."""
     rows = zoo_rows("table1_tuned") + [row for row in zoo_rows("table1") if row["variant"] in ("ppo", "a2c")]
+    candidates = [row for row in zoo_rows("candidates") if row["env"] in PAPER_EPISODES]  # the same protocol
+    labels = dict(TUNED_VARIANTS)
+    labels.update({row["variant"]: f"candidate `benchmarks/tuning/{row['variant']}.yml`" for row in candidates})
+    rows += candidates
     groups = _by(rows, "env", "variant")
     if not any(variant != "ppo" and variant != "a2c" for _, variant in groups):
         return []
@@ -263,7 +267,8 @@ def table1_tuned() -> list[str]:
         "The paper's protocol (its episode budgets) with the default `option_critic.yml`, whose CartPole-v1 entry comes "
         "from the Optuna study in `benchmarks/tuning/studies/` (the entry's comment names the trial) and whose "
         "LunarLander-v3 entry has the intra-option and normalisation keys measured in suite steps: "
-        "`python benchmarks/zoo_suite.py --suite table1_tuned --env ENV`. PPO and A2C: the runs of the block above; "
+        "`python benchmarks/zoo_suite.py --suite table1_tuned --env ENV`; candidate entries (a study's selected trial, "
+        "`benchmarks/tune.py`): `--suite candidates`. PPO and A2C: the runs of the block above; "
         "`ppo_entry`: PPO on the option_critic entry's hyperparameters. "
         "Average training return and final deterministic evaluation (10 episodes a seed, pooled): mean +/- std over "
         "seeds (number of seeds). Options: live options (at least 10% of the steps) and the entropy of the options' "
@@ -278,7 +283,7 @@ def table1_tuned() -> list[str]:
         if not any((env_id, variant) in groups for variant in TUNED_VARIANTS if variant not in ("ppo", "a2c")):
             continue
         lines.append(f"| {env_id} | paper: original / flexible | {paper_original:.1f} / {paper_flexible:.1f} | | | |")
-        for variant, label in TUNED_VARIANTS.items():
+        for variant, label in labels.items():
             group = groups.get((env_id, variant))
             if not group:
                 continue
@@ -297,6 +302,9 @@ def table1_tuned() -> list[str]:
     lines += ["", "Paired on common seeds (mean difference, 95% percentile-bootstrap interval over seeds):", ""]
     pairs = [("original", "flexible"), ("ppo", "flexible"), ("ppo_entry", "flexible"), ("flexible_constant_lr", "flexible")]
     pairs += [("ppo", "one_option"), ("ppo_entry", "one_option"), ("one_option", "flexible")]
+    pairs += [("flexible", "flexible_intra_normalized"), ("ppo", "flexible_intra_normalized")]
+    pairs += [(base, row["variant"]) for row in candidates for base in ("flexible", "ppo", "ppo_entry")]
+    pairs = list(dict.fromkeys(pairs))
     for env_id in PAPER_EPISODES:
         for base, other in pairs:
             line = _paired(env_id, by_seed, base, other)
