@@ -4,7 +4,7 @@ The paper's figures from the committed raw results (no training), written to ben
 - ``figure1_four_rooms.png``: steps to goal per training episode on Four-Rooms, before and after the goal moves
   (suite options: original, flexible and a fixed cost, at two termination learning rates);
 - ``figure3_discrete.png``: training return per episode, CartPole-v1 and LunarLander-v3 (suite table1);
-- ``figure4_mujoco.png``: training return against timesteps, Ant-v5 and HalfCheetah-v5 at 1M steps, every variant
+- ``figure4_mujoco.png``: training return against timesteps, HalfCheetah-v5 and Ant-v5 at 1M steps, every variant
   (suite mujoco);
 - ``figure5_switches.png``: option changes per training episode, LunarLander-v3 and HalfCheetah-v5;
 - ``sensitivity.png``: score and mean option duration against the deliberation cost (suite sensitivity);
@@ -169,7 +169,7 @@ def steps_budget(results: Path, out: Path) -> Path | None:
 
 
 def figure4(results: Path, out: Path) -> Path | None:
-    """The paper's Figure 4 from suite mujoco (Ant-v5, HalfCheetah-v5 at 1M steps), every variant."""
+    """The paper's Figure 4 from suite mujoco (HalfCheetah-v5, Ant-v5 at 1M steps), every variant."""
     from zoo_suite import MUJOCO_STEPS
 
     return curves_on_budget(results, out, "mujoco", MUJOCO_STEPS, "figure4_mujoco.png")

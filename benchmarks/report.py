@@ -139,7 +139,8 @@ def mujoco_suite_table(suite: str) -> list[str]:
     lines = [
         f"## {heading}",
         "",
-        f"{trains}, its VecNormalize statistics resumed with each checkpoint; deterministic evaluation over 10 episodes of "
+        f"{trains}; on VecNormalize entries the statistics are resumed with each checkpoint; deterministic evaluation over "
+        "10 episodes of "
         "the final policy with the statistics frozen. Live options: at least 10% of the steps (training: all steps; "
         "evaluation: the 10 episodes). Weights: whether every weight of the final model is finite, and the largest in "
         "absolute value ('-' where a result file predates the check). Rows written by `mujoco_1m.py` before it was "

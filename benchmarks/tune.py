@@ -27,6 +27,7 @@ before it replaces anything. ``--candidate-only`` writes it from the committed s
 """
 
 import argparse
+import ast
 import json
 import os
 import signal
@@ -83,45 +84,66 @@ def select_trial(study):
 
 def zoo_notation(params: dict) -> dict:
     """
-    A trial's raw parameters (``trial.params``) as the keys of a zoo hyperparameter entry: what
-    ``zoo_plugin.sampler.convert_option_critic_params`` builds from them, written the way the YAML files write it.
+    What ``zoo_plugin.sampler.convert_option_critic_params`` builds from a trial's raw parameters (``trial.params``),
+    written as a zoo hyperparameter file writes it: linear schedules as ``lin_<initial value>``, ``policy_kwargs`` as
+    a ``dict(...)`` string (activations as ``nn.<Class>``); the flexible cost's arguments stay under ``callback``.
     """
-    from zoo_plugin.sampler import ACTIVATION_FN, DELIBERATION_PARAMS, NET_ARCH
+    from rl_zoo3.utils import SimpleLinearSchedule
+    from torch import nn
 
-    def schedule(name: str, value: float) -> float | str:
-        return f"lin_{value!r}" if params.get(f"{name}_schedule") == "linear" else value
+    from zoo_plugin.sampler import convert_option_critic_params
 
-    entry = {
-        "learning_rate": f"lin_{params['learning_rate']!r}" if params["lr_schedule"] == "linear" else params["learning_rate"],
-        "n_steps": 2 ** params["n_steps_pow"],
-        "batch_size": 2 ** params["batch_size_pow"],
-        "n_epochs": params["n_epochs"],
-        "gamma": 1 - params["one_minus_gamma"],
-        "gae_lambda": 1 - params["one_minus_gae_lambda"],
-        "clip_range": params["clip_range"],
-        "ent_coef": params["ent_coef"],
-        "max_grad_norm": params["max_grad_norm"],
-        "num_options": params["num_options"],
-        "epsilon": schedule("epsilon", params["epsilon"]),
-        "termination_coef": params["termination_coef"],
-    }
-    activation = next(f"nn.{cls.__name__}" for name, cls in ACTIVATION_FN.items() if name == params["activation_fn"])
-    keywords = [f"{key}={value!r}" for key, value in NET_ARCH[params["net_arch"]].items()]
-    keywords.append(f"activation_fn={activation}")
-    keywords += [f"{key}={params[key]!r}" for key in ("log_std_init", "termination_lr_scale") if key in params]
-    entry["policy_kwargs"] = f"dict({', '.join(keywords)})"
-    cost = {argument: params[key] for key, argument in DELIBERATION_PARAMS.items() if key in params}
-    if cost:
-        entry["callback"] = [{"sb3_options.DeliberationCostCallback": cost}]
+    def written(value):
+        if isinstance(value, SimpleLinearSchedule):
+            return f"lin_{value.initial_value!r}"
+        if isinstance(value, type) and issubclass(value, nn.Module):
+            return f"nn.{value.__name__}"
+        return value
+
+    entry = {key: written(value) for key, value in convert_option_critic_params(params).items()}
+    if "policy_kwargs" in entry:
+        keywords = ", ".join(
+            f"{key}={written(value) if isinstance(value, type) else repr(value)}"
+            for key, value in entry["policy_kwargs"].items()
+        )
+        entry["policy_kwargs"] = f"dict({keywords})"
     return entry
 
 
+def study_params(command: str | None) -> dict:
+    """The ``-params`` of a study's zoo command (``key:value`` words after ``-params``), which every trial trained with."""
+    words = (command or "").split()
+    if "-params" not in words:
+        return {}
+    values = {}
+    for word in words[words.index("-params") + 1 :]:
+        if word.startswith("-"):
+            break
+        key, value = word.split(":", 1)
+        try:
+            values[key] = ast.literal_eval(value)
+        except (ValueError, SyntaxError):
+            values[key] = value  # a name, as the zoo would read it
+    return values
+
+
 def write_candidate(summary: dict, env_id: str, out_dir: Path = TUNING) -> Path:
-    """The selected trial of a study as ``{out_dir}/{study}.yml``: the shipped entry with the trial's parameters."""
+    """
+    The selected trial of a study as ``{out_dir}/{study}.yml``: today's shipped entry for ``env_id`` with the study's
+    ``-params`` and the trial's parameters (the flexible cost's merged into the entry's ``DeliberationCostCallback``,
+    as the trial's were).
+    """
     import yaml
 
+    from zoo_plugin.registration import with_deliberation_kwargs
+
     entry = dict(yaml.safe_load((ROOT / "hyperparams" / "option_critic.yml").read_text())[env_id])
-    entry.update(zoo_notation(summary["selected_params"]))
+    entry.update(study_params(summary.get("command")))
+    trial = zoo_notation(summary["selected_params"])
+    cost = trial.pop("callback", [{}])[0].get("sb3_options.DeliberationCostCallback")
+    entry.update(trial)
+    if cost is not None:
+        entry["callback"] = with_deliberation_kwargs(entry.get("callback"), lambda: cost)
     study = summary["study"]
     header = [
         f"# Candidate for {env_id}: trial {summary['selected_trial']} of the Optuna study {study}",
@@ -129,7 +151,8 @@ def write_candidate(summary: dict, env_id: str, out_dir: Path = TUNING) -> Path:
         + ", ".join(f"{count} {state}" for state, count in summary["states"].items())
         + "), the trial",
         "# with the best final evaluation (ties: the best mean of its evaluations). Written by benchmarks/tune.py: the",
-        "# shipped entry of hyperparams/option_critic.yml with the trial's parameters. Run on the env's benchmark budget:",
+        "# entry of hyperparams/option_critic.yml when the file was written, with the study's -params and the trial's",
+        "# parameters. Run on the env's benchmark budget:",
         f"#   python benchmarks/zoo_suite.py --suite candidates --env {env_id} --variants {study}",
     ]
     path = out_dir / f"{study}.yml"
@@ -186,7 +209,7 @@ def main() -> None:
     parser.add_argument("--study", required=True, help="Optuna study name")
     parser.add_argument("--trials", type=int, default=100, help="finished trials in the study (--max-total-trials)")
     parser.add_argument("--workers", type=int, default=2, help="worker processes (one per core)")
-    parser.add_argument("-n", "--n-timesteps", type=int, required=True, help="steps of each trial")
+    parser.add_argument("-n", "--n-timesteps", type=int, help="steps of each trial (required to run workers)")
     parser.add_argument("--n-evaluations", type=int, default=3)
     parser.add_argument("--eval-episodes", type=int, default=10)
     parser.add_argument("--port", type=int, default=54329)
@@ -200,6 +223,8 @@ def main() -> None:
         summary = json.loads((STUDIES / f"{args.study}.json").read_text())
         print(f"wrote {write_candidate(summary, args.env)}")
         return
+    if args.n_timesteps is None and not args.export_only:
+        parser.error("-n/--n-timesteps is required to run workers")
 
     from zoo_plugin.postgres_server import LocalPostgres
 
@@ -252,15 +277,16 @@ def main() -> None:
 
 def finish(server, url: str, args: argparse.Namespace, codes: list[int]) -> None:
     """Once no worker runs: account for the trials they left RUNNING, export the study, stop the server."""
-    orphans = fail_orphaned_trials(url, args.study)
-    if orphans:
-        print(f"{orphans} trial(s) left RUNNING marked FAIL", flush=True)
-    summary = export_study(url, args.study, STUDIES)
-    print(f"candidate entry: {write_candidate(summary, args.env)}", flush=True)
-    print(json.dumps({k: summary[k] for k in ("trials", "states", "trials_per_worker", "best_trial", "selected_trial")}))
-    print(json.dumps(summary["selected_entry"], indent=2))
-    if not args.keep_server:
-        server.stop()
+    try:
+        orphans = fail_orphaned_trials(url, args.study)
+        if orphans:
+            print(f"{orphans} trial(s) left RUNNING marked FAIL", flush=True)
+        summary = export_study(url, args.study, STUDIES)
+        print(json.dumps({k: summary[k] for k in ("trials", "states", "trials_per_worker", "best_trial", "selected_trial")}))
+        print(f"candidate entry: {write_candidate(summary, args.env)}", flush=True)
+    finally:
+        if not args.keep_server:
+            server.stop()
     if any(codes):
         sys.exit(f"worker exit codes {codes}")
 

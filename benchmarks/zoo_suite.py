@@ -25,7 +25,7 @@ Suites:
 - ``candidates``: the candidate entries of ``benchmarks/tuning/`` (one hyperparameter file each, its reason in its
   header; an env runs the files that have an entry for it), with the flexible cost (variant = the file's name) and
   without a cost (``{name}_original``), on the budget of the env's other results: the paper's episodes on CartPole-v1
-  and LunarLander-v3 (Table 1's protocol), 1M steps on Ant-v5.
+  and LunarLander-v3 (Table 1's protocol), 1M steps on HalfCheetah-v5 and Ant-v5.
 - ``defaults``: do the defaults learn? ``benchmarks/defaults.yml`` names only the policy and the budget (CartPole-v1
   100k steps, HalfCheetah-v5 200k; Pendulum-v1 100k with the zoo's PPO hyperparameters for both), so the zoo builds
   OptionCritic (``flexible``: with ``DeliberationCostCallback()``) and PPO with their constructor defaults;
@@ -92,7 +92,7 @@ SUITE_ENVS = {
     "sensitivity": SENSITIVITY_ENVS,
     "options": OPTIONS_ENVS,
     "mujoco": tuple(MUJOCO_STEPS),
-    "candidates": ("Ant-v5", "CartPole-v1", "LunarLander-v3"),
+    "candidates": (*MUJOCO_STEPS, *PAPER_EPISODES),
     "defaults": DEFAULTS_ENVS,
 }
 # Figure 1 on Four-Rooms (suite options): the fixed cost it compares with and the slower termination learning rate
@@ -332,7 +332,8 @@ def code_version() -> dict:
         done = subprocess.run(["git", "-C", str(ROOT), *args], capture_output=True, text=True, check=False)
         return done.stdout.strip() if done.returncode == 0 else ""
 
-    modified = git("status", "--porcelain", "--", "sb3_options", "zoo_plugin", "hyperparams", "benchmarks/defaults.yml")
+    watched = ("sb3_options", "zoo_plugin", "hyperparams", "benchmarks/defaults.yml", "benchmarks/tuning")
+    modified = git("status", "--porcelain", "--", *watched)
     return {"commit": git("rev-parse", "HEAD") or None, "modified": bool(modified)}
 
 

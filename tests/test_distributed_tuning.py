@@ -157,12 +157,13 @@ def test_tune_selects_exports_and_accounts_for_cut_trials(tmp_path, monkeypatch)
 
 def test_candidate_entry_is_what_the_trial_trained(tmp_path):
     """The selected trial written as a zoo entry gives, once the zoo has read it, the trial's constructor arguments."""
+    import argparse
     import importlib.util
 
     import yaml
-    from rl_zoo3.utils import linear_schedule
-    from torch import nn
+    from rl_zoo3.exp_manager import ExperimentManager
 
+    from sb3_options import DeliberationCostCallback
     from zoo_plugin.sampler import convert_option_critic_params
 
     spec = importlib.util.spec_from_file_location("tune", Path(__file__).parents[1] / "benchmarks" / "tune.py")
@@ -172,19 +173,27 @@ def test_candidate_entry_is_what_the_trial_trained(tmp_path):
         "kappa_rule": "literal", "flexible_scale": 0.13, "batch_size_pow": 6, "n_steps_pow": 11, "one_minus_gamma": 0.004,
         "one_minus_gae_lambda": 0.016, "learning_rate": 0.0017, "lr_schedule": "linear", "ent_coef": 0.0012,
         "clip_range": 0.2, "n_epochs": 20, "max_grad_norm": 1.3, "net_arch": "shared_small", "activation_fn": "tanh",
-        "num_options": 8, "epsilon": 0.06, "epsilon_schedule": "constant", "termination_coef": 1.5,
+        "num_options": 8, "epsilon": 0.06, "epsilon_schedule": "linear", "termination_coef": 1.5,
         "termination_lr_scale": 0.62,
     }  # fmt: skip
+    command = "python -m rl_zoo3.train --algo option_critic -optimize -n 1000 -params n_envs:4 -f logs"
     summary = {"study": "s", "selected_trial": 3, "trials": 5, "states": {"COMPLETE": 5}, "selected_params": params}
-    path = tune.write_candidate(summary, "LunarLander-v3", tmp_path)
+    path = tune.write_candidate({**summary, "command": command}, "LunarLander-v3", tmp_path)
     assert path == tmp_path / "s.yml" and "trial 3 of the Optuna study s" in path.read_text()
     entry = yaml.safe_load(path.read_text())["LunarLander-v3"]
-    shipped = yaml.safe_load((Path(__file__).parents[1] / "hyperparams" / "option_critic.yml").read_text())["LunarLander-v3"]
-    assert entry["intra_option_policies"] is shipped["intra_option_policies"] is True  # the rest of the entry stays
+    assert entry["n_envs"] == 4 and entry["intra_option_policies"] is True  # the study's -params; the rest of the entry
+
+    exp = ExperimentManager(argparse.Namespace(), "option_critic", "LunarLander-v3", str(tmp_path / "logs"), config=str(path))
+    hyperparams, _ = exp.read_hyperparameters()
+    hyperparams, _, callbacks, _ = exp._preprocess_hyperparams(hyperparams)
     expected = convert_option_critic_params(params)
-    assert entry["learning_rate"] == "lin_0.0017" and linear_schedule(0.0017)(0.5) == expected["learning_rate"](0.5)
-    assert entry["epsilon"] == expected["epsilon"] == 0.06
-    assert eval(entry["policy_kwargs"], {"nn": nn}) == expected["policy_kwargs"]
-    assert entry["callback"] == expected["callback"]
-    for key in ("n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range", "ent_coef", "num_options"):
-        assert entry[key] == expected[key], key
+    [cost] = [callback for callback in callbacks if isinstance(callback, DeliberationCostCallback)]
+    assert (cost.cost_kwargs["kappa_rule"], cost.cost_kwargs["scale"]) == ("literal", 0.13)
+    for key, value in expected.items():
+        if key == "callback":
+            continue
+        if callable(value) or callable(hyperparams[key]):  # schedules (the zoo makes clip_range one)
+            schedule = value if callable(value) else lambda _, value=value: value
+            assert [hyperparams[key](p) for p in (1.0, 0.5, 0.0)] == [schedule(p) for p in (1.0, 0.5, 0.0)], key
+        else:
+            assert hyperparams[key] == value, key

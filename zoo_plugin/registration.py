@@ -17,6 +17,7 @@ Every patch is idempotent and leaves the other algorithms alone.
 import functools
 import importlib
 import inspect
+from collections.abc import Callable
 from types import ModuleType
 from typing import Any
 
@@ -63,15 +64,24 @@ def tuned_callbacks(callbacks: Any, trial: Any) -> Any:
     """
     from zoo_plugin.sampler import sample_deliberation_params
 
+    return with_deliberation_kwargs(callbacks, lambda: sample_deliberation_params(trial))
+
+
+def with_deliberation_kwargs(callbacks: Any, deliberation_kwargs: Callable[[], dict]) -> Any:
+    """
+    ``callbacks`` (an entry's ``callback:`` value) with ``deliberation_kwargs()`` set on every
+    ``DeliberationCostCallback`` in it, over the arguments it had; ``callbacks`` itself when there is none (and
+    ``deliberation_kwargs`` is not called).
+    """
     items = callbacks if isinstance(callbacks, list) else [callbacks]
-    tuned, found = [], False
+    tuned, kwargs = [], None
     for item in items:
         name = item if isinstance(item, str) else next(iter(item)) if isinstance(item, dict) and len(item) == 1 else None
         if name is not None and name.rsplit(".", 1)[-1] == "DeliberationCostCallback":
-            kwargs = dict(item[name] or {}) if isinstance(item, dict) else {}
-            item, found = {name: {**kwargs, **sample_deliberation_params(trial)}}, True
+            kwargs = deliberation_kwargs() if kwargs is None else kwargs
+            item = {name: {**dict((item[name] or {}) if isinstance(item, dict) else {}), **kwargs}}
         tuned.append(item)
-    return tuned if found else callbacks
+    return tuned if kwargs is not None else callbacks
 
 
 def shipped_name(config: str) -> bool:

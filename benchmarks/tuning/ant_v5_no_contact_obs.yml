@@ -5,7 +5,7 @@
 # observation (Ant-v5 adds 78 cfrc_ext values by default; v4 left them out), so 27 inputs instead of 105.
 # It was the shipped Ant-v5 entry until ant_v5_shared_trunk.yml beat it; seeds 1-2 of the flexible cost and seeds 0-2
 # of the original option-critic (variant ant_v5_no_contact_obs_original) were run then, on the shipped entry (their
-# "written_by" and "entry" fields say so), and moved here when the entry changed.
+# "trained_conf" field says hyperparams/option_critic.yml), and moved here when the entry changed.
 Ant-v5:
   normalize: true
   env_kwargs:
