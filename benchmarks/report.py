@@ -238,9 +238,10 @@ def _paired(env_id: str, by_seed: dict, base: str, other: str) -> str | None:
 
 
 TUNED_VARIANTS = {  # table1_tuned's variants, and the rows taken from table1, in the order shown
-    "flexible": "tuned entry, flexible cost (as shipped)",
+    "flexible": "tuned entry, flexible cost (the entry when the run was made; CartPole: before its three keys)",
     "flexible_constant_lr": "tuned entry, learning rate constant (the trial as selected)",
-    "flexible_intra_normalized": "tuned entry + intra-option policies and values, normalised termination advantage",
+    "flexible_intra_normalized": "tuned entry + intra-option policies and values, normalised termination advantage "
+    "(CartPole's shipped entry since these runs)",
     "original": "tuned entry, no deliberation cost",
     "one_option": "tuned entry, num_options=1",
     "ppo_entry": "PPO, the tuned entry's hyperparameters",
@@ -266,8 +267,8 @@ def table1_tuned() -> list[str]:
         "## Table 1 with the tuned entries: average training return",
         "",
         "The paper's protocol (its episode budgets) with the default `option_critic.yml`, whose CartPole-v1 entry comes "
-        "from the Optuna study in `benchmarks/tuning/studies/` (the entry's comment names the trial) and whose "
-        "LunarLander-v3 entry has the intra-option and normalisation keys measured in suite steps: "
+        "from the Optuna study in `benchmarks/tuning/studies/` (the entry's comment names the trial); its CartPole-v1 "
+        "and LunarLander-v3 entries have the intra-option and normalisation keys measured in suite steps: "
         "`python benchmarks/zoo_suite.py --suite table1_tuned --env ENV`; candidate entries (a study's selected trial, "
         "`benchmarks/tune.py`): `--suite candidates`. PPO and A2C: the runs of the block above; "
         "`ppo_entry`: PPO on the option_critic entry's hyperparameters. "

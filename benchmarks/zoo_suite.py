@@ -170,7 +170,7 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
             "ppo_entry": dict(algo="ppo", flexible=None, params={}, conf=PPO_ENTRY),
             # the entry with its learning rate held constant at its initial value (CartPole: the study's trial as is)
             "flexible_constant_lr": dict(algo="option_critic", flexible=ENTRY, params={}, lr_schedule="constant"),
-            # CartPole: the keys that kept its two options alive at 150k steps (suite steps); LunarLander's entry has them
+            # the keys that keep the options alive (suite steps): both entries have them now; CartPole's rows before that
             **candidates("flexible_intra_normalized"),
         }
     if suite == "steps":

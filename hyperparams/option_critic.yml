@@ -11,8 +11,8 @@
 #
 # From the paper: the budgets, and the learning rates of LunarLander and HalfCheetah. The paper counts
 # episodes; n_timesteps is its episode budget times the maximum episode length (CartPole 1700 x 500, LunarLander
-# 2000 x 1000, HalfCheetah 1000 x 1000), an upper bound on its protocol. CartPole-v1 and Ant-v5 are tuned and
-# LunarLander-v3 has three keys of its own (below); the
+# 2000 x 1000, HalfCheetah 1000 x 1000), an upper bound on its protocol. CartPole-v1 and Ant-v5 are tuned, and
+# CartPole-v1 and LunarLander-v3 have three keys that keep their options live (below); the
 # paper's entries, and all of the paper's protocol, are in option_critic_paper.yml (-conf option_critic_paper.yml).
 # Everything else is not given by the paper and is ours: PPO-style (PPOC) updates, as in the zoo's PPO files.
 
@@ -25,6 +25,11 @@
 # to 0 (lin_), as the zoo's PPO entry does. With the trial's constant rate, the paper's protocol (1700 episodes, seeds
 # 0 and 1) collapsed after ~700 episodes: average training return 355.4 / 440.5, final evaluation 9.4 / 500; decayed,
 # 459.1 / 467.6 and 500 / 500 (benchmarks/zoo_suite.py --suite table1_tuned, variants flexible_constant_lr, flexible).
+# The last three keys are LunarLander's (below): with them both options stay live (43-57% of the training steps each,
+# on every seed) and the paper's protocol gives 462.1 +/- 6.8 over seeds 0-9, every final evaluation 500, against
+# 454.4 +/- 18.0 without them (their one option took 99.9-100% of the steps; +7.7 [-2.4, +21.0], higher on 7 of 10) and
+# 456.3 for PPO's zoo entry (+5.8 [-1.1, +12.9]; suite table1_tuned, variant flexible_intra_normalized). The suite's
+# `flexible` CartPole rows were run before they were added (each result file records its entry).
 CartPole-v1:
   n_envs: 8
   n_timesteps: !!float 8.5e5
@@ -43,6 +48,9 @@ CartPole-v1:
   termination_coef: 0.8860688272117774
   deliberation_cost: 0.0
   policy_kwargs: "dict(net_arch=dict(pi=[64, 64], vf=[64, 64]), activation_fn=nn.ReLU, termination_lr_scale=2.775131720959949)"
+  intra_option_policies: true
+  intra_option_values: true
+  normalize_termination_advantage: true
   callback:
     - sb3_options.DeliberationCostCallback:
         kappa_rule: duration
