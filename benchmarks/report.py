@@ -320,6 +320,7 @@ STEPS_VARIANTS = {  # suite steps: column label of each variant, in the order sh
     "flexible_intra": "option_critic, intra_option_policies and intra_option_values",
     "flexible_normalized": "option_critic, normalize_termination_advantage",
     "flexible_intra_normalized": "option_critic, intra policies, intra values, normalize_termination_advantage",
+    "flexible_intra_normalized_own": "option_critic, the same with intra_option_clip='own'",
     "one_option": "option_critic, num_options=1",
     "ppo_entry": "PPO, option_critic's hyperparameters",
     "ppo": "PPO (zoo entry)",

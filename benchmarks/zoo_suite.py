@@ -130,6 +130,9 @@ def candidates(*names: str) -> dict[str, dict]:
         "flexible_normalized": {"normalize_termination_advantage": True},
         # all three: what lets LunarLander's 4 options learn as fast as one (its entry since then; suite steps)
         "flexible_intra_normalized": {**intra, "normalize_termination_advantage": True},
+        # and PPO's clip on each option's own ratio (OptionCritic(intra_option_clip="own")): with Gaussian policies the
+        # other options' ratios to the option in force are far outside the clip range
+        "flexible_intra_normalized_own": {**intra, "normalize_termination_advantage": True, "intra_option_clip": "own"},
     }
     return {name: dict(algo="option_critic", flexible=ENTRY, params=dict(params[name])) for name in names}
 
@@ -179,7 +182,13 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
             "ppo": dict(algo="ppo", flexible=None, params={}),
             "one_option": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1}),
             "ppo_entry": dict(algo="ppo", flexible=None, params={}, conf=PPO_ENTRY),
-            **candidates("flexible_intra_policies", "flexible_intra", "flexible_normalized", "flexible_intra_normalized"),
+            **candidates(
+                "flexible_intra_policies",
+                "flexible_intra",
+                "flexible_normalized",
+                "flexible_intra_normalized",
+                "flexible_intra_normalized_own",
+            ),
         }
     if suite == "defaults":
         return {
@@ -193,7 +202,7 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
             "flexible": dict(algo="option_critic", flexible=ENTRY, params={}),
             "one_option": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1}),
             "ppo_entry": dict(algo="ppo", flexible=None, params={}, conf=PPO_ENTRY),
-            **candidates("flexible_intra_normalized"),
+            **candidates("flexible_intra_normalized", "flexible_intra_normalized_own"),
         }
     if suite == "candidates":  # each candidate file's entry with its flexible cost, and without a cost (_original)
         import yaml

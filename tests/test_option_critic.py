@@ -405,10 +405,69 @@ def test_intra_option_policies_with_one_option_is_the_option_critic_loss():
         assert th.allclose(a, b, atol=1e-6)
 
 
+def test_intra_option_clip_own_bounds_each_options_step_by_its_own_ratio():
+    """intra_option_clip="own": every option's term is PPO's clip on its own ratio, weighted by its old agreement."""
+    log_probs = th.log(th.tensor([[0.5, 0.9], [0.5, 0.9], [0.5, 0.01]])).requires_grad_(True)
+    old_log_prob = th.log(th.tensor([0.5, 0.5, 0.5]))  # option 0 took the action, with probability 0.5
+    options = th.zeros(3, dtype=th.long)
+    advantages = th.tensor([1.0, -1.0, -1.0])
+    # option 1 before the update: 0.9, 0.6 and 0.02 for that action (its own ratios 1, 1.5 and 0.5)
+    old_option = th.log(th.tensor([[0.3, 0.9], [0.3, 0.6], [0.3, 0.02]]))  # column 0 is replaced by old_log_prob
+    loss = OptionCritic._intra_option_policy_loss(log_probs, old_log_prob, options, advantages, 0.2, old_option)
+    loss.backward()
+    grad = log_probs.grad
+    rho = th.tensor([[1.0, 1.0], [1.0, 1.0], [1.0, 0.04]])  # min(1, pi_{w,old} / pi_{w_t,old})
+    # the option in force: PPO's term (ratio 1, inside the clip)
+    assert th.allclose(grad[:, 0], -advantages / rho.sum(1) / 3)
+    # option 1: at its own ratio 1 it learns from the positive advantage; at 1.5 with A < 0 it is pushed down by its
+    # ratio (as PPO would); at 0.5 with A < 0 the clip stops it (PPO's trust region, around its own policy)
+    assert th.isclose(grad[0, 1], th.tensor(-1.0 / 2 / 3)) and th.isclose(grad[1, 1], th.tensor(1.5 / 2 / 3))
+    assert grad[2, 1] == 0
+    # the behaviour clip on the same rows: option 1's ratio to the option in force is 1.8, outside the clip range
+    # before any update, so that option 1 cannot learn from the positive advantage at all
+    log_probs.grad = None
+    OptionCritic._intra_option_policy_loss(log_probs, old_log_prob, options, advantages, 0.2).backward()
+    assert log_probs.grad[0, 1] == 0 and th.isclose(log_probs.grad[1, 1], th.tensor(1.8 / 2 / 3))
+    # one option: every weight is 1 and the ratio is PPO's, with or without the other options' old probabilities
+    one = th.log(th.tensor([[0.6], [0.4]]))
+    old = th.log(th.tensor([0.5, 0.5]))
+    both = [
+        OptionCritic._intra_option_policy_loss(one, old, th.zeros(2, dtype=th.long), th.tensor([1.0, -2.0]), 0.2, other)
+        for other in (None, th.log(th.tensor([[0.1], [0.9]])))
+    ]
+    assert th.allclose(both[0], both[1])
+
+
+@pytest.mark.parametrize("policy, env", [("MlpPolicy", "Pendulum-v1"), ("MlpPolicy", "CartPole-v1")])
+def test_intra_option_clip_own_stores_every_options_probability_before_the_update(policy: str, env: str):
+    model = OptionCritic(policy, env, n_steps=32, batch_size=16, n_epochs=2, num_options=3, seed=0,
+                         intra_option_policies=True, intra_option_clip="own")  # fmt: skip
+    model.learn(32)
+    batch = next(model.rollout_buffer.get(None))
+    assert batch.old_option_log_probs.shape == (32, 3)
+    # the option in force had, before the update, the probability it had when it acted
+    in_force = batch.old_option_log_probs.gather(1, batch.options.long().view(-1, 1)).squeeze(1)
+    assert th.allclose(in_force, batch.old_log_prob, atol=1e-4)
+    # and after the update the policy has moved away from what was stored
+    heads = model.policy.forward_heads(batch.observations)
+    assert not th.allclose(model._every_option_log_prob(heads, batch.actions), batch.old_option_log_probs)
+
+
+def test_intra_option_clip_is_checked():
+    with pytest.raises(ValueError, match=r"intra_option_clip must be one of \('behaviour', 'own'\), got 'mine'"):
+        OptionCritic("MlpPolicy", "CartPole-v1", intra_option_policies=True, intra_option_clip="mine")
+    with pytest.raises(ValueError, match="intra_option_clip='own' needs intra_option_policies=True"):
+        OptionCritic("MlpPolicy", "CartPole-v1", intra_option_clip="own")
+
+
 @pytest.mark.parametrize(
     "option_keys",
-    [{}, dict(intra_option_policies=True, intra_option_values=True, normalize_termination_advantage=True)],
-    ids=["option-critic", "lunarlander-keys"],
+    [
+        {},
+        dict(intra_option_policies=True, intra_option_values=True, normalize_termination_advantage=True),
+        dict(intra_option_policies=True, intra_option_clip="own"),
+    ],
+    ids=["option-critic", "lunarlander-keys", "own-clip"],
 )
 def test_one_option_update_is_ppos_update(option_keys: dict):
     """num_options=1 with a deliberation cost: the same weights and samples give PPO's update (issue #15)."""

@@ -64,8 +64,9 @@ def test_discrete_observations():
     model.learn(64)
 
 
-def test_dict_observations():
-    model = OptionCritic("MultiInputPolicy", SimpleMultiObsEnv(random_start=False), seed=0, **SMALL)
+@pytest.mark.parametrize("keys", [{}, dict(intra_option_policies=True, intra_option_clip="own")], ids=["plain", "own-clip"])
+def test_dict_observations(keys: dict):
+    model = OptionCritic("MultiInputPolicy", SimpleMultiObsEnv(random_start=False), seed=0, **SMALL, **keys)
     model.learn(64)
     obs = model.get_env().reset()
     actions, options = model.predict(obs, deterministic=True)

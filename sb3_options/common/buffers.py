@@ -43,10 +43,14 @@ class _OptionFields:
     etas: np.ndarray
     termination_etas: np.ndarray
     termination_masks: np.ndarray
+    #: ``log pi_w(a_t | s_t)`` of every option before the update, shape (n_steps, n_envs, num_options), when the
+    #: algorithm needs it (``OptionCritic(intra_option_clip="own")`` sets it before sampling); ``None`` otherwise
+    old_option_log_probs: np.ndarray | None
 
     def reset(self) -> None:
         for name, dtype in _OPTION_FIELDS.items():
             setattr(self, name, np.zeros((self.buffer_size, self.n_envs), dtype=dtype))
+        self.old_option_log_probs = None
         super().reset()  # type: ignore[misc]
 
     def add(
@@ -97,6 +101,8 @@ class _OptionFields:
             self.termination_masks = 1.0 - self.episode_starts
             for name in (*_OPTION_FIELDS, "termination_masks"):
                 setattr(self, name, self.swap_and_flatten(getattr(self, name)))  # type: ignore[attr-defined]
+            if self.old_option_log_probs is not None:
+                self.old_option_log_probs = self.swap_and_flatten(self.old_option_log_probs)  # type: ignore[attr-defined]
         yield from super().get(batch_size)  # type: ignore[misc]
 
     def _get_samples(self, batch_inds: np.ndarray, env: VecNormalize | None = None):  # type: ignore[no-untyped-def]
@@ -108,6 +114,7 @@ class _OptionFields:
             to_torch(self.previous_options[batch_inds].flatten()),
             to_torch(self.termination_etas[batch_inds].flatten()),
             to_torch(self.termination_masks[batch_inds].flatten()),
+            None if self.old_option_log_probs is None else to_torch(self.old_option_log_probs[batch_inds]),
         )
 
 

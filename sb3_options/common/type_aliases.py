@@ -64,6 +64,8 @@ class OptionRolloutBufferSamples(NamedTuple):
     previous_options: th.Tensor
     termination_etas: th.Tensor
     termination_masks: th.Tensor
+    #: ``log pi_w(a_t | s_t)`` of every option before the update (``OptionCritic(intra_option_clip="own")``)
+    old_option_log_probs: th.Tensor | None = None
 
 
 class DictOptionRolloutBufferSamples(NamedTuple):
@@ -77,3 +79,5 @@ class DictOptionRolloutBufferSamples(NamedTuple):
     previous_options: th.Tensor
     termination_etas: th.Tensor
     termination_masks: th.Tensor
+    #: ``log pi_w(a_t | s_t)`` of every option before the update (``OptionCritic(intra_option_clip="own")``)
+    old_option_log_probs: th.Tensor | None = None

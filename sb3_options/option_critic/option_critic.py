@@ -34,6 +34,8 @@ from sb3_options.option_critic.policies import (
 SelfOptionCritic = TypeVar("SelfOptionCritic", bound="OptionCritic")
 
 SUPPORTED_OBSERVATION_SPACES = (spaces.Box, spaces.Discrete, spaces.MultiDiscrete, spaces.MultiBinary, spaces.Dict)
+#: ``intra_option_clip``: the ratio PPO's clip bounds for the options that did not take the action
+INTRA_OPTION_CLIPS = ("behaviour", "own")
 
 
 def _check_int(name: str, value: Any, low: int) -> int:
@@ -111,6 +113,14 @@ class OptionCritic(OnPolicyAlgorithm):
         (one option: PPO's loss exactly). Approximate (the advantage is that of the option in force): it spends every
         transition on every option whose policy would have taken the action, so that several options do not each learn
         from a fraction of the data. ``False``: only the option in force updates its policy (option-critic)
+    :param intra_option_clip: With ``intra_option_policies``, which ratio PPO's clip bounds for an option ``w`` that did
+        not take the action. ``"behaviour"``: ``pi_w / pi_{w_t, old}`` as above, which for another option is far from 1
+        (with Gaussian policies by orders of magnitude), so that the clip does not bound that option's step (a negative
+        advantage pushes it with the whole ratio) and stops it on the positive side. ``"own"``: each option's ratio to
+        its own policy before the update, ``pi_w / pi_{w, old}``, clipped as PPO clips it, weighted by the constant
+        ``rho_w = min(1, pi_{w, old} / pi_{w_t, old})`` and normalised by the sum of those weights; the option in force
+        gets PPO's term exactly. The old probabilities of every option are computed once per update, before it
+        changes the policy (one more forward pass over the rollout)
     :param normalize_termination_advantage: Divide the termination loss by the standard deviation of the mini-batch's
         advantages (the scale ``normalize_advantage`` divides the policy's advantages by). The margin
         ``Q - V + eta`` is in return units while the policy loss is normalised; on LunarLander its gradient on the
@@ -159,6 +169,7 @@ class OptionCritic(OnPolicyAlgorithm):
         target_kl: float | None = None,
         intra_option_values: bool = False,
         intra_option_policies: bool = False,
+        intra_option_clip: str = "behaviour",
         normalize_termination_advantage: bool = False,
         rollout_buffer_class: type[RolloutBuffer] | None = None,
         rollout_buffer_kwargs: dict[str, Any] | None = None,
@@ -242,6 +253,11 @@ class OptionCritic(OnPolicyAlgorithm):
                 raise ValueError(f"{name} must be True or False, got {flag!r}")
         self.intra_option_values = bool(intra_option_values)
         self.intra_option_policies = bool(intra_option_policies)
+        if intra_option_clip not in INTRA_OPTION_CLIPS:
+            raise ValueError(f"intra_option_clip must be one of {INTRA_OPTION_CLIPS}, got {intra_option_clip!r}")
+        if intra_option_clip != "behaviour" and not self.intra_option_policies:
+            raise ValueError(f"intra_option_clip={intra_option_clip!r} needs intra_option_policies=True")
+        self.intra_option_clip = intra_option_clip
         self.normalize_termination_advantage = bool(normalize_termination_advantage)
         #: Flexible deliberation-cost state (kappa, eta per env), kept here by DeliberationCostCallback so that it is
         #: saved with the model and a resumed run continues where it stopped.
@@ -493,6 +509,9 @@ class OptionCritic(OnPolicyAlgorithm):
         with the option terms (the termination loss, and the values and policies of the other options with
         ``intra_option_values`` and ``intra_option_policies``).
         """
+        if self.intra_option_policies and self.intra_option_clip == "own":
+            # every option's probability of the actions taken, before this update changes the policy
+            self.rollout_buffer.old_option_log_probs = self._rollout_option_log_probs()
         # Switch to train mode (this affects batch norm / dropout)
         self.policy.set_training_mode(True)
         # Update optimizer learning rate
@@ -528,8 +547,9 @@ class OptionCritic(OnPolicyAlgorithm):
                 if self.intra_option_policies:
                     every_log_prob = self._every_option_log_prob(heads, rollout_data.actions)
                     policy_loss = self._intra_option_policy_loss(
-                        every_log_prob, rollout_data.old_log_prob, options, advantages, clip_range
-                    )
+                        every_log_prob, rollout_data.old_log_prob, options, advantages, clip_range,
+                        rollout_data.old_option_log_probs,
+                    )  # fmt: skip
                 elif clip_range is None:  # A2OC: the plain policy gradient
                     policy_loss = -(advantages * ratio).mean()
                 else:
@@ -662,27 +682,73 @@ class OptionCritic(OnPolicyAlgorithm):
 
     @staticmethod
     def _intra_option_policy_loss(
-        log_probs: th.Tensor, old_log_prob: th.Tensor, options: th.Tensor, advantages: th.Tensor, clip_range: float | None
+        log_probs: th.Tensor,
+        old_log_prob: th.Tensor,
+        options: th.Tensor,
+        advantages: th.Tensor,
+        clip_range: float | None,
+        old_option_log_probs: th.Tensor | None = None,
     ) -> th.Tensor:
         """
         PPO's surrogate for every option on each transition, normalised by the options' agreement weights (see
-        ``intra_option_policies``): ``-sum_w min(r_w A, clip(r_w) A) / sum_w rho_w`` with
-        ``r_w = pi_w(a | s) / pi_{w_t, old}(a | s)`` and ``rho_w = min(1, pi_w(a | s) / pi_{w_t}(a | s))`` (constant).
+        ``intra_option_policies`` and ``intra_option_clip``).
+
+        Without ``old_option_log_probs`` (``intra_option_clip="behaviour"``): ``-sum_w min(r_w A, clip(r_w) A) /
+        sum_w rho_w`` with ``r_w = pi_w(a | s) / pi_{w_t, old}(a | s)`` and ``rho_w = min(1, pi_w(a | s) / pi_{w_t}(a | s))``
+        (constant). With them (``"own"``): ``-sum_w rho_w min(q_w A, clip(q_w) A) / sum_w rho_w`` with
+        ``q_w = pi_w(a | s) / pi_{w, old}(a | s)`` and ``rho_w = min(1, pi_{w, old}(a | s) / pi_{w_t, old}(a | s))``.
 
         :param log_probs: ``log pi_w(a_t | s_t)`` of every option, shape (batch, num_options)
         :param old_log_prob: ``log pi_{w_t}(a_t | s_t)`` when the action was taken, shape (batch,)
         :param options: The option in force at each row
         :param advantages: The (normalised) advantages
         :param clip_range: PPO's clip range (None: the plain policy gradient, A2OC)
+        :param old_option_log_probs: ``log pi_{w, old}(a_t | s_t)`` of every option before the update, shape
+            (batch, num_options); the option in force takes ``old_log_prob``, so that its term is PPO's exactly
         """
-        ratios = th.exp(log_probs - old_log_prob.unsqueeze(1))
+        in_force = options.view(-1, 1)
+        if old_option_log_probs is None:
+            ratios = th.exp(log_probs - old_log_prob.unsqueeze(1))
+            with th.no_grad():
+                weights = th.exp(log_probs - log_probs.gather(1, in_force)).clamp(max=1.0)
+        else:
+            old = old_option_log_probs.scatter(1, in_force, old_log_prob.view(-1, 1))
+            ratios = th.exp(log_probs - old)
+            weights = th.exp(old - old_log_prob.unsqueeze(1)).clamp(max=1.0)
         advantages = advantages.unsqueeze(1)
         surrogate = advantages * ratios
         if clip_range is not None:
             surrogate = th.min(surrogate, advantages * th.clamp(ratios, 1 - clip_range, 1 + clip_range))
+        if old_option_log_probs is not None:
+            surrogate = weights * surrogate
+        return -(surrogate.sum(dim=1) / weights.sum(dim=1)).mean()
+
+    def _rollout_option_log_probs(self) -> np.ndarray:
+        """
+        ``log pi_w(a_t | s_t)`` of every option for every step of the collected rollout, under the current policy,
+        shape (n_steps, n_envs, num_options): the rollout buffer's layout, before it is flattened for sampling.
+        """
+        buffer = self.rollout_buffer
+        rows = buffer.buffer_size * buffer.n_envs
+        if isinstance(buffer.observations, dict):
+            observations: Any = {key: value.reshape(rows, *value.shape[2:]) for key, value in buffer.observations.items()}
+        else:
+            observations = buffer.observations.reshape(rows, *buffer.observations.shape[2:])
+        actions = buffer.actions.reshape(rows, *buffer.actions.shape[2:])
+        chunk = max(self.batch_size, 1)
+        log_probs = []
+        self.policy.set_training_mode(False)
         with th.no_grad():
-            agreement = th.exp(log_probs - log_probs.gather(1, options.view(-1, 1))).clamp(max=1.0)
-        return -(surrogate.sum(dim=1) / agreement.sum(dim=1)).mean()
+            for start in range(0, rows, chunk):
+                part = slice(start, start + chunk)
+                obs = (
+                    {key: value[part] for key, value in observations.items()}
+                    if isinstance(observations, dict)
+                    else observations[part]
+                )
+                heads = self.policy.forward_heads(obs_as_tensor(obs, self.device))
+                log_probs.append(self._every_option_log_prob(heads, th.as_tensor(actions[part], device=self.device)))
+        return th.cat(log_probs).cpu().numpy().reshape(buffer.buffer_size, buffer.n_envs, self.num_options)
 
     def _other_options_value_loss(
         self,
