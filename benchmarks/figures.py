@@ -45,6 +45,7 @@ COLORS = {
     "flexible_intra": "tab:brown",
     "flexible_normalized": "tab:pink",
     "flexible_intra_normalized": "black",
+    "flexible_intra_normalized_own": "darkgoldenrod",
 }
 
 

@@ -377,6 +377,7 @@ def steps_table() -> list[str]:
         pairs += [("flexible_intra_policies", "flexible_intra"), ("one_option", "flexible_intra")]
         pairs += [("flexible", "flexible_normalized"), ("flexible_intra", "flexible_intra_normalized")]
         pairs += [("one_option", "flexible_intra_normalized"), ("ppo", "flexible_intra_normalized")]
+        pairs += [("flexible_intra_normalized", "flexible_intra_normalized_own")]
         for base, other in pairs:
             line = _paired(env_id, by_seed, base, other)
             lines += [line] if line else []

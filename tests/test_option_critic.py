@@ -1,12 +1,15 @@
 """Behaviour of the option-critic updates on tiny hand-made problems."""
 
+import copy
+
 import numpy as np
 import pytest
 import torch as th
 from gymnasium import spaces
 from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
-from stable_baselines3.common.envs import IdentityEnv
+from stable_baselines3.common.envs import IdentityEnv, SimpleMultiObsEnv
 from stable_baselines3.common.logger import configure
 
 from sb3_options import DeliberationCostCallback, OptionCritic
@@ -438,26 +441,71 @@ def test_intra_option_clip_own_bounds_each_options_step_by_its_own_ratio():
     assert th.allclose(both[0], both[1])
 
 
-@pytest.mark.parametrize("policy, env", [("MlpPolicy", "Pendulum-v1"), ("MlpPolicy", "CartPole-v1")])
-def test_intra_option_clip_own_stores_every_options_probability_before_the_update(policy: str, env: str):
-    model = OptionCritic(policy, env, n_steps=32, batch_size=16, n_epochs=2, num_options=3, seed=0,
+class _PolicyBeforeUpdate(BaseCallback):
+    """The policy's weights at the end of each rollout, i.e. before ``train`` changes them."""
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:
+        self.state = copy.deepcopy(self.model.policy.state_dict())
+
+
+@pytest.mark.parametrize(
+    "policy, env, batch_size",
+    [
+        ("MlpPolicy", "Pendulum-v1", 16),
+        ("MlpPolicy", "CartPole-v1", 16),
+        ("MlpPolicy", "CartPole-v1", None),  # A2OC: the whole rollout at once
+        ("MultiInputPolicy", SimpleMultiObsEnv, 16),
+    ],
+    ids=["box", "discrete", "a2oc", "dict"],
+)
+def test_intra_option_clip_own_stores_every_options_probability_before_the_update(policy, env, batch_size):
+    venv = make_vec_env(env, n_envs=3, seed=0, env_kwargs=dict(random_start=False) if env is SimpleMultiObsEnv else None)
+    model = OptionCritic(policy, venv, n_steps=16, batch_size=batch_size, n_epochs=2, num_options=3, seed=0,
                          intra_option_policies=True, intra_option_clip="own")  # fmt: skip
-    model.learn(32)
+    before = _PolicyBeforeUpdate()
+    model.learn(48, callback=before)
     batch = next(model.rollout_buffer.get(None))
-    assert batch.old_option_log_probs.shape == (32, 3)
-    # the option in force had, before the update, the probability it had when it acted
+    assert batch.old_option_log_probs.shape == (48, 3)
+    heads = model.policy.forward_heads(batch.observations)
+    after = model._every_option_log_prob(heads, batch.actions)
+    assert not th.allclose(after, batch.old_option_log_probs)  # the update moved every option away from them
+    # every row and every option, 3 envs: what the policy before the update gives on the flattened rollout
+    model.policy.load_state_dict(before.state)
+    heads = model.policy.forward_heads(batch.observations)
+    assert th.allclose(model._every_option_log_prob(heads, batch.actions), batch.old_option_log_probs, atol=1e-5)
     in_force = batch.old_option_log_probs.gather(1, batch.options.long().view(-1, 1)).squeeze(1)
     assert th.allclose(in_force, batch.old_log_prob, atol=1e-4)
-    # and after the update the policy has moved away from what was stored
-    heads = model.policy.forward_heads(batch.observations)
-    assert not th.allclose(model._every_option_log_prob(heads, batch.actions), batch.old_option_log_probs)
+    # train() again on the same (now flattened) rollout recomputes them in the flat layout
+    model.train()
+    assert model.rollout_buffer.old_option_log_probs.shape == (48, 3)
 
 
-def test_intra_option_clip_is_checked():
+def test_intra_option_clip_own_stays_finite_where_an_option_had_no_chance():
+    """An option whose old probability of the action underflows: its term is 0, not NaN, whatever its new ratio."""
+    log_probs = th.tensor([[-1.0, -5.0], [-1.0, -5.0]], requires_grad=True)
+    old_option = th.tensor([[-1.0, -120.0], [-1.0, -60.0]])  # weights exp(-119) = 0 in float32, and exp(-59)
+    for advantages in (th.tensor([-1.0, -1.0]), th.tensor([1.0, 1.0])):
+        log_probs.grad = None
+        loss = OptionCritic._intra_option_policy_loss(
+            log_probs, th.tensor([-1.0, -1.0]), th.zeros(2, dtype=th.long), advantages, 0.2, old_option
+        )
+        loss.backward()
+        assert th.isfinite(loss) and th.isfinite(log_probs.grad).all()
+
+
+def test_intra_option_clip_is_checked(tmp_path):
     with pytest.raises(ValueError, match=r"intra_option_clip must be one of \('behaviour', 'own'\), got 'mine'"):
         OptionCritic("MlpPolicy", "CartPole-v1", intra_option_policies=True, intra_option_clip="mine")
     with pytest.raises(ValueError, match="intra_option_clip='own' needs intra_option_policies=True"):
         OptionCritic("MlpPolicy", "CartPole-v1", intra_option_clip="own")
+    OptionCritic("MlpPolicy", "CartPole-v1", n_steps=16, batch_size=16).save(tmp_path / "model")
+    with pytest.raises(ValueError, match="intra_option_clip='own' needs intra_option_policies=True"):
+        OptionCritic.load(tmp_path / "model", intra_option_clip="own")
+    loaded = OptionCritic.load(tmp_path / "model", intra_option_policies=True, intra_option_clip="own")
+    assert loaded.intra_option_clip == "own"
 
 
 @pytest.mark.parametrize(

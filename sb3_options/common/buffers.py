@@ -43,8 +43,9 @@ class _OptionFields:
     etas: np.ndarray
     termination_etas: np.ndarray
     termination_masks: np.ndarray
-    #: ``log pi_w(a_t | s_t)`` of every option before the update, shape (n_steps, n_envs, num_options), when the
-    #: algorithm needs it (``OptionCritic(intra_option_clip="own")`` sets it before sampling); ``None`` otherwise
+    #: ``log pi_w(a_t | s_t)`` of every option before the update, shape (n_steps, n_envs, num_options) and flattened
+    #: with the other fields by ``get``, when the algorithm needs it (``OptionCritic(intra_option_clip="own")`` sets
+    #: it before sampling); ``None`` otherwise
     old_option_log_probs: np.ndarray | None
 
     def reset(self) -> None:

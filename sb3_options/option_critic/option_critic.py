@@ -114,13 +114,14 @@ class OptionCritic(OnPolicyAlgorithm):
         transition on every option whose policy would have taken the action, so that several options do not each learn
         from a fraction of the data. ``False``: only the option in force updates its policy (option-critic)
     :param intra_option_clip: With ``intra_option_policies``, which ratio PPO's clip bounds for an option ``w`` that did
-        not take the action. ``"behaviour"``: ``pi_w / pi_{w_t, old}`` as above, which for another option is far from 1
-        (with Gaussian policies by orders of magnitude), so that the clip does not bound that option's step (a negative
-        advantage pushes it with the whole ratio) and stops it on the positive side. ``"own"``: each option's ratio to
-        its own policy before the update, ``pi_w / pi_{w, old}``, clipped as PPO clips it, weighted by the constant
-        ``rho_w = min(1, pi_{w, old} / pi_{w_t, old})`` and normalised by the sum of those weights; the option in force
-        gets PPO's term exactly. The old probabilities of every option are computed once per update, before it
-        changes the policy (one more forward pass over the rollout)
+        not take the action. ``"behaviour"``: ``pi_w / pi_{w_t, old}`` as above, which for another option can be far from
+        1 before any update (with Gaussian policies by orders of magnitude): an option that prefers the action more than
+        the option in force is clipped away from a positive advantage, and a negative one pushes it with the whole
+        ratio. ``"own"``: each option's ratio to its own policy before the update, ``pi_w / pi_{w, old}``, clipped as
+        PPO clips it, weighted by the constant ``rho_w = min(1, pi_{w, old} / pi_{w_t, old})`` and normalised by the
+        sum of those weights; the option in force has PPO's per-sample term (PPO's loss exactly with one option). The
+        old probabilities of every option are computed once per update, before it changes the policy (one more
+        forward pass over the rollout)
     :param normalize_termination_advantage: Divide the termination loss by the standard deviation of the mini-batch's
         advantages (the scale ``normalize_advantage`` divides the policy's advantages by). The margin
         ``Q - V + eta`` is in return units while the policy loss is normalised; on LunarLander its gradient on the
@@ -253,11 +254,8 @@ class OptionCritic(OnPolicyAlgorithm):
                 raise ValueError(f"{name} must be True or False, got {flag!r}")
         self.intra_option_values = bool(intra_option_values)
         self.intra_option_policies = bool(intra_option_policies)
-        if intra_option_clip not in INTRA_OPTION_CLIPS:
-            raise ValueError(f"intra_option_clip must be one of {INTRA_OPTION_CLIPS}, got {intra_option_clip!r}")
-        if intra_option_clip != "behaviour" and not self.intra_option_policies:
-            raise ValueError(f"intra_option_clip={intra_option_clip!r} needs intra_option_policies=True")
         self.intra_option_clip = intra_option_clip
+        self._check_intra_option_clip()
         self.normalize_termination_advantage = bool(normalize_termination_advantage)
         #: Flexible deliberation-cost state (kappa, eta per env), kept here by DeliberationCostCallback so that it is
         #: saved with the model and a resumed run continues where it stopped.
@@ -302,7 +300,14 @@ class OptionCritic(OnPolicyAlgorithm):
                 + ", ".join(space.__name__ for space in SUPPORTED_OBSERVATION_SPACES)
             )
 
+    def _check_intra_option_clip(self) -> None:
+        if self.intra_option_clip not in INTRA_OPTION_CLIPS:
+            raise ValueError(f"intra_option_clip must be one of {INTRA_OPTION_CLIPS}, got {self.intra_option_clip!r}")
+        if self.intra_option_clip != "behaviour" and not self.intra_option_policies:
+            raise ValueError(f"intra_option_clip={self.intra_option_clip!r} needs intra_option_policies=True")
+
     def _setup_model(self) -> None:
+        self._check_intra_option_clip()  # again for load(path, intra_option_clip=...)
         # load(path, epsilon=...) or clip_range=... overrides set plain values: make schedules of them again
         self.epsilon = _check_schedule("epsilon", self.epsilon, 0.0, 1.0)
         if self.clip_range is not None:
@@ -712,9 +717,12 @@ class OptionCritic(OnPolicyAlgorithm):
             with th.no_grad():
                 weights = th.exp(log_probs - log_probs.gather(1, in_force)).clamp(max=1.0)
         else:
-            old = old_option_log_probs.scatter(1, in_force, old_log_prob.view(-1, 1))
-            ratios = th.exp(log_probs - old)
-            weights = th.exp(old - old_log_prob.unsqueeze(1)).clamp(max=1.0)
+            old = old_option_log_probs.detach().scatter(1, in_force, old_log_prob.detach().view(-1, 1))
+            weights = th.exp(old - old_log_prob.detach().unsqueeze(1)).clamp(max=1.0)
+            # where an option's weight underflows to 0 its term is 0: keep its ratio finite (0 * inf is NaN), and bound
+            # the others' (an option's tail density can move by more than exp(88) in one update)
+            log_ratios = th.where(weights > 0, log_probs - old, th.zeros_like(log_probs)).clamp(max=20.0)
+            ratios = th.exp(log_ratios)
         advantages = advantages.unsqueeze(1)
         surrogate = advantages * ratios
         if clip_range is not None:
@@ -725,17 +733,23 @@ class OptionCritic(OnPolicyAlgorithm):
 
     def _rollout_option_log_probs(self) -> np.ndarray:
         """
-        ``log pi_w(a_t | s_t)`` of every option for every step of the collected rollout, under the current policy,
-        shape (n_steps, n_envs, num_options): the rollout buffer's layout, before it is flattened for sampling.
+        ``log pi_w(a_t | s_t)`` of every option for every step of the collected rollout, under the current policy, in
+        the rollout buffer's layout: shape (n_steps, n_envs, num_options), or (n_steps * n_envs, num_options) once
+        ``get`` has flattened the buffer (``train`` called again on the same rollout).
         """
         buffer = self.rollout_buffer
         rows = buffer.buffer_size * buffer.n_envs
+        lead = 1 if buffer.generator_ready else 2  # leading (step, env) axes of the stored arrays
+
+        def flat(array: np.ndarray) -> np.ndarray:
+            return array.reshape(rows, *array.shape[lead:])
+
         if isinstance(buffer.observations, dict):
-            observations: Any = {key: value.reshape(rows, *value.shape[2:]) for key, value in buffer.observations.items()}
+            observations: Any = {key: flat(value) for key, value in buffer.observations.items()}
         else:
-            observations = buffer.observations.reshape(rows, *buffer.observations.shape[2:])
-        actions = buffer.actions.reshape(rows, *buffer.actions.shape[2:])
-        chunk = max(self.batch_size, 1)
+            observations = flat(buffer.observations)
+        actions = flat(buffer.actions)
+        chunk = rows if self.batch_size is None else max(self.batch_size, 1024)
         log_probs = []
         self.policy.set_training_mode(False)
         with th.no_grad():
@@ -748,7 +762,8 @@ class OptionCritic(OnPolicyAlgorithm):
                 )
                 heads = self.policy.forward_heads(obs_as_tensor(obs, self.device))
                 log_probs.append(self._every_option_log_prob(heads, th.as_tensor(actions[part], device=self.device)))
-        return th.cat(log_probs).cpu().numpy().reshape(buffer.buffer_size, buffer.n_envs, self.num_options)
+        layout = (rows,) if buffer.generator_ready else (buffer.buffer_size, buffer.n_envs)
+        return th.cat(log_probs).cpu().numpy().reshape(*layout, self.num_options)
 
     def _other_options_value_loss(
         self,
