@@ -238,7 +238,8 @@ def _paired(env_id: str, by_seed: dict, base: str, other: str) -> str | None:
 
 
 TUNED_VARIANTS = {  # table1_tuned's variants, and the rows taken from table1, in the order shown
-    "flexible": "tuned entry, flexible cost (the entry when the run was made; CartPole: before its three keys)",
+    "flexible": "tuned entry, flexible cost (the entry when the run was made: CartPole before its three keys, "
+    "LunarLander with n_epochs 4)",
     "flexible_constant_lr": "tuned entry, learning rate constant (the trial as selected)",
     "flexible_intra_normalized": "tuned entry + intra-option policies and values, normalised termination advantage "
     "(CartPole's shipped entry since these runs)",

@@ -63,7 +63,13 @@ CartPole-v1:
 # against one option; 4 options with at least 10% of the training steps on every seed); added one at a time:
 # intra_option_policies -96.7, + intra_option_values -60.8, + normalize_termination_advantage -2.9
 # (normalize_termination_advantage alone: -62.1). The suite's `flexible` LunarLander rows were run before they were
-# added (each result file records its entry); its `flexible_intra_normalized` rows are this entry.
+# added (each result file records its entry); its `flexible_intra_normalized` rows are this entry with n_epochs 4.
+# n_epochs 5 (was 4): the study oc-lunarlander-v3-keys (benchmarks/tuning/studies/, 19 trials of 300k steps by two
+# -optimize workers at once on one PostgreSQL study, and this entry enqueued as a reference trial with n_epochs 5, the
+# sampler's nearest value) found nothing better than the reference (254.2 at 300k steps; best sampled trial 178.7).
+# On the paper's protocol, seeds 0-9 (suite candidates, benchmarks/tuning/oc-lunarlander-v3-keys.yml): average
+# training return 147.2 +/- 12.0 against 132.8 with n_epochs 4 (+14.4 [-2.2, +29.9], higher on 7 of 10: level), final
+# evaluation 267.1 pooled against 257.5; PPO's zoo entry 93.5 (+53.7 [+35.7, +74.1]).
 LunarLander-v3:
   n_envs: 8
   n_timesteps: !!float 2e6
@@ -71,7 +77,7 @@ LunarLander-v3:
   learning_rate: !!float 7e-4  # paper
   n_steps: 256
   batch_size: 64
-  n_epochs: 4
+  n_epochs: 5
   gamma: 0.999
   gae_lambda: 0.98
   clip_range: 0.2
