@@ -13,9 +13,10 @@ Suites:
   budgets (CartPole-v1 1700 episodes, LunarLander-v3 2000), original option-critic and flexible deliberation cost;
   ``ppo`` and ``a2c`` (the zoo's hyperparameters) on the same episode budget.
 - ``table1_tuned``: the same protocol (episode budgets) with the default ``option_critic.yml``, whose CartPole and
-  LunarLander entries come from the Optuna studies of ``benchmarks/tune.py``: ``flexible`` (the entry as shipped,
-  its tuned callback included), ``original`` (the entry with no deliberation cost) and ``one_option`` (the entry
-  with ``num_options=1``: the price of options). Its PPO and A2C rows are table1's (the same protocol).
+  LunarLander entries come from the Optuna studies of ``benchmarks/tune.py``: ``flexible`` (the entry as shipped
+  when the run was made, its tuned callback included; each result file records it), ``original`` (the entry with
+  no deliberation cost) and ``one_option`` (the entry with ``num_options=1``: the price of options). Its PPO and A2C
+  rows are table1's (the same protocol).
 - ``steps``: the tuned entry (``flexible``) against PPO's zoo entry (``ppo``) at a fixed step budget (CartPole-v1 150k,
   LunarLander-v3 300k), seed for seed.
 - ``mujoco``: HalfCheetah-v5 and Ant-v5 on the shipped entries at their 1M steps: ``flexible``, ``original``,
