@@ -903,10 +903,11 @@ def main() -> None:
     if (args.steps or args.episodes) and (args.results == RESULTS or args.runs == RUNS):
         parser.error("--steps/--episodes (smoke runs) need --results and --runs outside the benchmark's folders")
     args.results, args.runs = args.results.resolve(), args.runs.resolve()  # the zoo runs in the attempt's folder
-    names = args.variants or list(variants(args.suite, args.env))
-    unknown = sorted(set(names) - set(variants(args.suite, args.env)))
+    known = list(variants(args.suite, args.env))
+    names = args.variants or known
+    unknown = sorted(set(names) - set(known))
     if unknown:
-        parser.error(f"--variants: unknown {unknown} for suite {args.suite}; accepted: {list(variants(args.suite, args.env))}")
+        parser.error(f"--variants: unknown {unknown} for suite {args.suite}; accepted: {known}")
     if args.env not in SUITE_ENVS[args.suite]:
         parser.error(f"--env: suite {args.suite} covers {list(SUITE_ENVS[args.suite])}")
     if args.workers < 1:
