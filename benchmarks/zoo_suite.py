@@ -231,6 +231,11 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
             "flexible_termination_init_0.1": dict(
                 algo="option_critic", flexible=ENTRY, params={}, policy_kwargs={"termination_init": 0.1}
             ),
+            # a Boltzmann policy over options instead of the epsilon-greedy one: options whose values are close run
+            # about as often, so each gets its value corrected (T in value units: the gaps here are a few hundredths)
+            "flexible_boltzmann_0.01": dict(
+                algo="option_critic", flexible=ENTRY, params={"epsilon": 0.0}, policy_kwargs={"option_temperature": 0.01}
+            ),
             **four_rooms_figure1(),
         }
     table = {

@@ -240,6 +240,9 @@ def test_predict_carries_options():
         (dict(normalize_termination_advantage="yes"), "normalize_termination_advantage"),
         (dict(policy_kwargs=dict(termination_init=1.0)), "termination_init"),
         (dict(policy_kwargs=dict(termination_init="low")), "termination_init"),
+        (dict(policy_kwargs=dict(option_temperature=0.0)), "option_temperature"),
+        (dict(policy_kwargs=dict(option_temperature=-0.1)), "option_temperature"),
+        (dict(policy_kwargs=dict(option_temperature=float("nan"))), "option_temperature"),
     ],
 )
 def test_bad_hyperparameters(kwargs, message):
@@ -575,6 +578,38 @@ def test_termination_init_sets_the_initial_termination_probability(tmp_path):
     loaded = OptionCritic.load(tmp_path / "model")
     assert loaded.policy.termination_init == 0.1
     np.testing.assert_array_equal(loaded.policy.termination_probabilities(observations), beta)
+
+
+def test_boltzmann_policy_over_options_draws_from_the_softmax_and_values_it(tmp_path):
+    model = OptionCritic("MlpPolicy", "CartPole-v1", policy_kwargs=dict(option_temperature=0.5), seed=0)
+    policy = model.policy
+    q = np.array([[0.0, 0.5, 1.0, 1.0]], dtype=np.float32)
+    softmax = np.exp(q / 0.5) / np.exp(q / 0.5).sum()
+    batch = 40_000
+    np.random.seed(0)
+    options, terminations, _ = policy.select_options(
+        np.repeat(q, batch, 0), np.zeros((batch, 4)), np.zeros(batch, dtype=np.int64), np.ones(batch, bool), epsilon=0.0
+    )
+    assert not terminations.any()
+    np.testing.assert_allclose(np.bincount(options, minlength=4) / batch, softmax[0], atol=0.01)
+    # with epsilon, a uniform draw in place of the softmax's
+    np.random.seed(0)
+    options, _, _ = policy.select_options(
+        np.repeat(q, batch, 0), np.zeros((batch, 4)), np.zeros(batch, dtype=np.int64), np.ones(batch, bool), epsilon=0.4
+    )
+    np.testing.assert_allclose(np.bincount(options, minlength=4) / batch, 0.6 * softmax[0] + 0.1, atol=0.01)
+    deterministic, _, _ = policy.select_options(q, np.zeros((1, 4)), np.zeros(1, np.int64), np.ones(1, bool), 0.0, True)
+    assert deterministic[0] == 2  # greedy (the first of the tied maxima)
+    values = th.as_tensor(q)
+    expected = 0.6 * float((softmax * q).sum()) + 0.4 * float(q.mean())
+    assert policy.option_state_value(values, 0.4).item() == pytest.approx(expected, rel=1e-6)
+    # epsilon-greedy (the default): the max in place of the softmax's mean
+    greedy = OptionCritic("MlpPolicy", "CartPole-v1", seed=0).policy
+    assert greedy.option_temperature is None
+    assert greedy.option_state_value(values, 0.4).item() == pytest.approx(0.6 * 1.0 + 0.4 * float(q.mean()), rel=1e-6)
+    model.learn(256)
+    model.save(tmp_path / "model")
+    assert OptionCritic.load(tmp_path / "model").policy.option_temperature == 0.5
 
 
 @pytest.mark.parametrize("normalize", [False, True])

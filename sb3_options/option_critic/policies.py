@@ -83,14 +83,19 @@ class OptionCriticPolicy(BasePolicy):
     - intra-option policies ``pi_w(a | s)``: Categorical logits for ``Discrete`` actions, Gaussian means with a
       state-independent log-std per option for ``Box`` actions (on the policy latent).
 
-    The policy over options is epsilon-greedy over ``Q_Omega``; the current ``epsilon`` is a buffer of the module
-    (saved with its parameters) so that ``predict`` explores as training did when ``deterministic=False``.
+    The policy over options is epsilon-greedy over ``Q_Omega`` (or, with ``option_temperature``, epsilon-soft over a
+    Boltzmann policy ``softmax(Q_Omega / T)``); the current ``epsilon`` is a buffer of the module (saved with its
+    parameters) so that ``predict`` explores as training did when ``deterministic=False``.
 
     :param observation_space: Observation space
     :param action_space: Action space (``Discrete`` or ``Box``)
     :param lr_schedule: Learning rate schedule
     :param num_options: Number of options
     :param epsilon: Initial exploration rate of the policy over options, in [0, 1]
+    :param option_temperature: ``None`` (default): the policy over options is greedy with probability ``1 - epsilon``.
+        A positive number ``T``: it draws from ``softmax(Q_Omega(s, .) / T)`` instead (``T`` in the units of the option
+        values: a gap of ``T`` between two options is a factor ``e`` between their probabilities), and ``V_Omega`` is
+        that policy's value. Deterministic choices stay greedy
     :param net_arch: Hidden layers, as for SB3's ``ActorCriticPolicy`` (a list shared by the policy and value
         latents, or ``dict(pi=[...], vf=[...])``); ``[]`` gives linear heads on the features
     :param shared_net_arch: Hidden layers shared by all heads, before ``net_arch`` (e.g. ``[64, 64]`` with
@@ -123,6 +128,7 @@ class OptionCriticPolicy(BasePolicy):
         lr_schedule: Schedule,
         num_options: int = 4,
         epsilon: float = 0.05,
+        option_temperature: float | None = None,
         net_arch: list[int] | dict[str, list[int]] | None = None,
         shared_net_arch: list[int] | None = None,
         activation_fn: type[nn.Module] = nn.Tanh,
@@ -187,6 +193,11 @@ class OptionCriticPolicy(BasePolicy):
             if not 0.0 < termination_init < 1.0:
                 raise ValueError(f"termination_init must be in (0, 1) or None, got {termination_init:g}")
         self.termination_init = termination_init
+        if option_temperature is not None:
+            option_temperature = check_finite_float("option_temperature", option_temperature, low=0.0)
+            if option_temperature == 0.0:
+                raise ValueError("option_temperature must be > 0 or None (epsilon-greedy), got 0")
+        self.option_temperature = option_temperature
         self.discrete_actions = isinstance(action_space, spaces.Discrete)
         self.action_dim = int(action_space.n) if self.discrete_actions else int(np.prod(action_space.shape))
         self.register_buffer("epsilon", th.tensor(float(epsilon)))
@@ -198,6 +209,7 @@ class OptionCriticPolicy(BasePolicy):
             dict(
                 num_options=self.num_options,
                 epsilon=float(self.epsilon),
+                option_temperature=self.option_temperature,
                 net_arch=self.net_arch,
                 shared_net_arch=self.shared_net_arch,
                 activation_fn=self.activation_fn,
@@ -315,17 +327,22 @@ class OptionCriticPolicy(BasePolicy):
         values = gather_options(heads.option_values, options)
         return OptionEvaluation(values, distribution.log_prob(actions), distribution.entropy(), heads)
 
-    @staticmethod
-    def option_state_value(option_values: th.Tensor, epsilon: float | th.Tensor) -> th.Tensor:
+    def option_state_value(self, option_values: th.Tensor, epsilon: float | th.Tensor) -> th.Tensor:
         """
-        ``V_Omega(s)`` under the epsilon-greedy policy over options: ``(1 - eps) max_w Q + eps mean_w Q``.
+        ``V_Omega(s)`` under the policy over options: ``(1 - eps) max_w Q + eps mean_w Q`` (epsilon-greedy), with
+        ``option_temperature`` the softmax-weighted mean of ``Q`` in place of the max.
 
         :param option_values: ``Q_Omega(s, .)``, shape (batch, num_options)
         :param epsilon: Exploration rate of the policy over options
         :return: Shape (batch,)
         """
-        # lerp(max, mean, eps) = (1 - eps) max + eps mean; amax, unlike max, computes no indices
-        return th.lerp(option_values.amax(dim=1), option_values.mean(dim=1), epsilon)
+        if self.option_temperature is None:
+            # amax, unlike max, computes no indices
+            best = option_values.amax(dim=1)
+        else:
+            best = (th.softmax(option_values / self.option_temperature, dim=1) * option_values).sum(dim=1)
+        # lerp(best, mean, eps) = (1 - eps) best + eps mean
+        return th.lerp(best, option_values.mean(dim=1), epsilon)
 
     def select_options(
         self,
@@ -337,8 +354,9 @@ class OptionCriticPolicy(BasePolicy):
         deterministic: bool = False,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """
-        Termination draw for the option in force, then a new epsilon-greedy choice where it terminated or where an
-        episode starts. Per env: row ``i`` only ever uses its own option.
+        Termination draw for the option in force, then a new choice (epsilon-greedy, or epsilon-soft over the
+        Boltzmann policy with ``option_temperature``) where it terminated or where an episode starts. Per env: row
+        ``i`` only ever uses its own option.
 
         Done in numpy (seeded by SB3's ``set_random_seed`` like the rest of the rollout) because on a handful of envs
         the per-call overhead of a dozen small torch operations outweighs the work.
@@ -357,15 +375,20 @@ class OptionCriticPolicy(BasePolicy):
         starts = np.asarray(episode_starts, dtype=bool).reshape(batch)
         previous_options = np.asarray(previous_options, dtype=np.int64).reshape(batch)
         beta = termination_probs[rows, previous_options]
-        greedy = option_values.argmax(axis=1)
         if deterministic:
             terminations = beta > 0.5
-            choices = greedy
+            choices = option_values.argmax(axis=1)
         else:
             uniform = np.random.random((2, batch))
             terminations = uniform[0] < beta
             explore = uniform[1] < epsilon
-            choices = np.where(explore, np.random.randint(self.num_options, size=batch), greedy)
+            if self.option_temperature is None:
+                preferred = option_values.argmax(axis=1)
+            else:
+                # Gumbel-max: argmax(Q / T + Gumbel noise) is a draw from softmax(Q / T)
+                noise = np.random.gumbel(size=option_values.shape)
+                preferred = (option_values / self.option_temperature + noise).argmax(axis=1)
+            choices = np.where(explore, np.random.randint(self.num_options, size=batch), preferred)
         terminations &= ~starts
         options = np.where(starts | terminations, choices, previous_options)
         return options, terminations, beta
