@@ -236,6 +236,9 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
             "flexible_boltzmann_0.01": dict(
                 algo="option_critic", flexible=ENTRY, params={"epsilon": 0.0}, policy_kwargs={"option_temperature": 0.01}
             ),
+            # a bonus for options that act differently (OptionCritic(option_diversity_coef)): options that cannot all
+            # do the same thing in a cell cannot all be worth the same there
+            "flexible_diversity_0.05": dict(algo="option_critic", flexible=ENTRY, params={"option_diversity_coef": 0.05}),
             **four_rooms_figure1(),
         }
     table = {

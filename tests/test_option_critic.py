@@ -13,6 +13,7 @@ from stable_baselines3.common.envs import IdentityEnv, SimpleMultiObsEnv
 from stable_baselines3.common.logger import configure
 
 from sb3_options import DeliberationCostCallback, OptionCritic
+from sb3_options.common.type_aliases import OptionHeads
 from sb3_options.option_critic.policies import gather_options
 
 
@@ -240,6 +241,7 @@ def test_predict_carries_options():
         (dict(normalize_termination_advantage="yes"), "normalize_termination_advantage"),
         (dict(policy_kwargs=dict(termination_init=1.0)), "termination_init"),
         (dict(policy_kwargs=dict(termination_init="low")), "termination_init"),
+        (dict(option_diversity_coef=-0.1), "option_diversity_coef"),
         (dict(policy_kwargs=dict(option_temperature=0.0)), "option_temperature"),
         (dict(policy_kwargs=dict(option_temperature=-0.1)), "option_temperature"),
         (dict(policy_kwargs=dict(option_temperature=float("nan"))), "option_temperature"),
@@ -578,6 +580,26 @@ def test_termination_init_sets_the_initial_termination_probability(tmp_path):
     loaded = OptionCritic.load(tmp_path / "model")
     assert loaded.policy.termination_init == 0.1
     np.testing.assert_array_equal(loaded.policy.termination_probabilities(observations), beta)
+
+
+def test_option_diversity_is_the_jensen_shannon_divergence_and_its_bonus_separates_the_options():
+    model = make_tabular_model(option_diversity_coef=1.0, ent_coef=0.0, termination_coef=0.0)
+    alike = OptionHeads(th.zeros(2, 2), th.zeros(2, 2), th.tensor([[[1.0, 2.0, 0.0]] * 2] * 2))
+    assert th.allclose(model._option_diversity(alike), th.zeros(2), atol=1e-6)
+    apart = OptionHeads(th.zeros(1, 2), th.zeros(1, 2), th.tensor([[[50.0, 0.0, 0.0], [0.0, 50.0, 0.0]]]))
+    assert model._option_diversity(apart).item() == pytest.approx(np.log(2), abs=1e-4)  # its maximum with 2 options
+
+    def diversity() -> float:
+        return model._option_diversity(model.policy.forward_heads(th.arange(3))).mean().item()
+
+    fill_buffer(model, previous_option=1, eta=0.0)  # advantages 0: only the bonus moves the intra-option policies
+    before = diversity()
+    for _ in range(5):
+        train_once(model)
+    assert diversity() > before + 1e-3
+    assert model.logger.name_to_value["train/option_diversity"] > 0
+    with pytest.raises(ValueError, match="option_diversity_coef=0.1 needs Discrete actions"):
+        OptionCritic("MlpPolicy", "Pendulum-v1", option_diversity_coef=0.1)
 
 
 def test_boltzmann_policy_over_options_draws_from_the_softmax_and_values_it(tmp_path):

@@ -128,6 +128,11 @@ class OptionCritic(OnPolicyAlgorithm):
         policy layers that the termination head shares is about 10 times the policy loss's early in training and slows
         learning. The sign of the margin, i.e. where terminating pays, is unchanged (the termination head's own steps
         change little under Adam). ``False``: the margin in return units (option-critic)
+    :param option_diversity_coef: Coefficient of a bonus for options that act differently (``Discrete`` actions):
+        the Jensen-Shannon divergence among the intra-option policies at each state of the mini-batch,
+        ``H(mean_w pi_w(. | s)) - mean_w H(pi_w(. | s))`` (0 when every option acts alike, ``log num_options`` at most),
+        subtracted from the loss. Options that cannot all do the same thing in a state cannot all be worth the same
+        there, so the greedy policy over options changes with the region. 0 (default): no such term (option-critic)
     :param rollout_buffer_class: Rollout buffer class to use (an ``OptionRolloutBuffer`` by default)
     :param rollout_buffer_kwargs: Keyword arguments to pass to the rollout buffer on creation
     :param stats_window_size: Window size for the rollout logging
@@ -172,6 +177,7 @@ class OptionCritic(OnPolicyAlgorithm):
         intra_option_policies: bool = False,
         intra_option_clip: str = "behaviour",
         normalize_termination_advantage: bool = False,
+        option_diversity_coef: float = 0.0,
         rollout_buffer_class: type[RolloutBuffer] | None = None,
         rollout_buffer_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
@@ -198,6 +204,7 @@ class OptionCritic(OnPolicyAlgorithm):
             ("termination_coef", termination_coef, 0.0, None),
             ("max_grad_norm", max_grad_norm, 0.0, None),
             ("deliberation_cost", deliberation_cost, None, None),
+            ("option_diversity_coef", option_diversity_coef, 0.0, None),
         ):
             check_finite_float(name, value, low, high)
         if target_kl is not None:
@@ -257,6 +264,7 @@ class OptionCritic(OnPolicyAlgorithm):
         self.intra_option_clip = intra_option_clip
         self._check_intra_option_clip()
         self.normalize_termination_advantage = bool(normalize_termination_advantage)
+        self.option_diversity_coef = float(option_diversity_coef)
         #: Flexible deliberation-cost state (kappa, eta per env), kept here by DeliberationCostCallback so that it is
         #: saved with the model and a resumed run continues where it stopped.
         self.deliberation: FlexibleDeliberationCost | None = None
@@ -306,8 +314,16 @@ class OptionCritic(OnPolicyAlgorithm):
         if self.intra_option_clip != "behaviour" and not self.intra_option_policies:
             raise ValueError(f"intra_option_clip={self.intra_option_clip!r} needs intra_option_policies=True")
 
+    def _check_option_diversity(self) -> None:
+        if self.option_diversity_coef > 0 and not isinstance(self.action_space, spaces.Discrete):
+            raise ValueError(
+                f"option_diversity_coef={self.option_diversity_coef:g} needs Discrete actions (the divergence among "
+                f"the intra-option policies is computed over the actions), got {self.action_space}; use 0.0"
+            )
+
     def _setup_model(self) -> None:
         self._check_intra_option_clip()  # again for load(path, intra_option_clip=...)
+        self._check_option_diversity()
         # load(path, epsilon=...) or clip_range=... overrides set plain values: make schedules of them again
         self.epsilon = _check_schedule("epsilon", self.epsilon, 0.0, 1.0)
         if self.clip_range is not None:
@@ -527,7 +543,7 @@ class OptionCritic(OnPolicyAlgorithm):
         epsilon = float(self.policy.epsilon)
 
         entropy_losses, pg_losses, value_losses, clip_fractions = [], [], [], []
-        termination_losses, termination_margins = [], []
+        termination_losses, termination_margins, option_diversities = [], [], []
 
         continue_training = True
         # train for n_epochs epochs
@@ -605,6 +621,10 @@ class OptionCritic(OnPolicyAlgorithm):
                     + self.vf_coef * value_loss
                     + self.termination_coef * termination_loss
                 )
+                if self.option_diversity_coef > 0:
+                    option_diversity = self._option_diversity(heads).mean()
+                    option_diversities.append(option_diversity.item())
+                    loss = loss - self.option_diversity_coef * option_diversity
 
                 # Calculate approximate form of reverse KL Divergence for early stopping
                 # see issue #417: https://github.com/DLR-RM/stable-baselines3/issues/417
@@ -644,6 +664,8 @@ class OptionCritic(OnPolicyAlgorithm):
         self.logger.record("train/loss", loss.item())
         self.logger.record("train/explained_variance", explained_var)
         self.logger.record("train/epsilon", epsilon)
+        if option_diversities:
+            self.logger.record("train/option_diversity", fmean(option_diversities))
         if hasattr(self.policy, "log_std"):
             self.logger.record("train/std", th.exp(self.policy.log_std).mean().item())
 
@@ -652,6 +674,17 @@ class OptionCritic(OnPolicyAlgorithm):
             self.logger.record("train/clip_range", clip_range)
         if clip_range_vf is not None:
             self.logger.record("train/clip_range_vf", clip_range_vf)
+
+    def _option_diversity(self, heads: OptionHeads) -> th.Tensor:
+        """
+        :return: The Jensen-Shannon divergence among the intra-option policies at each row (uniform weights over the
+            options), ``H(mean_w pi_w) - mean_w H(pi_w)``, shape (batch,)
+        """
+        log_probs = th.log_softmax(heads.action_params, dim=-1)  # (batch, num_options, n_actions)
+        mixture = th.logsumexp(log_probs, dim=1) - math.log(self.num_options)
+        mixture_entropy = -(mixture.exp() * mixture).sum(dim=-1)
+        option_entropy = -(log_probs.exp() * log_probs).sum(dim=-1).mean(dim=1)
+        return mixture_entropy - option_entropy
 
     def _termination_loss(self, heads: OptionHeads, rollout_data: Any, epsilon: float) -> tuple[th.Tensor, float]:
         """
