@@ -232,12 +232,13 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
                 algo="option_critic", flexible=ENTRY, params={}, policy_kwargs={"termination_init": 0.1}
             ),
             # a Boltzmann policy over options instead of the epsilon-greedy one: options whose values are close run
-            # about as often, so each gets its value corrected (T in value units: the gaps here are a few hundredths)
-            "flexible_boltzmann_0.01": dict(
-                algo="option_critic", flexible=ENTRY, params={"epsilon": 0.0}, policy_kwargs={"option_temperature": 0.01}
+            # about as often, so each gets its value corrected (T in value units, at the gaps here: a few hundredths)
+            "flexible_boltzmann_0.05": dict(
+                algo="option_critic", flexible=ENTRY, params={"epsilon": 0.0}, policy_kwargs={"option_temperature": 0.05}
             ),
             # a bonus for options that act differently (OptionCritic(option_diversity_coef)): options that cannot all
-            # do the same thing in a cell cannot all be worth the same there
+            # do the same thing in a cell cannot all be worth the same there (its entropy penalty on each option,
+            # 0.05 / 4, about cancels ent_coef's 0.01 bonus on the option in force)
             "flexible_diversity_0.05": dict(algo="option_critic", flexible=ENTRY, params={"option_diversity_coef": 0.05}),
             **four_rooms_figure1(),
         }

@@ -333,11 +333,13 @@ def test_variants_built_on_the_entry(tmp_path):
     # a variant's policy keys go on top of the entry's own
     init = zoo_suite.Run("options", "FourRooms-v0", "flexible_termination_init_0.1", 0, 1000, tmp_path, tmp_path)
     assert init.spec["params"] == {"policy_kwargs": "dict(net_arch=[], ortho_init=False, termination_init=0.1)"}
-    boltzmann = zoo_suite.Run("options", "FourRooms-v0", "flexible_boltzmann_0.01", 0, 1000, tmp_path, tmp_path)
+    boltzmann = zoo_suite.Run("options", "FourRooms-v0", "flexible_boltzmann_0.05", 0, 1000, tmp_path, tmp_path)
     assert boltzmann.spec["params"] == {
         "epsilon": 0.0,
-        "policy_kwargs": "dict(net_arch=[], ortho_init=False, option_temperature=0.01)",
+        "policy_kwargs": "dict(net_arch=[], ortho_init=False, option_temperature=0.05)",
     }
+    diversity = zoo_suite.Run("options", "FourRooms-v0", "flexible_diversity_0.05", 0, 1000, tmp_path, tmp_path)
+    assert diversity.spec["params"] == {"option_diversity_coef": 0.05}
     # Figure 1's fixed cost and slow terminations (the paper's Figure 1 protocol), on the same entry
     slow_fixed = zoo_suite.Run("options", "FourRooms-v0", "fixed_0.02_tls0.25", 0, 1000, tmp_path, tmp_path)
     assert slow_fixed.deliberation_kwargs is None and slow_fixed.spec["params"] == {

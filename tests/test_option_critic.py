@@ -600,6 +600,20 @@ def test_option_diversity_is_the_jensen_shannon_divergence_and_its_bonus_separat
     assert model.logger.name_to_value["train/option_diversity"] > 0
     with pytest.raises(ValueError, match="option_diversity_coef=0.1 needs Discrete actions"):
         OptionCritic("MlpPolicy", "Pendulum-v1", option_diversity_coef=0.1)
+    # 3 options over 2 actions, against the definition in numpy
+    logits = np.random.default_rng(0).normal(size=(5, 3, 2))
+    probs = np.exp(logits) / np.exp(logits).sum(-1, keepdims=True)
+    entropy = lambda p: -(p * np.log(p)).sum(-1)  # noqa: E731
+    expected = entropy(probs.mean(1)) - entropy(probs).mean(1)
+    heads = OptionHeads(th.zeros(5, 3), th.zeros(5, 3), th.as_tensor(logits, dtype=th.float32))
+    np.testing.assert_allclose(model._option_diversity(heads).numpy(), expected, rtol=1e-4, atol=1e-6)
+
+
+def test_option_diversity_coef_is_checked_on_load(tmp_path):
+    OptionCritic("MlpPolicy", "CartPole-v1", option_diversity_coef=0.1).save(tmp_path / "model")
+    assert OptionCritic.load(tmp_path / "model").option_diversity_coef == 0.1
+    with pytest.raises(ValueError, match="option_diversity_coef"):
+        OptionCritic.load(tmp_path / "model", option_diversity_coef=-1.0)
 
 
 def test_boltzmann_policy_over_options_draws_from_the_softmax_and_values_it(tmp_path):
@@ -632,6 +646,11 @@ def test_boltzmann_policy_over_options_draws_from_the_softmax_and_values_it(tmp_
     model.learn(256)
     model.save(tmp_path / "model")
     assert OptionCritic.load(tmp_path / "model").policy.option_temperature == 0.5
+    policy.save(tmp_path / "policy")
+    assert type(policy).load(tmp_path / "policy").option_temperature == 0.5
+    # no overflow where Q / T would: V is the best option's value
+    cold = OptionCritic("MlpPolicy", "CartPole-v1", policy_kwargs=dict(option_temperature=1e-30), seed=0).policy
+    assert cold.option_state_value(th.tensor([[-1.0, -3.0]]), 0.0).item() == pytest.approx(-1.0)
 
 
 @pytest.mark.parametrize("normalize", [False, True])

@@ -73,7 +73,8 @@ class OptionCritic(OnPolicyAlgorithm):
     - intra-option policy: clipped ``-log pi_w(a_t | s_t) A_t`` and ``-ent_coef * H(pi_w(. | s_t))``;
     - termination (Eq. 5 of the flexible-deliberation-cost paper), at ``s_{t+1}`` for ``w_t``, masked where the
       episode ended: ``beta_w(s_{t+1}) * stopgrad(Q_Omega(s_{t+1}, w) - V_Omega(s_{t+1}) + eta_t)``, with
-      ``V_Omega`` the value of the epsilon-greedy policy over options. A larger ``eta`` makes terminating costlier.
+      ``V_Omega`` the value of the policy over options (epsilon-greedy; Boltzmann with the policy's
+      ``option_temperature``). A larger ``eta`` makes terminating costlier.
       With ``num_options=1`` there is no termination loss (ending the only option chooses it again): the update is
       PPO's.
       (The code computes it one row of the rollout later, for ``w_{t-1}`` at the stored ``s_t``: ``_termination_loss``.)
@@ -95,7 +96,8 @@ class OptionCritic(OnPolicyAlgorithm):
     :param termination_coef: Termination loss coefficient
     :param max_grad_norm: The maximum value for the gradient clipping
     :param num_options: Number of options
-    :param epsilon: Exploration rate of the epsilon-greedy policy over options, in [0, 1], it can be a function of
+    :param epsilon: Exploration rate of the policy over options (a uniform choice in place of the greedy or, with the
+        policy's ``option_temperature``, the Boltzmann one), in [0, 1], it can be a function of
         the current progress remaining (from 1 to 0)
     :param deliberation_cost: Fixed deliberation cost ``eta`` (0.0: the original option-critic; a positive value:
         Harb et al.'s fixed cost). Replaced by the flexible cost while a ``DeliberationCostCallback`` is in use
@@ -130,8 +132,10 @@ class OptionCritic(OnPolicyAlgorithm):
         change little under Adam). ``False``: the margin in return units (option-critic)
     :param option_diversity_coef: Coefficient of a bonus for options that act differently (``Discrete`` actions):
         the Jensen-Shannon divergence among the intra-option policies at each state of the mini-batch,
-        ``H(mean_w pi_w(. | s)) - mean_w H(pi_w(. | s))`` (0 when every option acts alike, ``log num_options`` at most),
-        subtracted from the loss. Options that cannot all do the same thing in a state cannot all be worth the same
+        ``H(mean_w pi_w(. | s)) - mean_w H(pi_w(. | s))`` (0 when every option acts alike, at most the log of the
+        smaller of the numbers of options and actions), times the coefficient, subtracted from the loss. Its second
+        term is an entropy penalty on every option of ``option_diversity_coef / num_options``, against ``ent_coef``'s
+        bonus for the option in force. Options that cannot all do the same thing in a state cannot all be worth the same
         there, so the greedy policy over options changes with the region. 0 (default): no such term (option-critic)
     :param rollout_buffer_class: Rollout buffer class to use (an ``OptionRolloutBuffer`` by default)
     :param rollout_buffer_kwargs: Keyword arguments to pass to the rollout buffer on creation
@@ -315,6 +319,8 @@ class OptionCritic(OnPolicyAlgorithm):
             raise ValueError(f"intra_option_clip={self.intra_option_clip!r} needs intra_option_policies=True")
 
     def _check_option_diversity(self) -> None:
+        # again on load(path, option_diversity_coef=...), which sets the attribute without __init__'s check
+        self.option_diversity_coef = check_finite_float("option_diversity_coef", self.option_diversity_coef, 0.0)
         if self.option_diversity_coef > 0 and not isinstance(self.action_space, spaces.Discrete):
             raise ValueError(
                 f"option_diversity_coef={self.option_diversity_coef:g} needs Discrete actions (the divergence among "
@@ -681,9 +687,10 @@ class OptionCritic(OnPolicyAlgorithm):
             options), ``H(mean_w pi_w) - mean_w H(pi_w)``, shape (batch,)
         """
         log_probs = th.log_softmax(heads.action_params, dim=-1)  # (batch, num_options, n_actions)
-        mixture = th.logsumexp(log_probs, dim=1) - math.log(self.num_options)
-        mixture_entropy = -(mixture.exp() * mixture).sum(dim=-1)
-        option_entropy = -(log_probs.exp() * log_probs).sum(dim=-1).mean(dim=1)
+        mixture = th.logsumexp(log_probs, dim=1) - math.log(log_probs.shape[1])
+        # xlogy: 0 log 0 = 0 where a probability underflows
+        mixture_entropy = -th.special.xlogy(mixture.exp(), mixture.exp()).sum(dim=-1)
+        option_entropy = -th.special.xlogy(log_probs.exp(), log_probs.exp()).sum(dim=-1).mean(dim=1)
         return mixture_entropy - option_entropy
 
     def _termination_loss(self, heads: OptionHeads, rollout_data: Any, epsilon: float) -> tuple[th.Tensor, float]:

@@ -194,9 +194,9 @@ class OptionCriticPolicy(BasePolicy):
                 raise ValueError(f"termination_init must be in (0, 1) or None, got {termination_init:g}")
         self.termination_init = termination_init
         if option_temperature is not None:
-            option_temperature = check_finite_float("option_temperature", option_temperature, low=0.0)
-            if option_temperature == 0.0:
-                raise ValueError("option_temperature must be > 0 or None (epsilon-greedy), got 0")
+            option_temperature = check_finite_float("option_temperature", option_temperature)
+            if not option_temperature > 0.0:
+                raise ValueError(f"option_temperature must be > 0, or None (epsilon-greedy), got {option_temperature:g}")
         self.option_temperature = option_temperature
         self.discrete_actions = isinstance(action_space, spaces.Discrete)
         self.action_dim = int(action_space.n) if self.discrete_actions else int(np.prod(action_space.shape))
@@ -340,7 +340,9 @@ class OptionCriticPolicy(BasePolicy):
             # amax, unlike max, computes no indices
             best = option_values.amax(dim=1)
         else:
-            best = (th.softmax(option_values / self.option_temperature, dim=1) * option_values).sum(dim=1)
+            # relative to the max: Q / T may overflow where (Q - max) / T only underflows to a probability of 0
+            gaps = option_values - option_values.amax(dim=1, keepdim=True)
+            best = (th.softmax(gaps / self.option_temperature, dim=1) * option_values).sum(dim=1)
         # lerp(best, mean, eps) = (1 - eps) best + eps mean
         return th.lerp(best, option_values.mean(dim=1), epsilon)
 
@@ -386,8 +388,9 @@ class OptionCriticPolicy(BasePolicy):
                 preferred = option_values.argmax(axis=1)
             else:
                 # Gumbel-max: argmax(Q / T + Gumbel noise) is a draw from softmax(Q / T)
+                gaps = option_values - option_values.max(axis=1, keepdims=True)
                 noise = np.random.gumbel(size=option_values.shape)
-                preferred = (option_values / self.option_temperature + noise).argmax(axis=1)
+                preferred = (gaps / self.option_temperature + noise).argmax(axis=1)
             choices = np.where(explore, np.random.randint(self.num_options, size=batch), preferred)
         terminations &= ~starts
         options = np.where(starts | terminations, choices, previous_options)
