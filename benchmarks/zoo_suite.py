@@ -231,6 +231,12 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
             "flexible_termination_init_0.1": dict(
                 algo="option_critic", flexible=ENTRY, params={}, policy_kwargs={"termination_init": 0.1}
             ),
+            # both: the keys (the best steps to the goal and live options) with the low initial terminations (the best
+            # doorway ratio)
+            "flexible_intra_normalized_termination_init_0.1": {
+                **candidates("flexible_intra_normalized")["flexible_intra_normalized"],
+                "policy_kwargs": {"termination_init": 0.1},
+            },
             # a Boltzmann policy over options instead of the epsilon-greedy one: options whose values are close run
             # about as often, so each gets its value corrected (T in value units, at the gaps here: a few hundredths)
             "flexible_boltzmann_0.05": dict(

@@ -338,6 +338,13 @@ def test_variants_built_on_the_entry(tmp_path):
         "epsilon": 0.0,
         "policy_kwargs": "dict(net_arch=[], ortho_init=False, option_temperature=0.05)",
     }
+    both = zoo_suite.Run("options", "FourRooms-v0", "flexible_intra_normalized_termination_init_0.1", 0, 1, tmp_path, tmp_path)
+    assert both.spec["params"] == {
+        "intra_option_policies": True,
+        "intra_option_values": True,
+        "normalize_termination_advantage": True,
+        "policy_kwargs": "dict(net_arch=[], ortho_init=False, termination_init=0.1)",
+    }
     diversity = zoo_suite.Run("options", "FourRooms-v0", "flexible_diversity_0.05", 0, 1000, tmp_path, tmp_path)
     assert diversity.spec["params"] == {"option_diversity_coef": 0.05}
     # Figure 1's fixed cost and slow terminations (the paper's Figure 1 protocol), on the same entry
