@@ -687,10 +687,11 @@ class OptionCritic(OnPolicyAlgorithm):
             options), ``H(mean_w pi_w) - mean_w H(pi_w)``, shape (batch,)
         """
         log_probs = th.log_softmax(heads.action_params, dim=-1)  # (batch, num_options, n_actions)
-        mixture = th.logsumexp(log_probs, dim=1) - math.log(log_probs.shape[1])
+        probs = log_probs.exp()
+        mixture = probs.mean(dim=1)
         # xlogy: 0 log 0 = 0 where a probability underflows
-        mixture_entropy = -th.special.xlogy(mixture.exp(), mixture.exp()).sum(dim=-1)
-        option_entropy = -th.special.xlogy(log_probs.exp(), log_probs.exp()).sum(dim=-1).mean(dim=1)
+        mixture_entropy = -th.special.xlogy(mixture, mixture).sum(dim=-1)
+        option_entropy = -th.special.xlogy(probs, probs).sum(dim=-1).mean(dim=1)
         return mixture_entropy - option_entropy
 
     def _termination_loss(self, heads: OptionHeads, rollout_data: Any, epsilon: float) -> tuple[th.Tensor, float]:
