@@ -673,11 +673,76 @@ class Run:
         final = self.save_path(attempt) / f"{self.env_id}.zip"
         (attempt / DONE).write_text(str(load(self.spec["algo"], final).num_timesteps))  # the attempt ended normally
 
+    def eval_env(self, checkpoint: Path, episodes: list[dict]):
+        """The evaluation env: its own seed, the final VecNormalize statistics frozen, Four-Rooms' final goal."""
+        from stable_baselines3.common.env_util import make_vec_env
+        from stable_baselines3.common.vec_env import VecNormalize
+
+        env_kwargs = dict(self.entry.get("env_kwargs", {}))
+        final_goal = episodes[-1].get("goal") if episodes else None
+        if final_goal is not None:  # Four-Rooms: evaluated on the goal training ended with, which no longer moves
+            env_kwargs.update(goal=final_goal, goal_change_episodes=None)
+        env = make_vec_env(self.env_id, n_envs=1, seed=10_000 + self.seed, env_kwargs=env_kwargs)
+        if self.normalize:  # the statistics training ended with, frozen; returns in the env's own units
+            env = VecNormalize.load(str(vecnormalize_of(checkpoint, self.env_id)), env)
+            env.training, env.norm_reward = False, False
+        return env
+
+    def deterministic_episodes(self, model, env, n_episodes: int) -> dict:
+        """
+        ``n_episodes`` deterministic episodes (SB3's ``evaluate_policy``), counting the option of each step (the
+        state ``predict`` returned) for option-critic models.
+        """
+        from stable_baselines3.common.evaluation import evaluate_policy
+
+        option_steps = np.zeros(getattr(model, "num_options", 1), dtype=np.int64)
+        options_per_episode: list[int] = []
+        episode_options: set[int] = set()
+
+        def count_options(local_vars: dict, _) -> None:  # one env
+            if self.spec["algo"] == "option_critic":
+                states = local_vars["states"]  # (options, survival) with deterministic_terminations="median"
+                option = int((states[0] if isinstance(states, tuple) else states)[local_vars["i"]])
+                option_steps[option] += 1
+                episode_options.add(option)
+                if local_vars["done"]:
+                    options_per_episode.append(len(episode_options))
+                    episode_options.clear()
+
+        returns, lengths = evaluate_policy(
+            model, env, n_eval_episodes=n_episodes, deterministic=True, return_episode_rewards=True, callback=count_options
+        )
+        return dict(returns=returns, lengths=lengths, option_steps=option_steps, options_per_episode=options_per_episode)
+
+    def termination_rules(self, model, checkpoint: Path, episodes: list[dict], n_episodes: int) -> dict:
+        """
+        The deterministic evaluation under each of the policy's ``deterministic_terminations`` rules, on the same
+        evaluation env (numpy's generator seeded for the ``"sample"`` rule's draws).
+        """
+        from sb3_options.common.statistics import option_structure
+        from sb3_options.option_critic.policies import DETERMINISTIC_TERMINATIONS
+
+        own_rule = model.policy.deterministic_terminations
+        rules = {}
+        for rule in DETERMINISTIC_TERMINATIONS:
+            model.policy.deterministic_terminations = rule
+            np.random.seed(10_000 + self.seed)
+            run = self.deterministic_episodes(model, self.eval_env(checkpoint, episodes), n_episodes)
+            structure = option_structure(run["option_steps"])
+            rules[rule] = {
+                "eval_mean": float(np.mean(run["returns"])),
+                "eval_std": float(np.std(run["returns"])),
+                "eval_returns": [float(r) for r in run["returns"]],
+                "eval_lengths": [int(n) for n in run["lengths"]],
+                "eval_option_shares": [round(share, 4) for share in structure["shares"]],
+                "eval_live_options": structure["live_options"],
+                "eval_options_per_episode": float(np.mean(run["options_per_episode"])),
+            }
+        model.policy.deterministic_terminations = own_rule
+        return rules
+
     def evaluate(self, n_episodes: int) -> None:
         import torch as th
-        from stable_baselines3.common.env_util import make_vec_env
-        from stable_baselines3.common.evaluation import evaluate_policy
-        from stable_baselines3.common.vec_env import VecNormalize
 
         from sb3_options.common.statistics import option_structure
 
@@ -687,30 +752,11 @@ class Run:
         if self.episodes is not None:
             episodes = episodes[: self.episodes]  # several envs can end episodes in the step that reaches the budget
         model = load(self.spec["algo"], checkpoint)
-        env_kwargs = dict(self.entry.get("env_kwargs", {}))
         final_goal = episodes[-1].get("goal") if episodes else None
-        if final_goal is not None:  # Four-Rooms: evaluated on the goal training ended with, which no longer moves
-            env_kwargs.update(goal=final_goal, goal_change_episodes=None)
-        env = make_vec_env(self.env_id, n_envs=1, seed=10_000 + self.seed, env_kwargs=env_kwargs)
-        if self.normalize:  # the statistics training ended with, frozen; returns in the env's own units
-            env = VecNormalize.load(str(vecnormalize_of(checkpoint, self.env_id)), env)
-            env.training, env.norm_reward = False, False
-        eval_option_steps = np.zeros(getattr(model, "num_options", 1), dtype=np.int64)
-        options_per_episode: list[int] = []
-        episode_options: set[int] = set()
-
-        def count_options(local_vars: dict, _) -> None:  # the state predict returned: each env's option (one env)
-            if self.spec["algo"] == "option_critic":
-                option = int(local_vars["states"][local_vars["i"]])
-                eval_option_steps[option] += 1
-                episode_options.add(option)
-                if local_vars["done"]:
-                    options_per_episode.append(len(episode_options))
-                    episode_options.clear()
-
-        returns, lengths = evaluate_policy(
-            model, env, n_eval_episodes=n_episodes, deterministic=True, return_episode_rewards=True, callback=count_options
-        )
+        env = self.eval_env(checkpoint, episodes)
+        run = self.deterministic_episodes(model, env, n_episodes)
+        returns, lengths, eval_option_steps = run["returns"], run["lengths"], run["option_steps"]
+        options_per_episode = run["options_per_episode"]
         self.out_dir.mkdir(parents=True, exist_ok=True)
         episodes_csv = self.out_dir / f"{self.variant}_seed{self.seed}_episodes.csv"
         with episodes_csv.open("w", newline="") as file:
@@ -759,6 +805,9 @@ class Run:
             lengths_train = np.array([row["length"] for row in episodes], dtype=float)
             result["train_switches_per_episode"] = float(switches.mean())
             result["train_mean_option_duration"] = float(lengths_train.sum() / (switches.sum() + len(episodes)))
+        if self.spec["algo"] == "option_critic":
+            result["deterministic_terminations"] = model.policy.deterministic_terminations
+            result["eval_termination_rules"] = self.termination_rules(model, checkpoint, episodes, n_episodes)
         if self.env_id == "FourRooms-v0":  # the goal moves after 1000 episodes (the env's default)
             lengths_train = [row["length"] for row in episodes]
             result["train_steps_before_change"] = float(np.mean(lengths_train[900:1000]))
@@ -768,6 +817,34 @@ class Run:
                 result.update(self.four_rooms_structure(model, env.envs[0].unwrapped, episodes, eval_option_steps))
         self.result_path.write_text(json.dumps(result, indent=2) + "\n")
         print(json.dumps({k: v for k, v in result.items() if not isinstance(v, (list, dict))}), flush=True)
+
+    def add_termination_rules(self, n_episodes: int) -> bool:
+        """
+        Add ``eval_termination_rules`` to a finished option-critic result that lacks it, from the final model in its
+        runs folder (training and the result's other fields untouched; the code that evaluated is recorded).
+
+        :return: Whether the result file was changed
+        """
+        result = json.loads(self.result_path.read_text())
+        if result.get("algo") != "option_critic" or "eval_termination_rules" in result:
+            return False
+        episodes, _, checkpoint, complete = self.history()
+        if checkpoint is None or not complete:
+            print(f"{self.result_path.name}: no final model under {self.run_dir}, left as it is", flush=True)
+            return False
+        if self.episodes is not None:
+            episodes = episodes[: self.episodes]
+        model = load(self.spec["algo"], checkpoint)
+        rules = self.termination_rules(model, checkpoint, episodes, n_episodes)
+        own = model.policy.deterministic_terminations
+        if not np.allclose(rules[own]["eval_returns"], result["eval_returns"]):
+            found, stored = rules[own]["eval_mean"], result["eval_mean"]
+            raise RuntimeError(f"{self.result_path}: rule {own!r} now evaluates {found}, the result says {stored}")
+        result.update(deterministic_terminations=own, eval_termination_rules=rules, eval_termination_rules_code=code_version())
+        self.result_path.write_text(json.dumps(result, indent=2) + "\n")
+        summary = {rule: (round(row["eval_mean"], 1), row["eval_live_options"]) for rule, row in rules.items()}
+        print(f"{self.result_path.name}: (evaluation, live options) per rule {summary}", flush=True)
+        return True
 
     def evaluate_random(self, n_episodes: int) -> None:
         """Suite defaults' floor: uniform actions on the evaluation env of the trained variants, nothing trained."""
@@ -906,6 +983,12 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2, help="jobs at a time with --executor local (one per core)")
     parser.add_argument("--timeout-min", type=int, default=24 * 60, help="a job's time limit (submitit executors)")
     parser.add_argument("--slurm-partition", help="with --executor slurm")
+    parser.add_argument(
+        "--termination-rules",
+        action="store_true",
+        help="train nothing: add the evaluation under each deterministic_terminations rule to finished option-critic "
+        "results that lack it, from the final models under --runs",
+    )
     args = parser.parse_args()
     warnings.filterwarnings("ignore", category=DeprecationWarning)
     if args.list:
@@ -929,6 +1012,12 @@ def main() -> None:
         parser.error(f"--workers must be a positive integer, got {args.workers}")
     listed = jobs(args.suite, args.env, names, args.seeds)
     paths = [args.results / job["suite"] / job["env_id"] / result_name(job) for job in listed]
+    if args.termination_rules:
+        for job, path in zip(listed, paths, strict=True):
+            if path.exists():
+                run = Run(job["suite"], job["env_id"], job["variant"], job["seed"], args.save_freq, args.results, args.runs)
+                run.add_termination_rules(args.eval_episodes)
+        return
     pending = [job for job, path in zip(listed, paths, strict=True) if not path.exists()]
     print(f"{len(listed)} jobs, {len(listed) - len(pending)} finished, {len(pending)} to run ({args.executor})", flush=True)
     stale = stale_results([path for path in paths if path.exists()])

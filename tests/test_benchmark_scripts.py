@@ -62,6 +62,19 @@ def test_zoo_suite_resumes_from_the_zoo_checkpoint(tmp_path):
     first = json.loads(result_path.read_text())
     assert first["train_episodes"] == 20 and first["attempts"] == 1 and first["kappa_rule"] == "duration"
     assert len(first["eval_returns"]) == 10 and first["train_mean_option_duration"] >= 1.0
+    # the evaluation under each deterministic_terminations rule; the policy's own is the evaluation above
+    rules = first["eval_termination_rules"]
+    assert first["deterministic_terminations"] == "threshold" and list(rules) == ["threshold", "median", "sample"]
+    assert rules["threshold"]["eval_returns"] == first["eval_returns"]
+    assert rules["threshold"]["eval_option_shares"] == first["eval_option_shares"]
+    assert all(len(rule["eval_returns"]) == 10 and 1.0 <= rule["eval_options_per_episode"] <= 4 for rule in rules.values())
+    # --termination-rules adds them, from the final model, to a result that lacks them, and leaves the rest alone
+    added_keys = ("eval_termination_rules", "deterministic_terminations")
+    without = {key: value for key, value in first.items() if key not in added_keys}
+    result_path.write_text(json.dumps(without))
+    _suite(tmp_path, "--variants", "flexible", "--episodes", "20", "--termination-rules")
+    added = json.loads(result_path.read_text())
+    assert added.pop("eval_termination_rules_code")["commit"] and added == first
     # Cut the run off after its 256-step checkpoint: as if the process had died there, then ask for more episodes.
     folder = run_dir / "attempt_0" / "option_critic" / "CartPole-v1_1"
     for path in [folder / "CartPole-v1.zip", run_dir / "attempt_0" / "steps.txt", result_path, *folder.glob("rl_model_*")]:

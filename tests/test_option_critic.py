@@ -653,6 +653,75 @@ def test_boltzmann_policy_over_options_draws_from_the_softmax_and_values_it(tmp_
     assert cold.option_state_value(th.tensor([[-1.0, -3.0]]), 0.0).item() == pytest.approx(-1.0)
 
 
+def _constant_termination_model(beta: float, **policy_kwargs) -> OptionCritic:
+    """CartPole, 4 options whose termination probability is ``beta`` in every state (termination weights zeroed)."""
+    model = OptionCritic("MlpPolicy", "CartPole-v1", seed=0, policy_kwargs=policy_kwargs)
+    with th.no_grad():
+        model.policy.termination_net.weight.zero_()
+        model.policy.termination_net.bias.fill_(float(np.log(beta / (1.0 - beta))))
+    return model
+
+
+def test_deterministic_terminations_median_ends_options_at_their_median_duration(tmp_path):
+    model = _constant_termination_model(0.3, deterministic_terminations="median")
+    obs = np.zeros((1, 4), dtype=np.float32)
+    greedy = int(model.policy.option_values(obs).argmax())
+    kept = np.array([(greedy + 1) % 4])  # not the greedy option: its termination shows as a switch to the greedy one
+    # beta = 0.3: survival 0.7 after one step, 0.49 < 0.5 after two; the threshold rule never ends it (0.3 < 0.5)
+    state = (kept, np.ones(1))
+    survivals, options = [], []
+    for _ in range(2):
+        _, state = model.predict(obs, state=state, episode_start=np.array([False]), deterministic=True)
+        options.append(int(state[0][0]))
+        survivals.append(float(state[1][0]))
+    assert options == [kept[0], greedy]
+    np.testing.assert_allclose(survivals, [0.7, 1.0])  # the new option starts whole
+    # an options array alone is an option just chosen; a new episode chooses and starts whole
+    _, (chosen, survival) = model.predict(obs, state=kept, episode_start=np.array([False]), deterministic=True)
+    assert chosen[0] == kept[0] and survival[0] == pytest.approx(0.7)
+    _, (chosen, survival) = model.predict(obs, state=(kept, np.array([0.2])), episode_start=np.array([True]))
+    assert chosen[0] == greedy and survival[0] == 1.0
+    # the threshold rule (the default) never ends it, and its state stays the options array
+    model.policy.deterministic_terminations = "threshold"
+    state = kept
+    for _ in range(5):
+        _, state = model.predict(obs, state=state, episode_start=np.array([False]), deterministic=True)
+    assert isinstance(state, np.ndarray) and state[0] == kept[0]
+    with pytest.raises(ValueError, match="survival"):
+        model.predict(obs, state=(kept, np.array([1.5])), deterministic=True)
+    with pytest.raises(ValueError, match="pair"):
+        model.predict(obs, state=(kept, np.ones(1), np.ones(1)), deterministic=True)
+    with pytest.raises(ValueError, match="deterministic_terminations must be one of"):
+        model.policy.deterministic_terminations = "mode"
+    with pytest.raises(ValueError, match="deterministic_terminations must be one of"):
+        OptionCritic("MlpPolicy", "CartPole-v1", policy_kwargs=dict(deterministic_terminations="always"))
+    model.policy.deterministic_terminations = "median"
+    model.save(tmp_path / "model")
+    assert OptionCritic.load(tmp_path / "model").policy.deterministic_terminations == "median"
+
+
+def test_deterministic_terminations_sample_draws_them_with_greedy_options_and_modes():
+    model = _constant_termination_model(0.3, deterministic_terminations="sample")
+    policy = model.policy
+    batch = 40_000
+    q = np.repeat(np.array([[0.0, 2.0, 1.0, 0.5]]), batch, 0)
+    previous = np.zeros(batch, dtype=np.int64)
+    np.random.seed(0)
+    options, terminations, _ = policy.select_options(q, np.full((batch, 4), 0.3), previous, np.zeros(batch, bool), 0.5, True)
+    assert terminations.mean() == pytest.approx(0.3, abs=0.01)
+    np.testing.assert_array_equal(options, np.where(terminations, 1, 0))  # greedy where ended, whatever epsilon
+    np.random.seed(0)
+    again, _, _ = policy.select_options(q, np.full((batch, 4), 0.3), previous, np.zeros(batch, bool), 0.5, True)
+    np.testing.assert_array_equal(again, options)  # seeded by numpy's generator
+    # the actions stay the mode of the (greedy) option's policy
+    obs = np.random.default_rng(0).normal(size=(3, 4)).astype(np.float32)
+    with th.no_grad():
+        modes = policy.forward_heads(th.as_tensor(obs)).action_params.argmax(dim=-1).numpy()  # (3, num_options)
+    actions, state = model.predict(obs, deterministic=True)
+    np.testing.assert_array_equal(actions, modes[np.arange(3), policy.option_values(obs).argmax(axis=1)])
+    assert isinstance(state, np.ndarray)
+
+
 @pytest.mark.parametrize("normalize", [False, True])
 def test_normalize_termination_advantage_divides_the_termination_loss_by_the_advantage_scale(normalize):
     from stable_baselines3.common.logger import Logger

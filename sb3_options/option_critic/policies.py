@@ -25,6 +25,8 @@ from sb3_options.common.type_aliases import OptionEvaluation, OptionHeads, Optio
 from sb3_options.common.utils import check_finite_float, gather_options
 
 SUPPORTED_ACTION_SPACES = (spaces.Discrete, spaces.Box)
+#: The ways deterministic predictions end options (``OptionCriticPolicy(deterministic_terminations=...)``)
+DETERMINISTIC_TERMINATIONS = ("threshold", "median", "sample")
 
 
 def check_layer_sizes(name: str, sizes: list[int] | None) -> list[int]:
@@ -119,6 +121,14 @@ class OptionCriticPolicy(BasePolicy):
     :param termination_init: Initial termination probability in (0, 1): the termination head's bias starts at its
         logit (with ``ortho_init`` its weights start near 0, so ``beta(s) ~ termination_init`` everywhere). ``None``
         (default): the bias is initialised like the other layers' (``beta ~ 0.5`` with ``ortho_init``)
+    :param deterministic_terminations: How deterministic predictions (``predict(deterministic=True)``, evaluation)
+        end options; the option choice stays greedy and the action the mode either way. ``"threshold"`` (default):
+        where ``beta > 0.5``, the mode of each step's Bernoulli draw (an option whose ``beta`` stays below 0.5 never
+        ends). ``"median"``: at the median of the option's termination time, the first step where the probability
+        that it would have ended since it was chosen, ``1 - prod_k (1 - beta_k)``, exceeds 0.5 (the same as
+        ``"threshold"`` on its first step; ``predict``'s state is then ``(options, survival)``, the second the
+        probability ``prod_k (1 - beta_k)``). ``"sample"``: drawn as in training (seeded by numpy's global generator,
+        like the rest of the option draws). Also an attribute, to evaluate a loaded model another way
     """
 
     def __init__(
@@ -142,6 +152,7 @@ class OptionCriticPolicy(BasePolicy):
         optimizer_kwargs: dict[str, Any] | None = None,
         termination_lr_scale: float = 1.0,
         termination_init: float | None = None,
+        deterministic_terminations: str = "threshold",
     ):
         if not isinstance(action_space, SUPPORTED_ACTION_SPACES):
             raise TypeError(
@@ -198,6 +209,7 @@ class OptionCriticPolicy(BasePolicy):
             if not option_temperature > 0.0:
                 raise ValueError(f"option_temperature must be > 0, or None (epsilon-greedy), got {option_temperature:g}")
         self.option_temperature = option_temperature
+        self.deterministic_terminations = deterministic_terminations
         self.discrete_actions = isinstance(action_space, spaces.Discrete)
         self.action_dim = int(action_space.n) if self.discrete_actions else int(np.prod(action_space.shape))
         self.register_buffer("epsilon", th.tensor(float(epsilon)))
@@ -224,9 +236,21 @@ class OptionCriticPolicy(BasePolicy):
                 optimizer_kwargs=self.optimizer_kwargs,
                 termination_lr_scale=self.termination_lr_scale,
                 termination_init=self.termination_init,
+                deterministic_terminations=self.deterministic_terminations,
             )
         )
         return data
+
+    @property
+    def deterministic_terminations(self) -> str:
+        """How deterministic predictions end options: ``"threshold"``, ``"median"`` or ``"sample"`` (see the class)."""
+        return self._deterministic_terminations
+
+    @deterministic_terminations.setter
+    def deterministic_terminations(self, rule: str) -> None:
+        if rule not in DETERMINISTIC_TERMINATIONS:
+            raise ValueError(f"deterministic_terminations must be one of {list(DETERMINISTIC_TERMINATIONS)}, got {rule!r}")
+        self._deterministic_terminations = rule
 
     @staticmethod
     def _dummy_schedule(_: float) -> float:
@@ -354,6 +378,7 @@ class OptionCriticPolicy(BasePolicy):
         episode_starts: np.ndarray,
         epsilon: float,
         deterministic: bool = False,
+        survival: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """
         Termination draw for the option in force, then a new choice (epsilon-greedy, or epsilon-soft over the
@@ -368,7 +393,9 @@ class OptionCriticPolicy(BasePolicy):
         :param previous_options: Option of each env at the previous step, shape (batch,)
         :param episode_starts: Whether each env's observation starts an episode (a fresh choice, no termination)
         :param epsilon: Exploration rate of the policy over options (ignored when ``deterministic``)
-        :param deterministic: Greedy option choice, and termination when ``beta > 0.5``
+        :param deterministic: Greedy option choice, and terminations by ``deterministic_terminations``
+        :param survival: With ``deterministic_terminations="median"``: the probability, before this step, that each
+            env's option would still be running since it was chosen (``None``: it was chosen at the previous step)
         :return: The options in force at the current observations, whether the previous option terminated, and the
             termination probability of the previous option
         """
@@ -378,7 +405,13 @@ class OptionCriticPolicy(BasePolicy):
         previous_options = np.asarray(previous_options, dtype=np.int64).reshape(batch)
         beta = termination_probs[rows, previous_options]
         if deterministic:
-            terminations = beta > 0.5
+            rule = self.deterministic_terminations
+            if rule == "threshold":
+                terminations = beta > 0.5
+            elif rule == "median":
+                terminations = (1.0 - beta) * (1.0 if survival is None else survival) < 0.5
+            else:
+                terminations = np.random.random(batch) < beta
             choices = option_values.argmax(axis=1)
         else:
             uniform = np.random.random((2, batch))
@@ -403,10 +436,12 @@ class OptionCriticPolicy(BasePolicy):
         episode_starts: np.ndarray,
         epsilon: float,
         deterministic: bool,
+        survival: np.ndarray | None = None,
     ) -> OptionStep:
         """
         One step of the hierarchy: heads at ``obs``, options (after the termination draws), then actions, with their
-        values and log probabilities as SB3's ``ActorCriticPolicy.forward`` returns them.
+        values and log probabilities as SB3's ``ActorCriticPolicy.forward`` returns them (``survival``: see
+        :meth:`select_options`).
         """
         heads = self.forward_heads(obs)
         options, terminations, previous_betas = self.select_options(
@@ -416,6 +451,7 @@ class OptionCriticPolicy(BasePolicy):
             episode_starts,
             epsilon,
             deterministic,
+            survival,
         )
         # The device of the heads: the policy's ``device`` property walks every parameter, on every step
         option_tensor = th.as_tensor(options, device=heads.option_values.device)
@@ -446,16 +482,20 @@ class OptionCriticPolicy(BasePolicy):
         state: tuple[np.ndarray, ...] | np.ndarray | None = None,
         episode_start: np.ndarray | None = None,
         deterministic: bool = False,
-    ) -> tuple[np.ndarray, np.ndarray]:
+    ) -> tuple[np.ndarray, np.ndarray | tuple[np.ndarray, np.ndarray]]:
         """
         Get the action of each env, carrying the active option of each env in ``state`` (as RecurrentPPO carries
         its LSTM state), so that ``evaluate_policy``, ``EvalCallback`` and the zoo's ``enjoy`` run the options.
 
         :param observation: The input observation(s)
-        :param state: Active option of each env (shape (n_envs,)), or ``None`` to choose new options
+        :param state: Active option of each env (shape (n_envs,)), or ``None`` to choose new options; with
+            ``deterministic_terminations="median"`` the pair ``(options, survival)`` this method returns (an options
+            array alone counts as options just chosen)
         :param episode_start: Whether each env starts an episode (a new option is chosen there)
-        :param deterministic: Greedy options, terminations when ``beta > 0.5`` and the mode of the action
-        :return: The actions and the active option of each env (the next ``state``)
+        :param deterministic: Greedy options, terminations by ``deterministic_terminations`` (default: where
+            ``beta > 0.5``) and the mode of the action
+        :return: The actions and the next ``state``: the active option of each env, and with
+            ``deterministic_terminations="median"`` the probability that it would still be running since it was chosen
         """
         self.set_training_mode(False)
         if isinstance(observation, tuple) and len(observation) == 2 and isinstance(observation[1], dict):
@@ -468,24 +508,35 @@ class OptionCriticPolicy(BasePolicy):
             )
         obs_tensor, vectorized_env = self.obs_to_tensor(observation)
         n_envs = (next(iter(obs_tensor.values())) if isinstance(obs_tensor, dict) else obs_tensor).shape[0]
+        survival = np.ones(n_envs)
         if state is None:
             previous_options = np.zeros(n_envs, dtype=np.int64)
             starts = np.ones(n_envs, dtype=bool)
         else:
+            if isinstance(state, tuple):
+                if len(state) != 2:
+                    raise ValueError(f"state must be an options array or the pair (options, survival), got {len(state)} items")
+                state, survival = state[0], np.asarray(state[1], dtype=np.float64).reshape(n_envs)
+                if not np.all((survival >= 0.0) & (survival <= 1.0)):
+                    raise ValueError(f"state's survival (its second item) must hold probabilities in [0, 1], got {survival}")
             previous_options = np.asarray(state, dtype=np.int64).reshape(n_envs)
             if previous_options.min() < 0 or previous_options.max() >= self.num_options:
                 raise ValueError(f"state must hold option indices in [0, {self.num_options - 1}], got {previous_options}")
             starts = np.zeros(n_envs, dtype=bool) if episode_start is None else np.asarray(episode_start, dtype=bool)
             starts = starts.reshape(n_envs)
         with th.no_grad():
-            step = self._act(obs_tensor, previous_options, starts, float(self.epsilon), deterministic)
+            step = self._act(obs_tensor, previous_options, starts, float(self.epsilon), deterministic, survival)
         options = step.options
         actions = step.actions.cpu().numpy().reshape((-1, *self.action_space.shape))  # type: ignore[misc]
         if isinstance(self.action_space, spaces.Box):
             actions = np.clip(actions, self.action_space.low, self.action_space.high)
         if not vectorized_env:
             actions = actions.squeeze(axis=0)
-        return actions, options
+        if self.deterministic_terminations != "median":
+            return actions, options
+        # a new option (episode start or termination) has not ended yet; a continuing one survived beta once more
+        chosen = starts | step.terminations
+        return actions, (options, np.where(chosen, 1.0, survival * (1.0 - step.previous_betas)))
 
     def termination_probabilities(self, observation: np.ndarray | dict[str, np.ndarray]) -> np.ndarray:
         """

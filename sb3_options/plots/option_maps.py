@@ -209,7 +209,8 @@ def rollout_option_trajectory(
     Run one episode and record which option was active in each visited cell.
 
     :param model: An option-critic model whose ``predict(obs_batch, state, episode_start, deterministic)`` returns
-        ``(action_batch, state)`` with ``state`` an int array (n_envs,) holding each env's active option.
+        ``(action_batch, state)`` with ``state`` an int array (n_envs,) holding each env's active option (or a tuple
+        whose first item it is).
     :param env: A single (not vectorised) gymnasium grid env whose ``info["cell"]`` gives the agent cell
         (falls back to ``env.unwrapped.agent_cell``).
     :param deterministic: Whether the model acts deterministically.
@@ -240,7 +241,8 @@ def rollout_option_trajectory(
             episode_start=np.array([episode_start]),
             deterministic=deterministic,
         )
-        option = int(_to_numpy(state).reshape(-1)[0])
+        # the pair (options, survival) with deterministic_terminations="median"
+        option = int(_to_numpy(state[0] if isinstance(state, tuple) else state).reshape(-1)[0])
         trajectory.append((cell, option))
         obs, _, terminated, truncated, info = env.step(_to_numpy(actions).reshape(-1)[0].item())
         cell = cell_of(info)
