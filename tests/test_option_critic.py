@@ -191,6 +191,12 @@ def test_gather_options_picks_each_rows_option():
     options = th.tensor([2, 0, 1, 2])
     np.testing.assert_array_equal(gather_options(values, options).numpy(), [[4, 5], [6, 7], [14, 15], [22, 23]])
     np.testing.assert_array_equal(gather_options(values[..., 0], options).numpy(), [4, 6, 14, 22])
+    # with gradients (gather) the same entries as without (indexing), and the gradient lands on them alone
+    tracked = values.clone().requires_grad_(True)
+    picked = gather_options(tracked, options.float())
+    th.testing.assert_close(picked, gather_options(values, options.float()), rtol=0, atol=0)
+    picked.sum().backward()
+    assert tracked.grad.sum().item() == 8.0 and tracked.grad[0, 2].tolist() == [1.0, 1.0] and tracked.grad[0, 0].sum() == 0
 
 
 def test_predict_carries_options():

@@ -163,3 +163,29 @@ def test_option_structure():
     assert skewed["live_options"] == 1 and 0.0 < skewed["entropy"] < 1.0
     assert option_structure(np.array([7]))["entropy"] == 0.0
     assert option_structure(np.zeros(3))["live_options"] == 0
+
+
+def test_option_statistics_match_a_step_by_step_count():
+    """Segments, switches and per-option steps of each episode against a plain per-env count, on random sequences."""
+    from sb3_options.common.statistics import OptionStatistics
+
+    rng = np.random.default_rng(0)
+    n_envs, num_options = 3, 3
+    stats = OptionStatistics(n_envs, num_options)
+    starts = np.ones(n_envs, dtype=bool)
+    episodes = [[] for _ in range(n_envs)]  # options of each env's current episode
+    finished = []
+    for _ in range(400):
+        options = rng.integers(num_options, size=n_envs) if rng.random() < 0.3 else stats._previous_options.copy()
+        options = np.where(starts, rng.integers(num_options, size=n_envs), options)
+        stats.on_options(options, starts)
+        for env in range(n_envs):
+            episodes[env] = [options[env]] if starts[env] else [*episodes[env], options[env]]
+            expected = np.bincount(episodes[env], minlength=num_options)
+            np.testing.assert_array_equal(stats.current_option_steps[env], expected)
+            assert stats.current_switches[env] == np.count_nonzero(np.diff(episodes[env]))
+        dones = rng.random(n_envs) < 0.05
+        stats.on_dones(dones)
+        finished += [np.count_nonzero(np.diff(episodes[env])) for env in np.flatnonzero(dones)]
+        starts = dones
+    assert finished and list(stats.episode_switches) == finished[-len(stats.episode_switches) :]

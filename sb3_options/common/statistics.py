@@ -47,7 +47,9 @@ class OptionStatistics:
         self._current_length = np.zeros(n_envs, dtype=np.int64)
         self._current_switches = np.zeros(n_envs, dtype=np.int64)
         self._previous_options = np.zeros(n_envs, dtype=np.int64)
-        self._current_option_steps = np.zeros((n_envs, num_options), dtype=np.int64)
+        # steps of the current episode in each option, over its segments that ended (the current one is added on read,
+        # so that a step costs no per-option update)
+        self._closed_option_steps = np.zeros((n_envs, num_options), dtype=np.int64)
         self._rows = np.arange(n_envs)
         self.reset_counters()
 
@@ -65,17 +67,21 @@ class OptionStatistics:
         :param options: Option of each env at ``s_t``
         :param episode_starts: Whether ``s_t`` starts an episode
         """
-        switched = (options != self._previous_options) & ~episode_starts
+        switched = options != self._previous_options
+        starts = episode_starts.any()
+        if starts:
+            switched &= ~episode_starts
         if switched.any():
             self.segment_lengths.extend(self._current_length[switched].tolist())
+            rows = self._rows[switched]
+            self._closed_option_steps[rows, self._previous_options[rows]] += self._current_length[rows]
             self._current_switches += switched
             self._current_length[switched] = 0
-        if episode_starts.any():
+        if starts:
             self._current_length[episode_starts] = 0
             self._current_switches[episode_starts] = 0
-            self._current_option_steps[episode_starts] = 0
+            self._closed_option_steps[episode_starts] = 0
         self._current_length += 1
-        self._current_option_steps[self._rows, options] += 1
         self._previous_options = options
 
     def on_rollout(
@@ -103,7 +109,9 @@ class OptionStatistics:
     @property
     def current_option_steps(self) -> np.ndarray:
         """Steps of each env's current episode so far in each option, shape (n_envs, num_options)."""
-        return self._current_option_steps
+        steps = self._closed_option_steps.copy()
+        steps[self._rows, self._previous_options] += self._current_length
+        return steps
 
     def on_dones(self, dones: np.ndarray) -> None:
         """
@@ -111,6 +119,8 @@ class OptionStatistics:
 
         :param dones: Whether each env's episode ended at this step
         """
+        if not dones.any():
+            return
         for idx in np.flatnonzero(dones):
             self.segment_lengths.append(int(self._current_length[idx]))
             self.episode_switches.append(int(self._current_switches[idx]))

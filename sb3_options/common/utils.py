@@ -1,5 +1,6 @@
 """Small helpers shared by the package: argument checks and per-option indexing."""
 
+import functools
 from typing import Any
 
 import numpy as np
@@ -28,6 +29,11 @@ def check_finite_float(name: str, value: Any, low: float | None = None, high: fl
     return value
 
 
+@functools.lru_cache(maxsize=16)
+def _row_indices(batch: int, device: th.device) -> th.Tensor:
+    return th.arange(batch, device=device)
+
+
 def gather_options(values: th.Tensor, options: th.Tensor) -> th.Tensor:
     """
     Pick, for each row ``i`` of a batch, the entry of its own option ``options[i]``.
@@ -36,6 +42,10 @@ def gather_options(values: th.Tensor, options: th.Tensor) -> th.Tensor:
     :param options: Integer tensor of shape (batch,)
     :return: Tensor of shape (batch,) or (batch, dim)
     """
+    if not values.requires_grad:
+        # rollout steps: one indexing op (the same entries) where gather takes five; with gradients gather stays, its
+        # backward a scatter-add where indexing's is an accumulating index_put
+        return values[_row_indices(values.shape[0], values.device), options.long()]
     index = options.long().view(-1, 1)
     if values.dim() == 3:
         return values.gather(1, index.unsqueeze(-1).expand(-1, 1, values.shape[-1])).squeeze(1)
