@@ -237,6 +237,12 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
                 **candidates("flexible_intra_normalized")["flexible_intra_normalized"],
                 "policy_kwargs": {"termination_init": 0.1},
             },
+            # the keys without the entropy bonus: ent_coef 0.01 keeps the tabular intra-option policies soft, and the
+            # steps to the goal above the optimum (the keys' 24.1 against 15.0)
+            "flexible_intra_normalized_ent_0": {
+                **candidates("flexible_intra_normalized")["flexible_intra_normalized"],
+                "params": {**candidates("flexible_intra_normalized")["flexible_intra_normalized"]["params"], "ent_coef": 0.0},
+            },
             # a Boltzmann policy over options instead of the epsilon-greedy one: options whose values are close run
             # about as often, so each gets its value corrected (T in value units, at the gaps here: a few hundredths)
             "flexible_boltzmann_0.05": dict(
