@@ -109,6 +109,11 @@ def _per_seed(rows: list[dict], key: str, digits: int = 0) -> str:
     return _mean_std([row[key] for row in rows], digits) + "; " + ", ".join(f"{row[key]:.{digits}f}" for row in rows)
 
 
+def _counts_per_seed(rows: list[dict], key: str) -> str:
+    """Integer counts (live options): the mean to one digit, then each seed's."""
+    return _mean_std([row[key] for row in rows]) + "; " + ", ".join(str(row[key]) for row in rows)
+
+
 def _finite_weights(rows: list[dict]) -> str:
     if any("parameters_finite" not in row for row in rows):
         return "-"  # results written before the check
@@ -159,8 +164,8 @@ def runs_table(suite: str) -> list[str]:
             ", ".join(str(r["seed"]) for r in group),
             _per_seed(group, "eval_mean"),
             _mean_std([r["train_average_return"] for r in group]),
-            _per_seed(group, "train_live_options") if options else "-",
-            _per_seed(group, "eval_live_options") if options else "-",
+            _counts_per_seed(group, "train_live_options") if options else "-",
+            _counts_per_seed(group, "eval_live_options") if options else "-",
             "; ".join("/".join(f"{share:.2f}" for share in r["eval_option_shares"]) for r in group) if options else "-",
             _mean_std([r["train_mean_option_duration"] for r in group]) if options else "-",
             _finite_weights(group),
@@ -531,9 +536,8 @@ def termination_rules_table() -> list[str]:
         cells = [suite, env_id, variant, ", ".join(str(r["seed"]) for r in group)]
         for rule in rules:
             evaluations = [r["eval_termination_rules"][rule] for r in group]
-            live = [e["eval_live_options"] for e in evaluations]
             cells.append(
-                f"{_per_seed(evaluations, 'eval_mean')} / {_mean_std(live)}; {', '.join(map(str, live))} "
+                f"{_per_seed(evaluations, 'eval_mean')} / {_counts_per_seed(evaluations, 'eval_live_options')} "
                 f"/ {_mean_std([e['eval_options_per_episode'] for e in evaluations], 2)}"
             )
         lines.append("| " + " | ".join(cells) + " |")
