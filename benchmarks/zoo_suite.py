@@ -183,6 +183,10 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
             "ppo": dict(algo="ppo", flexible=None, params={}),
             "one_option": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1}),
             "ppo_entry": dict(algo="ppo", flexible=None, params={}, conf=PPO_ENTRY),
+            # n_epochs pinned at 5, LunarLander's shipped value since the study oc-lunarlander-v3-keys (the rows above
+            # ran with 4): the shipped LunarLander entry, and it with one option
+            "flexible_n_epochs5": dict(algo="option_critic", flexible=ENTRY, params={"n_epochs": 5}),
+            "one_option_n_epochs5": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1, "n_epochs": 5}),
             **candidates(
                 "flexible_intra_policies",
                 "flexible_intra",
