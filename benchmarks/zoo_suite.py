@@ -184,9 +184,10 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
             "one_option": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1}),
             "ppo_entry": dict(algo="ppo", flexible=None, params={}, conf=PPO_ENTRY),
             # n_epochs pinned at 5, LunarLander's shipped value since the study oc-lunarlander-v3-keys (the rows above
-            # ran with 4): the shipped LunarLander entry, and it with one option
+            # ran with 4): the shipped LunarLander entry, it with one option, and PPO on its hyperparameters
             "flexible_n_epochs5": dict(algo="option_critic", flexible=ENTRY, params={"n_epochs": 5}),
             "one_option_n_epochs5": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1, "n_epochs": 5}),
+            "ppo_entry_n_epochs5": dict(algo="ppo", flexible=None, params={"n_epochs": 5}, conf=PPO_ENTRY),
             **candidates(
                 "flexible_intra_policies",
                 "flexible_intra",
@@ -538,7 +539,8 @@ class Run:
             rate = float(rate.split("_")[1]) if isinstance(rate, str) else float(rate)
             self.spec["params"] = {**self.spec["params"], "learning_rate": rate}
         self.run_dir = runs / suite / env_id / f"{variant}_seed{seed}"
-        if self.spec.get("conf") == PPO_ENTRY:
+        self.on_ppo_entry = self.spec.get("conf") == PPO_ENTRY  # PPO on the option_critic entry's hyperparameters
+        if self.on_ppo_entry:
             self.spec["conf"] = str(self.run_dir / "ppo_entry.yml")
         self.deliberation_kwargs = None  # the flexible cost's arguments, recorded in the result file
         if self.spec["flexible"] == ENTRY:  # with the variant's own changes (cost) on top
@@ -652,7 +654,7 @@ class Run:
             return
         attempt = self.run_dir / f"attempt_{len(self.attempt_dirs())}"
         attempt.mkdir(parents=True)
-        if self.variant == PPO_ENTRY:
+        if self.on_ppo_entry:
             import yaml
 
             Path(self.spec["conf"]).write_text(yaml.safe_dump({self.env_id: ppo_entry(self.env_id)}, sort_keys=False))
@@ -790,7 +792,7 @@ class Run:
             "attempts": len(self.attempt_dirs()),
             "train_wall_seconds": round(self.train_seconds(), 1),
             "zoo_params": {key: repr(value) for key, value in self.spec["params"].items()},
-            "zoo_conf": PPO_ENTRY if self.variant == PPO_ENTRY else conf_name(self.spec.get("conf")),
+            "zoo_conf": PPO_ENTRY if self.on_ppo_entry else conf_name(self.spec.get("conf")),
             "normalize": self.normalize,
             # training ends with finite weights (OptionCritic stops at the first non-finite reward or observation, so
             # a non-finite weight shows up there or here)
@@ -808,7 +810,7 @@ class Run:
                 result[f"{where}_live_options"] = structure["live_options"]
         if self.suite in ("table1_tuned", "steps", "options", "candidates"):  # the entry changes: keep the one this run used
             result["deliberation_kwargs"] = self.deliberation_kwargs
-            if self.spec["algo"] == "option_critic" or self.variant == PPO_ENTRY:
+            if self.spec["algo"] == "option_critic" or self.on_ppo_entry:
                 result["entry"] = {key: repr(value) for key, value in self.entry.items()}
         if episodes and episodes[0]["switches"] != "":
             switches = np.array([row["switches"] for row in episodes], dtype=float)
