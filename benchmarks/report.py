@@ -330,6 +330,9 @@ STEPS_VARIANTS = {  # suite steps: column label of each variant, in the order sh
     "one_option": "option_critic, num_options=1",
     "ppo_entry": "PPO, option_critic's hyperparameters",
     "ppo": "PPO (zoo entry)",
+    "flexible_n_epochs5": "option_critic, n_epochs 5 (LunarLander's shipped entry)",
+    "one_option_n_epochs5": "option_critic, n_epochs 5, num_options=1",
+    "ppo_entry_n_epochs5": "PPO, option_critic's hyperparameters with n_epochs 5",
 }
 
 
@@ -384,6 +387,8 @@ def steps_table() -> list[str]:
         pairs += [("flexible", "flexible_normalized"), ("flexible_intra", "flexible_intra_normalized")]
         pairs += [("one_option", "flexible_intra_normalized"), ("ppo", "flexible_intra_normalized")]
         pairs += [("flexible_intra_normalized", "flexible_intra_normalized_own")]
+        pairs += [("one_option_n_epochs5", "flexible_n_epochs5"), ("ppo_entry_n_epochs5", "one_option_n_epochs5")]
+        pairs += [("ppo_entry_n_epochs5", "flexible_n_epochs5"), ("ppo", "flexible_n_epochs5")]
         for base, other in pairs:
             line = _paired(env_id, by_seed, base, other)
             lines += [line] if line else []
