@@ -808,7 +808,7 @@ class Run:
                 result[f"{where}_option_shares"] = [round(share, 4) for share in structure["shares"]]
                 result[f"{where}_option_entropy"] = round(structure["entropy"], 4)
                 result[f"{where}_live_options"] = structure["live_options"]
-        if self.suite in ("table1_tuned", "steps", "options", "candidates"):  # the entry changes: keep the one this run used
+        if self.suite in ("table1_tuned", "steps", "options", "candidates", "mujoco"):  # entries change: keep this run's
             result["deliberation_kwargs"] = self.deliberation_kwargs
             if self.spec["algo"] == "option_critic" or self.on_ppo_entry:
                 result["entry"] = {key: repr(value) for key, value in self.entry.items()}

@@ -97,6 +97,13 @@ LunarLander-v3:
 # the option values, terminations and intra-option policies (linear heads on it), initial std exp(-1), and the 27
 # joint observations of Ant-v4 (include_cfrc_ext_in_observation: false drops the 78 contact forces Ant-v5 adds by
 # default). The paper's Ant entry (lr 1e-4, 4000 episodes) is in option_critic_paper.yml.
+# The last four keys keep the options alive (benchmarks/zoo_suite.py --suite mujoco, variant
+# flexible_intra_normalized_own, seeds 0-2): 4 live options in training on every seed (the entry without them: one
+# option takes 94% of the steps), evaluation 4512 / 4249 / 4730 against 4055 / 2744 / 4674 without them and 3405 /
+# 3703 / 3567 for PPO on the same hyperparameters (ppo_entry), average training return 2679 / 2247 / 2618 against
+# 2612 / 1579 / 2028 and 2001 / 2057 / 1821. Live options in the deterministic evaluation (beta > 0.5 ends an option):
+# 3 / 2 / 1; ended at the median of their duration (deterministic_terminations="median", seeds 1-2): 3 / 2. The
+# suite's `flexible` Ant rows were run before they were added (docs/benchmark.md).
 Ant-v5:
   normalize: true
   env_kwargs:
@@ -118,6 +125,10 @@ Ant-v5:
   termination_coef: 1.0
   deliberation_cost: 0.0
   policy_kwargs: "dict(log_std_init=-1, shared_net_arch=[64, 64], net_arch=dict(pi=[], vf=[]))"
+  intra_option_policies: true
+  intra_option_values: true
+  normalize_termination_advantage: true
+  intra_option_clip: own
   callback: sb3_options.DeliberationCostCallback
 
 HalfCheetah-v5:
