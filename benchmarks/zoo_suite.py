@@ -236,6 +236,11 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
             "flexible_termination_init_0.1": dict(
                 algo="option_critic", flexible=ENTRY, params={}, policy_kwargs={"termination_init": 0.1}
             ),
+            # terminations starting lower still: at 0.1 they were higher at the doorways than elsewhere but too low
+            # to end the option there
+            "flexible_termination_init_0.05": dict(
+                algo="option_critic", flexible=ENTRY, params={}, policy_kwargs={"termination_init": 0.05}
+            ),
             # both: the keys (the best steps to the goal and live options) with the low initial terminations (the best
             # doorway ratio)
             "flexible_intra_normalized_termination_init_0.1": {
