@@ -731,10 +731,15 @@ class Run:
         )
         return dict(returns=returns, lengths=lengths, option_steps=option_steps, options_per_episode=options_per_episode)
 
-    def termination_rules(self, model, checkpoint: Path, episodes: list[dict], n_episodes: int) -> dict:
+    def termination_rules(
+        self, model, checkpoint: Path, episodes: list[dict], n_episodes: int, evaluated: dict | None = None
+    ) -> dict:
         """
         The deterministic evaluation under each of the policy's ``deterministic_terminations`` rules, on the same
         evaluation env (numpy's generator seeded for the ``"sample"`` rule's draws).
+
+        :param evaluated: Episodes of :meth:`deterministic_episodes` already run under some rules (seeded the same
+            way), reused instead of being run again
         """
         from sb3_options.common.statistics import option_structure
         from sb3_options.option_critic.policies import DETERMINISTIC_TERMINATIONS
@@ -742,9 +747,12 @@ class Run:
         own_rule = model.policy.deterministic_terminations
         rules = {}
         for rule in DETERMINISTIC_TERMINATIONS:
-            model.policy.deterministic_terminations = rule
-            np.random.seed(10_000 + self.seed)
-            run = self.deterministic_episodes(model, self.eval_env(checkpoint, episodes), n_episodes)
+            if evaluated is not None and rule in evaluated:
+                run = evaluated[rule]
+            else:
+                model.policy.deterministic_terminations = rule
+                np.random.seed(10_000 + self.seed)
+                run = self.deterministic_episodes(model, self.eval_env(checkpoint, episodes), n_episodes)
             structure = option_structure(run["option_steps"])
             rules[rule] = {
                 "eval_mean": float(np.mean(run["returns"])),
@@ -771,6 +779,7 @@ class Run:
         model = load(self.spec["algo"], checkpoint)
         final_goal = episodes[-1].get("goal") if episodes else None
         env = self.eval_env(checkpoint, episodes)
+        np.random.seed(10_000 + self.seed)  # as termination_rules seeds each rule, so that it reuses this evaluation
         run = self.deterministic_episodes(model, env, n_episodes)
         returns, lengths, eval_option_steps = run["returns"], run["lengths"], run["option_steps"]
         options_per_episode = run["options_per_episode"]
@@ -824,7 +833,8 @@ class Run:
             result["train_mean_option_duration"] = float(lengths_train.sum() / (switches.sum() + len(episodes)))
         if self.spec["algo"] == "option_critic":
             result["deterministic_terminations"] = model.policy.deterministic_terminations
-            result["eval_termination_rules"] = self.termination_rules(model, checkpoint, episodes, n_episodes)
+            own = {model.policy.deterministic_terminations: run}
+            result["eval_termination_rules"] = self.termination_rules(model, checkpoint, episodes, n_episodes, own)
         if self.env_id == "FourRooms-v0":  # the goal moves after 1000 episodes (the env's default)
             lengths_train = [row["length"] for row in episodes]
             result["train_steps_before_change"] = float(np.mean(lengths_train[900:1000]))
