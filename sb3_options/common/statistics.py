@@ -68,8 +68,8 @@ class OptionStatistics:
         :param episode_starts: Whether ``s_t`` starts an episode
         """
         switched = options != self._previous_options
-        starts = episode_starts.any()
-        if starts:
+        any_start = episode_starts.any()
+        if any_start:
             switched &= ~episode_starts
         if switched.any():
             self.segment_lengths.extend(self._current_length[switched].tolist())
@@ -77,7 +77,7 @@ class OptionStatistics:
             self._closed_option_steps[rows, self._previous_options[rows]] += self._current_length[rows]
             self._current_switches += switched
             self._current_length[switched] = 0
-        if starts:
+        if any_start:
             self._current_length[episode_starts] = 0
             self._current_switches[episode_starts] = 0
             self._closed_option_steps[episode_starts] = 0
