@@ -251,6 +251,8 @@ TUNED_VARIANTS = {  # table1_tuned's variants, and the rows taken from table1, i
     "original": "tuned entry, no deliberation cost",
     "one_option": "tuned entry, num_options=1",
     "ppo_entry": "PPO, the tuned entry's hyperparameters",
+    "one_option_n_epochs5": "tuned entry with n_epochs 5 (LunarLander's shipped value), num_options=1",
+    "ppo_entry_n_epochs5": "PPO, the tuned entry's hyperparameters with n_epochs 5",
     "ppo": "PPO (zoo entry)",
     "a2c": "A2C (zoo entry)",
 }
@@ -312,6 +314,8 @@ def table1_tuned() -> list[str]:
     pairs += [("ppo", "one_option"), ("ppo_entry", "one_option"), ("one_option", "flexible")]
     pairs += [("flexible", "flexible_intra_normalized"), ("ppo", "flexible_intra_normalized")]
     pairs += [(base, row["variant"]) for row in candidates for base in ("flexible", "ppo", "ppo_entry")]
+    pairs += [("ppo_entry_n_epochs5", "one_option_n_epochs5"), ("ppo", "one_option_n_epochs5")]
+    pairs += [(base, row["variant"]) for row in candidates for base in ("one_option_n_epochs5", "ppo_entry_n_epochs5")]
     pairs = list(dict.fromkeys(pairs))
     for env_id in PAPER_EPISODES:
         for base, other in pairs:

@@ -167,7 +167,7 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
             "a2c": dict(algo="a2c", flexible=None, params={}),
         }
     if suite == "table1_tuned":  # flexible=ENTRY: the entry's own DeliberationCostCallback arguments
-        return {
+        table = {
             "original": dict(algo="option_critic", flexible=None, params={}),
             "flexible": dict(algo="option_critic", flexible=ENTRY, params={}),
             "one_option": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1}),
@@ -177,6 +177,13 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
             # the keys that keep the options alive (suite steps): both entries have them now; CartPole's rows before that
             **candidates("flexible_intra_normalized"),
         }
+        if env_id in (None, "LunarLander-v3"):
+            # the price of options on LunarLander's shipped entry (n_epochs 5 since the study oc-lunarlander-v3-keys,
+            # whose candidate rows are that entry with the flexible cost; the one_option and ppo_entry rows ran with 4)
+            one_option = {"num_options": 1, "n_epochs": 5}
+            table["one_option_n_epochs5"] = dict(algo="option_critic", flexible=ENTRY, params=one_option)
+            table["ppo_entry_n_epochs5"] = dict(algo="ppo", flexible=None, params={"n_epochs": 5}, conf=PPO_ENTRY)
+        return table
     if suite == "steps":
         return {
             "flexible": dict(algo="option_critic", flexible=ENTRY, params={}),
