@@ -231,6 +231,9 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
         return {
             "original": dict(algo="option_critic", flexible=None, params={}),
             "flexible": dict(algo="option_critic", flexible=ENTRY, params={}),
+            # the entry with one option (no choice, no termination): the steps to the goal and the recovery after the
+            # goal moves of a flat agent with the same updates, the bar the options are to beat
+            "one_option": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1}),
             # every option's value learns from each transition, weighted by its policy's agreement (OptionCritic docs)
             "flexible_intra_values": dict(algo="option_critic", flexible=ENTRY, params={"intra_option_values": True}),
             # more exploration over options: an option that runs more often gets its value corrected
