@@ -14,6 +14,7 @@ from stable_baselines3.common.logger import configure
 
 from sb3_options import DeliberationCostCallback, OptionCritic
 from sb3_options.common.type_aliases import OptionHeads
+from sb3_options.common.utils import random_options
 from sb3_options.option_critic.policies import gather_options
 
 
@@ -753,3 +754,18 @@ def test_normalize_termination_advantage_divides_the_termination_loss_by_the_adv
     ((loss, scale),) = raw  # one rollout, one mini-batch, one epoch
     expected = loss / (scale + 1e-8) if normalize else loss
     assert scale > 0 and logged["train/termination_loss"] == pytest.approx(expected, rel=1e-5)
+
+
+@pytest.mark.parametrize("num_options", [1, 2, 3, 4, 5, 8, 16])
+def test_random_options_draws_what_randint_draws_and_leaves_the_same_state(num_options):
+    for seed in range(20):
+        for size in (1, 3, 8):
+            np.random.seed(seed)
+            np.random.random(3)
+            expected, after = np.random.randint(num_options, size=size), np.random.random(4)
+            np.random.seed(seed)
+            np.random.random(3)
+            drawn = random_options(num_options, size)
+            assert drawn.dtype == expected.dtype and drawn.shape == (size,)
+            np.testing.assert_array_equal(drawn, expected)
+            np.testing.assert_array_equal(np.random.random(4), after)

@@ -50,3 +50,22 @@ def gather_options(values: th.Tensor, options: th.Tensor) -> th.Tensor:
     if values.dim() == 3:
         return values.gather(1, index.unsqueeze(-1).expand(-1, 1, values.shape[-1])).squeeze(1)
     return values.gather(1, index).squeeze(1)
+
+
+def random_options(num_options: int, size: int) -> np.ndarray:
+    """
+    ``np.random.randint(num_options, size=size)``: the same draws from numpy's global generator, leaving it in the same
+    state, several times faster where ``num_options`` is a power of two (one call of a rollout step).
+
+    The legacy generator draws an integer below a power of two as one raw 32-bit output masked to its bits (a range
+    of another size rejects draws above it, so it goes through ``randint``); ``tests/test_option_critic.py`` checks
+    the two against each other.
+
+    :param num_options: Number of options (the exclusive upper bound)
+    :param size: Number of draws
+    :return: int64 array of shape (size,)
+    """
+    bit_generator = getattr(np.random.mtrand._rand, "_bit_generator", None)
+    if num_options > 1 and num_options & (num_options - 1) == 0 and bit_generator is not None:
+        return (bit_generator.random_raw(size) & (num_options - 1)).view(np.int64)
+    return np.random.randint(num_options, size=size)

@@ -22,7 +22,7 @@ from torch import nn
 
 from sb3_options.common.distributions import IntraOptionDistribution
 from sb3_options.common.type_aliases import OptionEvaluation, OptionHeads, OptionStep
-from sb3_options.common.utils import check_finite_float, gather_options
+from sb3_options.common.utils import check_finite_float, gather_options, random_options
 
 SUPPORTED_ACTION_SPACES = (spaces.Discrete, spaces.Box)
 #: The ways deterministic predictions end options (``OptionCriticPolicy(deterministic_terminations=...)``)
@@ -424,7 +424,7 @@ class OptionCriticPolicy(BasePolicy):
                 gaps = option_values - option_values.max(axis=1, keepdims=True)
                 noise = np.random.gumbel(size=option_values.shape)
                 preferred = (gaps / self.option_temperature + noise).argmax(axis=1)
-            choices = np.where(explore, np.random.randint(self.num_options, size=batch), preferred)
+            choices = np.where(explore, random_options(self.num_options, batch), preferred)
         terminations &= ~starts
         options = np.where(starts | terminations, choices, previous_options)
         return options, terminations, beta
