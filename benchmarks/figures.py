@@ -247,7 +247,9 @@ def figure2(results: Path, out: Path) -> Path | None:
     from sb3_options.common.statistics import LIVE_SHARE
     from sb3_options.envs.four_rooms import FourRoomsEnv
 
-    rows = [row for row in suite_results(results / "zoo", "options", "FourRooms-v0") if "termination_maps" in row]
+    rows = suite_results(results / "zoo", "options", "FourRooms-v0")
+    # one option has no terminations to map (ending it chooses it again)
+    rows = [row for row in rows if "termination_maps" in row and len(row["train_option_shares"]) > 1]
     if not rows:
         return None
     variants = sorted({row["variant"] for row in rows}, key=lambda v: (v != "original", v))

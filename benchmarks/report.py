@@ -13,7 +13,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 from aggregate import SENSITIVITY_ORDER, bootstrap_ci, iqm, sensitivity_score  # noqa: E402
-from zoo_suite import PAPER_EPISODES, SENSITIVITY_ENVS, STEP_BUDGETS, suite_results  # noqa: E402
+from zoo_suite import MUJOCO_STEPS, PAPER_EPISODES, SENSITIVITY_ENVS, STEP_BUDGETS, suite_results  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
 OUT = Path(__file__).parent / "RESULTS.md"
@@ -172,6 +172,15 @@ def runs_table(suite: str) -> list[str]:
             f"{np.mean([r['train_wall_seconds'] for r in group]) / 60:.0f}",
         ]
         lines.append("| " + " | ".join(cells) + " |")
+    if suite == "mujoco":
+        # the price of options: one option against PPO on the same entry, and the entries' options against one
+        by_seed = _returns_by_seed(rows)
+        pairs = [("ppo_entry", "one_option"), ("one_option", "flexible"), ("one_option", "flexible_intra_normalized_own")]
+        pairs += [("ppo_entry", "flexible_intra_normalized_own")]
+        paired = [line for env_id in MUJOCO_STEPS for base, other in pairs if (line := _paired(env_id, by_seed, base, other))]
+        if paired:
+            lines += ["", "Paired on common seeds, average training return (mean difference, 95% bootstrap interval):", ""]
+            lines += paired
     return [*lines, ""]
 
 
@@ -499,7 +508,8 @@ def options_table() -> list[str]:
     for (env_id, variant), group in _by(rows, "env", "variant").items():
         recovery = [row.get("train_recovery_episodes") for row in group]
         finite = [r for r in recovery if r is not None]
-        ratios = [row["doorway_termination_ratio"] for row in group]
+        # one option: ending it chooses it again, so where it terminates means nothing (its head is not trained)
+        ratios = [row["doorway_termination_ratio"] for row in group if len(row["train_option_shares"]) > 1]
         ratios = [ratio for ratio in ratios if np.isfinite(ratio)]
         lines.append(
             f"| {env_id} | {variant} | {_mean_std([row['train_steps_before_change'] for row in group])} "
