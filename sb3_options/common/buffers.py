@@ -83,13 +83,15 @@ class _OptionFields:
         :param termination_eta: Deliberation cost of transition ``t-1``
         :param termination_prob: Termination probability of ``w_{t-1}`` at ``s_t`` (for logging)
         """
-        self.options[self.pos] = np.asarray(option).reshape(self.n_envs)
-        self.previous_options[self.pos] = np.asarray(previous_option).reshape(self.n_envs)
-        self.terminations[self.pos] = np.asarray(termination).reshape(self.n_envs)
-        self.etas[self.pos] = np.asarray(eta).reshape(self.n_envs)
-        self.termination_etas[self.pos] = np.asarray(termination_eta).reshape(self.n_envs)
+        # each a value per env, shape (n_envs,) (or one value for all): assigned into the row as it is, a reshape
+        # costing more than the copy on a rollout step
+        self.options[self.pos] = option
+        self.previous_options[self.pos] = previous_option
+        self.terminations[self.pos] = termination
+        self.etas[self.pos] = eta
+        self.termination_etas[self.pos] = termination_eta
         if termination_prob is not None:
-            self.termination_probs[self.pos] = np.asarray(termination_prob).reshape(self.n_envs)
+            self.termination_probs[self.pos] = termination_prob
         super().add(obs, action, reward, episode_start, value, log_prob)  # type: ignore[misc]
 
     def get(self, batch_size: int | None = None) -> Generator:

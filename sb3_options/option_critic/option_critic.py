@@ -416,11 +416,16 @@ class OptionCritic(OnPolicyAlgorithm):
 
     def _check_finite(self, observations: np.ndarray | dict[str, np.ndarray], rewards: np.ndarray) -> None:
         """Stop at the first NaN or infinite reward or observation, before it reaches the buffer and the weights."""
-        arrays = observations.items() if isinstance(observations, dict) else [("", observations)]
         # A sum is finite when every term is (barring overflow, which the exact check below then sorts out); integer
         # observations sum to an integer, always finite
-        if math.isfinite(float(rewards.sum()) + sum(float(array.sum()) for _, array in arrays)):
-            return
+        if isinstance(observations, dict):
+            arrays = list(observations.items())
+            if math.isfinite(float(rewards.sum()) + sum(float(array.sum()) for _, array in arrays)):
+                return
+        else:
+            if math.isfinite(float(rewards.sum()) + float(observations.sum())):
+                return
+            arrays = [("", observations)]
         if not np.all(np.isfinite(rewards)):
             envs = np.flatnonzero(~np.isfinite(rewards)).tolist()
             raise ValueError(f"Non-finite reward {rewards[envs].tolist()} from env(s) {envs} at timestep {self.num_timesteps}")
