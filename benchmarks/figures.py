@@ -110,13 +110,15 @@ def per_timestep_panel(ax, runs: dict[str, list[list[dict]]], key: str, step: in
 def figure1(results: Path, out: Path) -> Path | None:
     """
     Four-Rooms (suite options): steps to goal per training episode for the original option-critic, the flexible
-    cost and a fixed cost, one panel per termination learning rate; the dashed line is the goal change.
+    cost and a fixed cost, one panel per termination learning rate (the first with the entry's one-option run too);
+    the dashed line is the goal change.
     """
     from zoo_suite import FOUR_ROOMS_FIXED_COST, FOUR_ROOMS_SLOW_TERMINATIONS
 
     runs = finished_runs(results / "zoo" / "options" / "FourRooms-v0") if (results / "zoo" / "options").exists() else {}
     costs = ("original", "flexible", f"fixed_{FOUR_ROOMS_FIXED_COST:g}")
-    panels = [("terminations at the entry's learning rate", {cost: cost for cost in costs})]
+    # one option (no choice, no termination) on the first panel: the flat agent with the same updates
+    panels = [("terminations at the entry's learning rate", {cost: cost for cost in (*costs, "one_option")})]
     slow = f"_tls{FOUR_ROOMS_SLOW_TERMINATIONS:g}"
     panels.append((f"terminations at {FOUR_ROOMS_SLOW_TERMINATIONS:g}x that rate", {cost + slow: cost for cost in costs}))
     panels = [(title, names) for title, names in panels if any(name in runs for name in names)]
