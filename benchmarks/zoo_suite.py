@@ -263,6 +263,18 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
                 **candidates("flexible_intra_normalized")["flexible_intra_normalized"],
                 "params": {**candidates("flexible_intra_normalized")["flexible_intra_normalized"]["params"], "ent_coef": 0.0},
             },
+            # the learning rate at 1e-2 instead of 3e-3, on one option and on the keys without the entropy bonus: one
+            # option reaches the goal in no fewer steps than the options (23.7 against 23.2), its curve still falling at
+            # the goal change, so the entry's updates, not the options, may be what holds the steps above 20
+            "one_option_lr_0.01": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1, "learning_rate": 0.01}),
+            "flexible_intra_normalized_ent_0_lr_0.01": {
+                **candidates("flexible_intra_normalized")["flexible_intra_normalized"],
+                "params": {
+                    **candidates("flexible_intra_normalized")["flexible_intra_normalized"]["params"],
+                    "ent_coef": 0.0,
+                    "learning_rate": 0.01,
+                },
+            },
             # a Boltzmann policy over options instead of the epsilon-greedy one: options whose values are close run
             # about as often, so each gets its value corrected (T in value units, at the gaps here: a few hundredths)
             "flexible_boltzmann_0.05": dict(
