@@ -215,6 +215,11 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
             "flexible": dict(algo="option_critic", flexible=ENTRY, params={}),
             "one_option": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1}),
             "ppo_entry": dict(algo="ppo", flexible=None, params={}, conf=PPO_ENTRY),
+            # one option on ppo_entry's network (Ant: one option was ahead of PPO on every seed, and their networks
+            # were the one difference left, the trunk shared by value and policy against PPO's two copies of it)
+            "one_option_separate_networks": dict(
+                algo="option_critic", flexible=ENTRY, params={"num_options": 1}, separate_networks=True
+            ),
             **candidates("flexible_intra_normalized", "flexible_intra_normalized_own"),
         }
     if suite == "candidates":  # each candidate file's entry with its flexible cost, and without a cost (_original)
@@ -347,19 +352,25 @@ def ppo_entry(env_id: str) -> dict:
 
     entry = {key: value for key, value in entry_of(env_id, None).items() if key not in own(OptionCritic, PPO) | {"callback"}}
     if "policy_kwargs" in entry:
-        keywords = policy_kwargs_call(entry["policy_kwargs"])
-        folded = {}
-        if "shared_net_arch" in keywords:
-            # PPO's heads share no layers (SB3 >= 1.8): the option-critic trunk becomes the first layers of PPO's
-            # separate policy and value networks, so both learners get networks of the same shape
-            trunk = literal(keywords["shared_net_arch"])
-            heads = literal(keywords["net_arch"]) if "net_arch" in keywords else dict(pi=[64, 64], vf=[64, 64])
-            heads = dict(pi=heads, vf=heads) if isinstance(heads, list) else heads
-            folded["net_arch"] = {head: list(trunk) + list(heads.get(head, [])) for head in ("pi", "vf")}
         entry["policy_kwargs"] = edit_policy_kwargs(
-            entry["policy_kwargs"], drop=own(OptionCriticPolicy, ActorCriticPolicy), **folded
+            separate_networks(entry["policy_kwargs"]), drop=own(OptionCriticPolicy, ActorCriticPolicy)
         )
     return entry
+
+
+def separate_networks(policy_kwargs: str) -> str:
+    """
+    An entry's ``policy_kwargs`` with its shared trunk (``shared_net_arch``) made the first layers of separate policy
+    and value networks, as PPO's heads share no layers (SB3 >= 1.8): networks of the same shape, nothing shared.
+    """
+    keywords = policy_kwargs_call(policy_kwargs)
+    if "shared_net_arch" not in keywords:
+        return policy_kwargs
+    trunk = literal(keywords["shared_net_arch"])
+    heads = literal(keywords["net_arch"]) if "net_arch" in keywords else dict(pi=[64, 64], vf=[64, 64])
+    heads = dict(pi=heads, vf=heads) if isinstance(heads, list) else heads
+    folded = {head: list(trunk) + list(heads.get(head, [])) for head in ("pi", "vf")}
+    return edit_policy_kwargs(policy_kwargs, drop={"shared_net_arch"}, net_arch=folded)
 
 
 def policy_kwargs_call(text: str) -> dict[str, ast.expr]:
@@ -556,6 +567,9 @@ class Run:
             # The study ran on the default entries while they were the paper's; the paper file keeps them so, now that
             # the default CartPole and LunarLander entries are tuned
             self.spec["conf"] = PAPER_CONF
+        if self.spec.get("separate_networks"):  # the entry's network with its trunk copied into each head (PPO's shape)
+            text = separate_networks(entry_of(env_id, self.spec.get("conf"))["policy_kwargs"])
+            self.spec["params"] = {**self.spec["params"], "policy_kwargs": text}
         if self.spec.get("policy_kwargs"):  # the entry's policy_kwargs with the variant's keys set
             text = edit_policy_kwargs(
                 entry_of(env_id, self.spec.get("conf")).get("policy_kwargs"), **self.spec["policy_kwargs"]
