@@ -30,7 +30,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).parent))
 from aggregate import SENSITIVITY_ORDER, binned, bootstrap_ci, curve_band, iqm, sensitivity_score  # noqa: E402
-from zoo_suite import SENSITIVITY_ENVS, suite_results  # noqa: E402
+from zoo_suite import SENSITIVITY_ENVS, several_options, suite_results  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
 COLORS = {
@@ -250,8 +250,7 @@ def figure2(results: Path, out: Path) -> Path | None:
     from sb3_options.envs.four_rooms import FourRoomsEnv
 
     rows = suite_results(results / "zoo", "options", "FourRooms-v0")
-    # one option has no terminations to map (ending it chooses it again)
-    rows = [row for row in rows if "termination_maps" in row and len(row["train_option_shares"]) > 1]
+    rows = [row for row in rows if "termination_maps" in row and several_options(row)]
     if not rows:
         return None
     variants = sorted({row["variant"] for row in rows}, key=lambda v: (v != "original", v))

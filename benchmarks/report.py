@@ -13,7 +13,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 from aggregate import SENSITIVITY_ORDER, bootstrap_ci, iqm, sensitivity_score  # noqa: E402
-from zoo_suite import MUJOCO_STEPS, PAPER_EPISODES, SENSITIVITY_ENVS, STEP_BUDGETS, suite_results  # noqa: E402
+from zoo_suite import MUJOCO_STEPS, PAPER_EPISODES, SENSITIVITY_ENVS, STEP_BUDGETS, several_options, suite_results  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
 OUT = Path(__file__).parent / "RESULTS.md"
@@ -508,8 +508,7 @@ def options_table() -> list[str]:
     for (env_id, variant), group in _by(rows, "env", "variant").items():
         recovery = [row.get("train_recovery_episodes") for row in group]
         finite = [r for r in recovery if r is not None]
-        # one option: ending it chooses it again, so where it terminates means nothing (its head is not trained)
-        ratios = [row["doorway_termination_ratio"] for row in group if len(row["train_option_shares"]) > 1]
+        ratios = [row["doorway_termination_ratio"] for row in group if several_options(row)]
         ratios = [ratio for ratio in ratios if np.isfinite(ratio)]
         lines.append(
             f"| {env_id} | {variant} | {_mean_std([row['train_steps_before_change'] for row in group])} "

@@ -138,6 +138,12 @@ def candidates(*names: str) -> dict[str, dict]:
     return {name: dict(algo="option_critic", flexible=ENTRY, params=dict(params[name])) for name in names}
 
 
+def with_keys(params: dict | None = None, **spec) -> dict:
+    """The candidate ``flexible_intra_normalized`` (the keys) with ``params`` added to its zoo params and ``spec`` set."""
+    keys = candidates("flexible_intra_normalized")["flexible_intra_normalized"]
+    return {**keys, "params": {**keys["params"], **(params or {})}, **spec}
+
+
 def four_rooms_figure1() -> dict[str, dict]:
     """
     The rest of the paper's Figure 1 protocol on Four-Rooms (suite options, whose original and flexible are its other
@@ -258,28 +264,15 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
             ),
             # both: the keys (the best steps to the goal and live options) with the low initial terminations (the best
             # doorway ratio)
-            "flexible_intra_normalized_termination_init_0.1": {
-                **candidates("flexible_intra_normalized")["flexible_intra_normalized"],
-                "policy_kwargs": {"termination_init": 0.1},
-            },
+            "flexible_intra_normalized_termination_init_0.1": with_keys(policy_kwargs={"termination_init": 0.1}),
             # the keys without the entropy bonus: ent_coef 0.01 keeps the tabular intra-option policies soft, and the
             # steps to the goal above the optimum (the keys' 24.1 against 15.0)
-            "flexible_intra_normalized_ent_0": {
-                **candidates("flexible_intra_normalized")["flexible_intra_normalized"],
-                "params": {**candidates("flexible_intra_normalized")["flexible_intra_normalized"]["params"], "ent_coef": 0.0},
-            },
+            "flexible_intra_normalized_ent_0": with_keys({"ent_coef": 0.0}),
             # the learning rate at 1e-2 instead of 3e-3, on one option and on the keys without the entropy bonus: one
             # option reaches the goal in no fewer steps than the options (23.7 against 23.2), its curve still falling at
             # the goal change, so the entry's updates, not the options, may be what holds the steps above 20
             "one_option_lr_0.01": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1, "learning_rate": 0.01}),
-            "flexible_intra_normalized_ent_0_lr_0.01": {
-                **candidates("flexible_intra_normalized")["flexible_intra_normalized"],
-                "params": {
-                    **candidates("flexible_intra_normalized")["flexible_intra_normalized"]["params"],
-                    "ent_coef": 0.0,
-                    "learning_rate": 0.01,
-                },
-            },
+            "flexible_intra_normalized_ent_0_lr_0.01": with_keys({"ent_coef": 0.0, "learning_rate": 0.01}),
             # a Boltzmann policy over options instead of the epsilon-greedy one: options whose values are close run
             # about as often, so each gets its value corrected (T in value units, at the gaps here: a few hundredths)
             "flexible_boltzmann_0.05": dict(
@@ -433,6 +426,11 @@ def trained_as(suite: str, env_id: str, variant: str) -> tuple[str, str]:
     if suite == "sensitivity" and (env_id, variant) in TABLE1_TWINS:
         return "table1", TABLE1_TWINS[(env_id, variant)]
     return suite, variant
+
+
+def several_options(row: dict) -> bool:
+    """Whether a run had more than one option: with one, ending it chooses it again, so its terminations mean nothing."""
+    return len(row["train_option_shares"]) > 1
 
 
 def suite_results(results: Path, suite: str, env_id: str) -> list[dict]:
