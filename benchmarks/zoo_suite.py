@@ -226,6 +226,16 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
             "one_option_separate_networks": dict(
                 algo="option_critic", flexible=ENTRY, params={"num_options": 1}, separate_networks=True
             ),
+            # 4 options whose terminations do not learn (termination_coef 0) and start at 0.01, so that options last
+            # about 100 steps as the flexible entry's learnt ones do (141 on HalfCheetah): the flexible entry's options
+            # collapse onto one and still train ~2000 above one option there; this tells the termination gradient into
+            # the policy latent (absent here) from the switching among 4 option heads (present here)
+            "termination_fixed_0.01": dict(
+                algo="option_critic",
+                flexible=ENTRY,
+                params={"termination_coef": 0.0},
+                policy_kwargs={"termination_init": 0.01},
+            ),
             **candidates("flexible_intra_normalized", "flexible_intra_normalized_own"),
         }
     if suite == "candidates":  # each candidate file's entry with its flexible cost, and without a cost (_original)
