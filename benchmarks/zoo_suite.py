@@ -283,6 +283,10 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
             # the goal change, so the entry's updates, not the options, may be what holds the steps above 20
             "one_option_lr_0.01": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1, "learning_rate": 0.01}),
             "flexible_intra_normalized_ent_0_lr_0.01": with_keys({"ent_coef": 0.0, "learning_rate": 0.01}),
+            # the original option-critic and the default entry at that learning rate: the recovery target is relative
+            # to the original's, so a learning rate is weighed as a default only with both rows on it
+            "original_lr_0.01": dict(algo="option_critic", flexible=None, params={"learning_rate": 0.01}),
+            "flexible_lr_0.01": dict(algo="option_critic", flexible=ENTRY, params={"learning_rate": 0.01}),
             # a Boltzmann policy over options instead of the epsilon-greedy one: options whose values are close run
             # about as often, so each gets its value corrected (T in value units, at the gaps here: a few hundredths)
             "flexible_boltzmann_0.05": dict(
