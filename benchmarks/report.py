@@ -57,21 +57,32 @@ def throughput_table() -> list[str]:
         "## Throughput (env-steps per second, one torch thread, alternating chunks)",
         "",
         "`python benchmarks/throughput.py` (configurations in the script's docstring): OptionCritic and the baseline "
-        "train in alternating chunks; steps per second over all of a model's chunks, ratio the median of the chunk "
-        "pairs' ratios (their range in brackets). OptionCritic's optimizer runs torch's foreach kernels by default "
-        "(the same numbers); `--optimizer-loop` gives it the per-tensor loop that A2C and PPO run on CPU.",
+        "train in alternating chunks; steps per second over all of a model's chunks by the wall clock; ratios the "
+        "median of the chunk pairs' ratios (their range in brackets), in the process's CPU time (what the code costs, "
+        "without the time the process waited for its core on a shared host) and by the wall clock ('-': a file from "
+        "before CPU time was recorded, whose ratio is the wall clock's). OptionCritic's optimizer runs torch's foreach "
+        "kernels by default (the same numbers); `--optimizer-loop` gives it the per-tensor loop that A2C and PPO run "
+        "on CPU.",
         "",
         "| env | baseline | n_envs | OptionCritic optimizer | chunks x steps | OptionCritic | baseline "
-        "| ratio (chunk range) |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| ratio, CPU time (chunk range) | ratio, wall clock (chunk range) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
+
+    def spread(ratios: list[float]) -> str:
+        return f"{min(ratios):.2f}-{max(ratios):.2f}"
+
     for optimizer, data in runs.items():
         for row in data["rows"]:
-            spread = f"{min(row['chunk_ratios']):.2f}-{max(row['chunk_ratios']):.2f}"
+            if row.get("clock") == "cpu":
+                cpu = f"{row['ratio']:.2f} ({spread(row['chunk_ratios'])})"
+                wall = f"{row['wall_ratio']:.2f} ({spread(row['wall_chunk_ratios'])})"
+            else:
+                cpu, wall = "-", f"{row['ratio']:.2f} ({spread(row['chunk_ratios'])})"
             lines.append(
                 f"| {row['env']} | {row['baseline']} | {row['n_envs']} | {optimizer} "
                 f"| {row['chunks']} x {row['chunk_steps']} "
-                f"| {row['option_critic_fps']:.0f} | {row['baseline_fps']:.0f} | {row['ratio']:.2f} ({spread}) |"
+                f"| {row['option_critic_fps']:.0f} | {row['baseline_fps']:.0f} | {cpu} | {wall} |"
             )
     return [*lines, ""]
 

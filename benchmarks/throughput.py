@@ -1,8 +1,11 @@
 """
 Env-steps per second of OptionCritic against SB3's A2C and PPO with matched configurations, measured side by side
 in one process, one torch thread each. The two models train in alternating chunks (a few rollouts and their updates
-each), so that the machine's drift in speed, large on a shared host, falls on both alike: the ratio is the median of
-the chunk pairs' ratios, and the steps per second are each model's over all its chunks.
+each), so that the machine's drift in speed, large on a shared host, falls on both alike. Each chunk is timed twice:
+by the wall clock and by the process's CPU time (``time.process_time``), which leaves out the time the process waits
+while other processes hold its core. The ratio is the median of the chunk pairs' ratios of CPU time (what the code
+costs; with one torch thread and in-process envs it is the wall time on a free core), the wall-clock ratio is kept
+beside it, and the steps per second are each model's over all its chunks, by the wall clock.
 
 - vs A2C: n_envs=8, n_steps=5, net_arch pi/vf [64, 64], RMSprop(alpha=0.99, eps=1e-5), lr 7e-4, one update per
   rollout on the whole rollout, advantages not normalised (A2C's default; OptionCritic: n_epochs=1, batch_size=None,
@@ -73,24 +76,31 @@ def configs(optimizer_loop: bool = False) -> dict[str, dict]:
     }
 
 
-def alternating_chunks(config: dict, env_id: str, chunk_steps: int, chunks: int) -> dict[str, list[float]]:
+def alternating_chunks(config: dict, env_id: str, chunk_steps: int, chunks: int) -> dict[str, dict[str, list[float]]]:
     """
     Train OptionCritic and the baseline alternately, ``chunk_steps`` at a time after one warm-up chunk each.
 
-    :return: The seconds of each chunk, per model
+    :return: Per model, the seconds of each chunk by the wall clock (``wall``) and in CPU time (``cpu``)
     """
     models = {}
     for key in ("option_critic", "baseline"):
         algo, kwargs = config[key]
         models[key] = algo("MlpPolicy", make_vec_env(env_id, n_envs=config["n_envs"], seed=0), seed=0, device="cpu", **kwargs)
         models[key].learn(chunk_steps, log_interval=None)
-    seconds: dict[str, list[float]] = {"option_critic": [], "baseline": []}
+    seconds: dict[str, dict[str, list[float]]] = {key: {"wall": [], "cpu": []} for key in models}
     for _ in range(chunks):
         for key, model in models.items():
-            start = time.perf_counter()
+            wall, cpu = time.perf_counter(), time.process_time()
             model.learn(chunk_steps, reset_num_timesteps=False, log_interval=None)
-            seconds[key].append(time.perf_counter() - start)
+            seconds[key]["cpu"].append(time.process_time() - cpu)
+            seconds[key]["wall"].append(time.perf_counter() - wall)
     return seconds
+
+
+def chunk_ratios(seconds: dict[str, dict[str, list[float]]], clock: str) -> list[float]:
+    """:return: Baseline seconds over OptionCritic's, chunk pair by chunk pair, on ``clock`` (``wall`` or ``cpu``)"""
+    pairs = zip(seconds["option_critic"][clock], seconds["baseline"][clock], strict=True)
+    return [base / oc for oc, base in pairs]
 
 
 def main() -> None:
@@ -115,9 +125,9 @@ def main() -> None:
             if name not in args.forms:
                 continue
             seconds = alternating_chunks(config, env_id, chunk_steps[name], chunks)
-            ratios = [base / oc for oc, base in zip(seconds["option_critic"], seconds["baseline"], strict=True)]
-            oc = chunk_steps[name] * chunks / sum(seconds["option_critic"])
-            base = chunk_steps[name] * chunks / sum(seconds["baseline"])
+            ratios, wall_ratios = chunk_ratios(seconds, "cpu"), chunk_ratios(seconds, "wall")
+            oc = chunk_steps[name] * chunks / sum(seconds["option_critic"]["wall"])
+            base = chunk_steps[name] * chunks / sum(seconds["baseline"]["wall"])
             ratio = statistics.median(ratios)
             rows.append(
                 {
@@ -129,13 +139,18 @@ def main() -> None:
                     "option_critic_fps": round(oc, 1),
                     "baseline_fps": round(base, 1),
                     "ratio": round(ratio, 3),
+                    "clock": "cpu",
                     "chunk_ratios": [round(r, 3) for r in ratios],
-                    "chunk_seconds": {key: [round(x, 3) for x in values] for key, values in seconds.items()},
+                    "wall_ratio": round(statistics.median(wall_ratios), 3),
+                    "wall_chunk_ratios": [round(r, 3) for r in wall_ratios],
+                    "chunk_seconds": {key: [round(x, 3) for x in clocks["wall"]] for key, clocks in seconds.items()},
+                    "chunk_cpu_seconds": {key: [round(x, 3) for x in clocks["cpu"]] for key, clocks in seconds.items()},
                 }
             )
             print(
-                f"{env_id:16s} vs {name.upper():3s}: OptionCritic {oc:8.0f} steps/s, "
-                f"{name.upper()} {base:8.0f}, ratio {ratio:.2f} (chunks {min(ratios):.2f}-{max(ratios):.2f})"
+                f"{env_id:16s} vs {name.upper():3s}: OptionCritic {oc:8.0f} steps/s, {name.upper()} {base:8.0f}, "
+                f"ratio {ratio:.2f} in CPU time (chunks {min(ratios):.2f}-{max(ratios):.2f}), "
+                f"{statistics.median(wall_ratios):.2f} by the wall clock ({min(wall_ratios):.2f}-{max(wall_ratios):.2f})"
             )
     args.output.parent.mkdir(parents=True, exist_ok=True)
     args.output.write_text(

@@ -391,4 +391,10 @@ def test_throughput_trains_both_models_in_alternating_chunks_with_matched_config
 
     seconds = throughput.alternating_chunks(config, "CartPole-v1", chunk_steps=80, chunks=2)
     assert set(seconds) == {"option_critic", "baseline"}
-    assert all(len(chunks) == 2 and min(chunks) > 0 for chunks in seconds.values())
+    for clocks in seconds.values():
+        assert set(clocks) == {"wall", "cpu"}
+        assert all(len(chunks) == 2 and min(chunks) > 0 for chunks in clocks.values())
+    # the baseline's seconds over OptionCritic's, pair by pair, on the clock asked for
+    timed = {"option_critic": {"cpu": [2.0, 4.0], "wall": [8.0, 8.0]}, "baseline": {"cpu": [1.0, 3.0], "wall": [4.0, 2.0]}}
+    assert throughput.chunk_ratios(timed, "cpu") == [0.5, 0.75]
+    assert throughput.chunk_ratios(timed, "wall") == [0.5, 0.25]
