@@ -236,6 +236,12 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
                 params={"termination_coef": 0.0},
                 policy_kwargs={"termination_init": 0.01},
             ),
+            # the entry with the termination head on the policy latent detached (policy_kwargs detach_terminations):
+            # terminations that do not learn fall below one option (termination_fixed_0.01), so this tells the
+            # termination loss's gradient into the policy network from what the learnt terminations do
+            "flexible_detached_terminations": dict(
+                algo="option_critic", flexible=ENTRY, params={}, policy_kwargs={"detach_terminations": True}
+            ),
             **candidates("flexible_intra_normalized", "flexible_intra_normalized_own"),
         }
     if suite == "candidates":  # each candidate file's entry with its flexible cost, and without a cost (_original)

@@ -248,6 +248,7 @@ def test_predict_carries_options():
         (dict(normalize_termination_advantage="yes"), "normalize_termination_advantage"),
         (dict(policy_kwargs=dict(termination_init=1.0)), "termination_init"),
         (dict(policy_kwargs=dict(termination_init="low")), "termination_init"),
+        (dict(policy_kwargs=dict(detach_terminations="yes")), "detach_terminations"),
         (dict(option_diversity_coef=-0.1), "option_diversity_coef"),
         (dict(policy_kwargs=dict(option_temperature=0.0)), "option_temperature"),
         (dict(policy_kwargs=dict(option_temperature=-0.1)), "option_temperature"),
@@ -288,6 +289,22 @@ def test_shared_trunk_feeds_every_head(tmp_path):
     assert loaded.policy.shared_net_arch == [16, 8]
     for name, value in shared.policy.state_dict().items():
         th.testing.assert_close(value, loaded.policy.state_dict()[name])
+
+
+def test_detach_terminations_keeps_the_termination_gradient_in_its_head(tmp_path):
+    obs = th.randn(5, 3)
+    kwargs = dict(shared_net_arch=[16], net_arch=dict(pi=[8], vf=[8]))
+    attached = OptionCritic("MlpPolicy", "Pendulum-v1", seed=0, policy_kwargs=kwargs)
+    assert _head_gradients(attached.policy, obs, "termination_probs") == {"shared": True, "pi": True, "vf": False}
+    detached = OptionCritic("MlpPolicy", "Pendulum-v1", seed=0, policy_kwargs=dict(**kwargs, detach_terminations=True))
+    assert _head_gradients(detached.policy, obs, "termination_probs") == {"shared": False, "pi": False, "vf": False}
+    assert detached.policy.termination_net.weight.grad.abs().sum() > 0  # the head itself still learns
+    # the same terminations, only their gradient stops
+    th.testing.assert_close(
+        detached.policy.forward_heads(obs).termination_probs, attached.policy.forward_heads(obs).termination_probs
+    )
+    detached.save(tmp_path / "detached.zip")
+    assert OptionCritic.load(tmp_path / "detached.zip").policy.detach_terminations is True
 
 
 def test_unsupported_spaces():

@@ -121,6 +121,10 @@ class OptionCriticPolicy(BasePolicy):
     :param termination_init: Initial termination probability in (0, 1): the termination head's bias starts at its
         logit (with ``ortho_init`` its weights start near 0, so ``beta(s) ~ termination_init`` everywhere). ``None``
         (default): the bias is initialised like the other layers' (``beta ~ 0.5`` with ``ortho_init``)
+    :param detach_terminations: If True, the termination head reads the policy latent detached, so that the
+        termination loss trains that head alone and not the layers it shares with the intra-option policies (below it,
+        the policy network and any shared trunk learn from the policy and value losses only). False (default): the
+        termination gradient reaches them too, as in Bacon et al.
     :param deterministic_terminations: How deterministic predictions (``predict(deterministic=True)``, evaluation)
         end options; the option choice stays greedy and the action the mode either way. ``"threshold"`` (default):
         where ``beta > 0.5``, the mode of each step's Bernoulli draw (an option whose ``beta`` stays below 0.5 never
@@ -152,6 +156,7 @@ class OptionCriticPolicy(BasePolicy):
         optimizer_kwargs: dict[str, Any] | None = None,
         termination_lr_scale: float = 1.0,
         termination_init: float | None = None,
+        detach_terminations: bool = False,
         deterministic_terminations: str = "threshold",
     ):
         if not isinstance(action_space, SUPPORTED_ACTION_SPACES):
@@ -204,6 +209,9 @@ class OptionCriticPolicy(BasePolicy):
             if not 0.0 < termination_init < 1.0:
                 raise ValueError(f"termination_init must be in (0, 1) or None, got {termination_init:g}")
         self.termination_init = termination_init
+        if not isinstance(detach_terminations, (bool, np.bool_)):
+            raise TypeError(f"detach_terminations must be True or False, got {detach_terminations!r}")
+        self.detach_terminations = bool(detach_terminations)
         if option_temperature is not None:
             option_temperature = check_finite_float("option_temperature", option_temperature)
             if not option_temperature > 0.0:
@@ -236,6 +244,7 @@ class OptionCriticPolicy(BasePolicy):
                 optimizer_kwargs=self.optimizer_kwargs,
                 termination_lr_scale=self.termination_lr_scale,
                 termination_init=self.termination_init,
+                detach_terminations=self.detach_terminations,
                 deterministic_terminations=self.deterministic_terminations,
             )
         )
@@ -319,7 +328,7 @@ class OptionCriticPolicy(BasePolicy):
         batch = latent_pi.shape[0]
         return OptionHeads(
             option_values=self.option_value_net(latent_vf),
-            termination_probs=th.sigmoid(self.termination_net(latent_pi)),
+            termination_probs=th.sigmoid(self.termination_net(latent_pi.detach() if self.detach_terminations else latent_pi)),
             action_params=self.action_net(latent_pi).view(batch, self.num_options, self.action_dim),
         )
 
