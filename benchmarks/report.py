@@ -188,6 +188,10 @@ def runs_table(suite: str) -> list[str]:
         by_seed = _returns_by_seed(rows)
         pairs = [("ppo_entry", "one_option"), ("one_option", "flexible"), ("one_option", "flexible_intra_normalized_own")]
         pairs += [("ppo_entry", "flexible_intra_normalized_own")]
+        # what of the 4-option update pays on HalfCheetah: terminations that do not learn, and learnt terminations whose
+        # gradient stops at their head, against one option and against the entry
+        pairs += [("one_option", "termination_fixed_0.01"), ("one_option", "flexible_detached_terminations")]
+        pairs += [("flexible_detached_terminations", "flexible")]
         paired = [line for env_id in MUJOCO_STEPS for base, other in pairs if (line := _paired(env_id, by_seed, base, other))]
         if paired:
             lines += ["", "Paired on common seeds, average training return (mean difference, 95% bootstrap interval):", ""]
