@@ -585,13 +585,12 @@ class Run:
             # The study ran on the default entries while they were the paper's; the paper file keeps them so, now that
             # the default CartPole and LunarLander entries are tuned
             self.spec["conf"] = PAPER_CONF
-        if self.spec.get("separate_networks"):  # the entry's network with its trunk copied into each head (PPO's shape)
-            text = separate_networks(entry_of(env_id, self.spec.get("conf"))["policy_kwargs"])
-            self.spec["params"] = {**self.spec["params"], "policy_kwargs": text}
-        if self.spec.get("policy_kwargs"):  # the entry's policy_kwargs with the variant's keys set
-            text = edit_policy_kwargs(
-                entry_of(env_id, self.spec.get("conf")).get("policy_kwargs"), **self.spec["policy_kwargs"]
-            )
+        if self.spec.get("separate_networks") or self.spec.get("policy_kwargs"):
+            text = entry_of(env_id, self.spec.get("conf")).get("policy_kwargs")
+            if self.spec.get("separate_networks"):  # the trunk copied into each head (PPO's shape)
+                text = separate_networks(text)
+            if self.spec.get("policy_kwargs"):  # the variant's keys set on top
+                text = edit_policy_kwargs(text, **self.spec["policy_kwargs"])
             self.spec["params"] = {**self.spec["params"], "policy_kwargs": text}
         if self.spec.get("lr_schedule") == "constant":
             rate = entry_of(env_id, self.spec.get("conf"))["learning_rate"]
