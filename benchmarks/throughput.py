@@ -128,7 +128,7 @@ def main() -> None:
             ratios, wall_ratios = chunk_ratios(seconds, "cpu"), chunk_ratios(seconds, "wall")
             oc = chunk_steps[name] * chunks / sum(seconds["option_critic"]["wall"])
             base = chunk_steps[name] * chunks / sum(seconds["baseline"]["wall"])
-            ratio = statistics.median(ratios)
+            ratio, wall_ratio = statistics.median(ratios), statistics.median(wall_ratios)
             rows.append(
                 {
                     "env": env_id,
@@ -141,7 +141,7 @@ def main() -> None:
                     "ratio": round(ratio, 3),
                     "clock": "cpu",
                     "chunk_ratios": [round(r, 3) for r in ratios],
-                    "wall_ratio": round(statistics.median(wall_ratios), 3),
+                    "wall_ratio": round(wall_ratio, 3),
                     "wall_chunk_ratios": [round(r, 3) for r in wall_ratios],
                     "chunk_seconds": {key: [round(x, 3) for x in clocks["wall"]] for key, clocks in seconds.items()},
                     "chunk_cpu_seconds": {key: [round(x, 3) for x in clocks["cpu"]] for key, clocks in seconds.items()},
@@ -150,7 +150,7 @@ def main() -> None:
             print(
                 f"{env_id:16s} vs {name.upper():3s}: OptionCritic {oc:8.0f} steps/s, {name.upper()} {base:8.0f}, "
                 f"ratio {ratio:.2f} in CPU time (chunks {min(ratios):.2f}-{max(ratios):.2f}), "
-                f"{statistics.median(wall_ratios):.2f} by the wall clock ({min(wall_ratios):.2f}-{max(wall_ratios):.2f})"
+                f"{wall_ratio:.2f} by the wall clock ({min(wall_ratios):.2f}-{max(wall_ratios):.2f})"
             )
     args.output.parent.mkdir(parents=True, exist_ok=True)
     args.output.write_text(
