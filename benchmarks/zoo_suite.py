@@ -45,7 +45,8 @@ continues from the zoo's last checkpoint (``--save-freq``; ``-i`` with the remai
 state travels in the model), its episodes past that checkpoint dropped. Writes, under
 benchmarks/results/zoo/{suite}/{env}/: ``{variant}_seed{seed}.json`` (deterministic evaluation over 10 episodes,
 training summary) and ``{variant}_seed{seed}_episodes.csv`` (every training episode: return, length, option
-switches). ``python benchmarks/report.py`` turns them into the tables and figures.
+switches and, for option-critic, the steps in each option). ``python benchmarks/report.py`` turns them into the
+tables and figures.
 """
 
 import argparse
@@ -838,10 +839,15 @@ class Run:
         options_per_episode = run["options_per_episode"]
         self.out_dir.mkdir(parents=True, exist_ok=True)
         episodes_csv = self.out_dir / f"{self.variant}_seed{self.seed}_episodes.csv"
+        # the steps of each option in each episode where the recorder counted them (every episode of the run)
+        options = len(episodes[0]["option_steps"]) if episodes and all(row.get("option_steps") for row in episodes) else 0
         with episodes_csv.open("w", newline="") as file:
             writer = csv.writer(file)
-            writer.writerow(["timestep", "return", "length", "switches"])
-            writer.writerows([row["timestep"], row["return"], row["length"], row["switches"]] for row in episodes)
+            writer.writerow(["timestep", "return", "length", "switches", *(f"option_{k}" for k in range(options))])
+            writer.writerows(
+                [row["timestep"], row["return"], row["length"], row["switches"], *(row["option_steps"] if options else [])]
+                for row in episodes
+            )
         train_returns = np.array([row["return"] for row in episodes])
         result = {
             "suite": self.suite,

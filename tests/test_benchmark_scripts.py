@@ -138,6 +138,16 @@ def test_zoo_suite_resumes_vecnormalize_statistics(tmp_path):
     assert count(resumed / "Ant-v5" / "vecnormalize.pkl") == at_cut  # what the zoo loaded with -i
     # the statistics continue from the cut: 4096 more steps and the 8 envs' first reset
     assert count(run_dir / "attempt_1" / "option_critic" / "Ant-v5_1" / "Ant-v5" / "vecnormalize.pkl") == at_cut + 4096 + 8
+    # the training episodes keep each option's steps, and the final policy's excursions are measured from the run
+    rows = _episodes(tmp_path / "results" / "mujoco" / "Ant-v5" / "flexible_seed0_episodes.csv")
+    assert all(sum(int(row[f"option_{k}"]) for k in range(4)) == int(row["length"]) for row in rows)
+    folders = ["--results", str(tmp_path / "results"), "--runs", str(tmp_path / "runs")]
+    command = [sys.executable, str(BENCHMARKS / "option_excursions.py"), "--env", "Ant-v5", "--seeds", "0", "--episodes", "1"]
+    subprocess.run([*command, *folders], check=True, timeout=300)
+    found = json.loads((tmp_path / "results" / "mujoco" / "Ant-v5" / "excursions" / "flexible_seed0.json").read_text())
+    assert found["timesteps"] == 6144 and sum(found["option_shares"]) == pytest.approx(1.0, abs=1e-3)
+    assert len(found["returns"]) == len(found["pinned_returns"]) == 1 and 0.0 <= found["excursion_share"] <= 0.75
+    assert len(found["training_excursion_share_by_tenth"]) == 10
     # the paper's Figure 4 is drawn from this layout
     shutil.copytree(tmp_path / "results", tmp_path / "layout" / "zoo")  # the suite's --results is the zoo folder
     written = _module("figures").make_all(tmp_path / "layout")
@@ -398,3 +408,21 @@ def test_throughput_trains_both_models_in_alternating_chunks_with_matched_config
     timed = {"option_critic": {"cpu": [2.0, 4.0], "wall": [8.0, 8.0]}, "baseline": {"cpu": [1.0, 3.0], "wall": [4.0, 2.0]}}
     assert throughput.chunk_ratios(timed, "cpu") == [0.5, 0.75]
     assert throughput.chunk_ratios(timed, "wall") == [0.5, 0.25]
+
+
+def test_option_excursions_are_the_runs_outside_the_dominant_option():
+    excursions = _module("option_excursions")
+    q = {0: [1.0, 0.0], 1: [0.0, 1.0]}  # the greedy option is the key
+
+    def episode(options: list[int], greedy: list[int]) -> list[dict]:
+        return [dict(option=o, values=q[g], reward=float(o)) for o, g in zip(options, greedy, strict=True)]
+
+    # option 1 runs twice in the first episode (once where it is the greedy choice, once by epsilon), and starts the second
+    episodes = [episode([0, 1, 1, 0, 0, 1], [0, 1, 0, 0, 0, 0]), episode([1, 1, 1, 0], [1, 1, 1, 0])]
+    found = excursions.excursions(episodes, dominant=0)
+    assert [(e["start"], e["length"], e["greedy_start"]) for e in found] == [(1, 2, True), (5, 1, False), (0, 3, True)]
+    assert all(e["mean_reward"] == 1.0 for e in found)
+    # episodes ending at steps 5, 10, 15, 20 of 20 fall in the tenths 2, 4, 7 and 9; the others hold no episode
+    shares = excursions.training_shares([[4, 1], [4, 1], [5, 0], [5, 0]], [5, 10, 15, 20], 20)
+    assert shares[2] == shares[4] == 0.2 and shares[7] == shares[9] == 0.0
+    assert np.isnan([shares[k] for k in (0, 1, 3, 5, 6, 8)]).all()
