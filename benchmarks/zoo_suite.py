@@ -294,6 +294,12 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
             # to the original's, so a learning rate is weighed as a default only with both rows on it
             "original_lr_0.01": dict(algo="option_critic", flexible=None, params={"learning_rate": 0.01}),
             "flexible_lr_0.01": dict(algo="option_critic", flexible=ENTRY, params={"learning_rate": 0.01}),
+            # at 1e-2 the flexible entry recovers in half the original's episodes (median 124 against 290) but its
+            # terminations do not mark the doorways (ratio 0.85); terminations starting at 0.1 gave the best doorway
+            # ratio at 3e-3 (median 2.94): both on the flexible entry
+            "flexible_lr_0.01_termination_init_0.1": dict(
+                algo="option_critic", flexible=ENTRY, params={"learning_rate": 0.01}, policy_kwargs={"termination_init": 0.1}
+            ),
             # a Boltzmann policy over options instead of the epsilon-greedy one: options whose values are close run
             # about as often, so each gets its value corrected (T in value units, at the gaps here: a few hundredths)
             "flexible_boltzmann_0.05": dict(
