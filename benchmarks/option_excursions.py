@@ -24,6 +24,7 @@ import warnings
 from pathlib import Path
 
 import numpy as np
+from aggregate import bootstrap_ci
 from zoo_suite import RESULTS, RUNS, Run, load, result_name
 
 TRAINING_PARTS = 10  # the training's episodes in tenths, by timestep
@@ -92,11 +93,16 @@ def excursions(episodes: list[list[dict]], dominant: int) -> list[dict]:
     return found
 
 
+def tenths(timesteps: list[int], total_steps: int) -> np.ndarray:
+    """:return: the tenth of the training (0-9) that each timestep (an episode's or rollout's last step) falls in"""
+    return np.minimum((np.asarray(timesteps) - 1) * TRAINING_PARTS // max(total_steps, 1), TRAINING_PARTS - 1)
+
+
 def training_shares(option_steps: list[list[int]], timesteps: list[int], total_steps: int) -> list[float]:
     """:return: the share of the steps outside the training's dominant option, per tenth of the training"""
     counts = np.asarray(option_steps, dtype=np.int64)
     dominant = int(counts.sum(axis=0).argmax())
-    part = np.minimum((np.asarray(timesteps) - 1) * TRAINING_PARTS // max(total_steps, 1), TRAINING_PARTS - 1)
+    part = tenths(timesteps, total_steps)
     shares = []
     for k in range(TRAINING_PARTS):
         in_part = counts[part == k]
@@ -124,6 +130,7 @@ def analyse(run: Run, n_episodes: int) -> dict | None:
     outside = [s["reward"] for s in all_steps if s["option"] != dominant]
     returns = [sum(s["reward"] for s in episode) for episode in behaviour]
     pinned_returns = [sum(s["reward"] for s in episode) for episode in pinned]
+    differences = np.subtract(returns, pinned_returns)
     option_steps = [row["option_steps"] for row in episodes]
     return {
         "suite": run.suite,
@@ -150,6 +157,9 @@ def analyse(run: Run, n_episodes: int) -> dict | None:
         "reward_per_step_dominant": float(np.mean(in_dominant)),
         "return_mean": float(np.mean(returns)),
         "pinned_return_mean": float(np.mean(pinned_returns)),
+        # episode for episode (the same seeds: an episode without excursions is the same episode pinned)
+        "return_difference_ci": [round(bound, 2) for bound in bootstrap_ci(differences, statistic=np.mean)],
+        "episodes_without_excursions": int(np.sum(differences == 0.0)),
         "returns": [round(r, 2) for r in returns],
         "pinned_returns": [round(r, 2) for r in pinned_returns],
         "training_excursion_share_by_tenth": (
@@ -164,7 +174,7 @@ def main() -> None:
     parser.add_argument("--env", default="HalfCheetah-v5")
     parser.add_argument("--variants", nargs="+", default=["flexible"])
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
-    parser.add_argument("--episodes", type=int, default=10, help="episodes per policy (with and without excursions)")
+    parser.add_argument("--episodes", type=int, default=30, help="episodes per policy (with and without excursions)")
     parser.add_argument("--results", type=Path, default=RESULTS, help="folder of the result files")
     parser.add_argument("--runs", type=Path, default=RUNS, help="folder of the zoo's logs and checkpoints")
     args = parser.parse_args()

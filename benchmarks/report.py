@@ -577,6 +577,64 @@ def termination_rules_table() -> list[str]:
     return [*lines, ""]
 
 
+def _csv_rows(path: Path) -> list[dict]:
+    import csv
+
+    with path.open() as file:
+        return list(csv.DictReader(file))
+
+
+def training_by_tenth_table() -> list[str]:
+    """MuJoCo runs over the tenths of their training: the episodes' return and the steps outside the dominant option."""
+    from option_excursions import tenths, training_shares
+
+    shown = (0, 1, 2, 4, 9)
+    lines = [
+        "## MuJoCo training by tenths (issue #16)",
+        "",
+        "Suite `mujoco`, from each run's `*_episodes.csv`: the mean return of the training episodes ending in the 1st, "
+        "2nd, 3rd, 5th and 10th tenth of the 1M steps, and the share of the steps in those tenths outside the option "
+        "with the most steps over the run (from the episodes' option columns, or the `*_rollouts.csv` of the runs that "
+        "have one; '-' where neither exists). Mean over seeds.",
+        "",
+        "| env | variant | seeds | return by tenth: " + " / ".join(str(k + 1) for k in shown)
+        + " | share outside the dominant option: " + " / ".join(str(k + 1) for k in shown) + " |",
+        "| --- | --- | --- | --- | --- |",
+    ]  # fmt: skip
+    for env_dir in sorted((RESULTS / "zoo" / "mujoco").glob("*")):
+        by_variant: dict[str, list[tuple[list[float], list[float] | None]]] = defaultdict(list)
+        for result in sorted(env_dir.glob("*.json")):
+            row = json.loads(result.read_text())
+            episodes = _csv_rows(result.with_name(result.stem + "_episodes.csv"))
+            total = row["timesteps"]
+            part = tenths([int(e["timestep"]) for e in episodes], total)
+            returns = np.array([float(e["return"]) for e in episodes])
+            by_tenth = [float(returns[part == k].mean()) if np.any(part == k) else float("nan") for k in range(10)]
+            shares = None
+            option_columns = sorted(key for key in episodes[0] if key.startswith("option_")) if episodes else []
+            rollouts = result.with_name(result.stem + "_rollouts.csv")
+            if row["algo"] == "option_critic" and option_columns:
+                steps = [[int(e[key]) for key in option_columns] for e in episodes]
+                shares = training_shares(steps, [int(e["timestep"]) for e in episodes], total)
+            elif row["algo"] == "option_critic" and rollouts.exists():
+                rollout_rows = _csv_rows(rollouts)
+                columns = sorted(key for key in rollout_rows[0] if key.startswith("steps_option_"))
+                steps = [[int(r[key]) for key in columns] for r in rollout_rows]
+                shares = training_shares(steps, [int(r["timestep"]) for r in rollout_rows], total)
+            by_variant[row["variant"]].append((by_tenth, shares))
+        for variant, runs in by_variant.items():
+            returns = np.nanmean([r for r, _ in runs], axis=0)
+            known = [s for _, s in runs if s is not None]
+            share_cells = (
+                " / ".join(f"{np.mean([s[k] for s in known]):.2f}" for k in shown) + f" ({len(known)} seeds)" if known else "-"
+            )
+            lines.append(
+                f"| {env_dir.name} | {variant} | {len(runs)} | " + " / ".join(f"{returns[k]:.0f}" for k in shown)
+                + f" | {share_cells} |"
+            )  # fmt: skip
+    return [*lines, ""]
+
+
 def excursions_table() -> list[str]:
     """The final policies' excursions out of their dominant option (``option_excursions.py``), one row per run."""
     paths = sorted((RESULTS / "zoo").glob("*/*/excursions/*.json"))
@@ -590,7 +648,8 @@ def excursions_table() -> list[str]:
         "evaluation env. Excursion: a run of steps outside the option with the most steps. Greedy start: the share of "
         "excursions begun where another option had the highest value (the rest began by the epsilon draw). Value gap: "
         "median over steps of Q(dominant) minus the best other option's. Pinned: the same episodes (seeds) with the "
-        "dominant option throughout. Training: the share of steps outside the training's dominant option in the first, "
+        "dominant option throughout, the difference episode for episode with its 95% bootstrap interval. Training: the "
+        "share of steps outside the training's dominant option in the first, "
         "fifth and last tenth of the training.",
         "",
         "| suite | env | variant | seed | episodes | excursion share | per episode | length mean / median / max "
@@ -601,6 +660,7 @@ def excursions_table() -> list[str]:
     for path in paths:
         row = json.loads(path.read_text())
         tenths = row.get("training_excursion_share_by_tenth") or [None] * 10
+        low, high = row["return_difference_ci"]
         lengths = " / ".join(_fmt(row[key], digits) for key, digits in (
             ("excursion_mean_length", 1), ("excursion_median_length", 0), ("excursion_max_length", 0)))  # fmt: skip
         lines.append(
@@ -610,7 +670,7 @@ def excursions_table() -> list[str]:
             f"| {row['value_gap_median']:.3f} "
             f"| {_fmt(row['reward_per_step_excursions'], 3)} / {row['reward_per_step_dominant']:.3f} "
             f"| {row['return_mean']:.0f} / {row['pinned_return_mean']:.0f} "
-            f"({row['return_mean'] - row['pinned_return_mean']:+.0f}) "
+            f"({row['return_mean'] - row['pinned_return_mean']:+.0f} [{low:+.0f}, {high:+.0f}]) "
             f"| {' / '.join(_fmt(tenths[k], 3) for k in (0, 4, 9))} |"
         )
     return [*lines, ""]
@@ -624,7 +684,7 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     lines = ["# Benchmark results", "", "Generated by `python benchmarks/report.py` from `benchmarks/results/`.", ""]
     lines += table1() + table1_tuned() + steps_table() + options_table()
-    lines += runs_table("mujoco") + termination_rules_table() + excursions_table()
+    lines += runs_table("mujoco") + termination_rules_table() + training_by_tenth_table() + excursions_table()
     lines += runs_table("candidates") + zoo_style_table()
     lines += sensitivity_tables()
     lines += defaults_suite_table()

@@ -147,7 +147,7 @@ def test_zoo_suite_resumes_vecnormalize_statistics(tmp_path):
     found = json.loads((tmp_path / "results" / "mujoco" / "Ant-v5" / "excursions" / "flexible_seed0.json").read_text())
     assert found["timesteps"] == 6144 and sum(found["option_shares"]) == pytest.approx(1.0, abs=1e-3)
     assert len(found["returns"]) == len(found["pinned_returns"]) == 1 and 0.0 <= found["excursion_share"] <= 0.75
-    assert len(found["training_excursion_share_by_tenth"]) == 10
+    assert len(found["training_excursion_share_by_tenth"]) == 10 and len(found["return_difference_ci"]) == 2
     # the paper's Figure 4 is drawn from this layout
     shutil.copytree(tmp_path / "results", tmp_path / "layout" / "zoo")  # the suite's --results is the zoo folder
     written = _module("figures").make_all(tmp_path / "layout")
