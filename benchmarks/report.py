@@ -192,18 +192,27 @@ def runs_table(suite: str) -> list[str]:
         # gradient stops at their head, against one option and against the entry
         pairs += [("one_option", "termination_fixed_0.01"), ("one_option", "flexible_detached_terminations")]
         pairs += [("flexible_detached_terminations", "flexible")]
+        # the keys that keep the options alive (issue #16's MuJoCo target: live options, above PPO on the same entry)
+        alive = [("ppo_entry", "flexible_intra_normalized"), ("ppo_entry", "flexible_intra_normalized_own")]
+        pairs += [("one_option", "flexible_intra_normalized"), alive[0]]
         paired = [line for env_id in MUJOCO_STEPS for base, other in pairs if (line := _paired(env_id, by_seed, base, other))]
         if paired:
             lines += ["", "Paired on common seeds, average training return (mean difference, 95% bootstrap interval):", ""]
             lines += paired
+        by_seed = _returns_by_seed(rows, "eval_mean")
+        alive += [("ppo_entry", "flexible"), ("ppo_entry", "one_option")]
+        paired = [line for env_id in MUJOCO_STEPS for base, other in alive if (line := _paired(env_id, by_seed, base, other))]
+        if paired:
+            lines += ["", "Paired on common seeds, deterministic evaluation return:", ""]
+            lines += paired
     return [*lines, ""]
 
 
-def _returns_by_seed(rows: list[dict]) -> dict[tuple, dict]:
-    """(env, variant) -> {seed: average training return}; one result file per seed."""
+def _returns_by_seed(rows: list[dict], key: str = "train_average_return") -> dict[tuple, dict]:
+    """(env, variant) -> {seed: the row's ``key``, the average training return by default}; one result file per seed."""
     by_seed: dict[tuple, dict] = {}
     for row in rows:
-        by_seed.setdefault((row["env"], row["variant"]), {})[row["seed"]] = row["train_average_return"]
+        by_seed.setdefault((row["env"], row["variant"]), {})[row["seed"]] = row[key]
     return by_seed
 
 
