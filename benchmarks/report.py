@@ -685,6 +685,39 @@ def excursions_table() -> list[str]:
     return [*lines, ""]
 
 
+def reruns_table() -> list[str]:
+    """Runs trained again from the same seeds (``benchmarks/results/reruns/``) against the result files they repeat."""
+    paths = sorted((RESULTS / "reruns").glob("*/*/*.json"))
+    if not paths:
+        return []
+    lines = [
+        "## Reruns of committed results (same seeds, same suite)",
+        "",
+        "`python benchmarks/zoo_suite.py --suite S --env E --variants V --seeds K --results R --runs D` with `--results` "
+        "elsewhere, the result file copied to `benchmarks/results/reruns/{suite}/{env}/{variant}_seed{K}_rerun{n}.json`. "
+        "Identical: every field both files have, but the wall time and the code version, equal.",
+        "",
+        "| suite | env | variant | seed | rerun | code (committed / rerun) | train average return (committed / rerun) "
+        "| eval return (committed / rerun) | live options eval | identical |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for path in paths:
+        rerun = json.loads(path.read_text())
+        name = path.stem.rsplit("_rerun", 1)[0]
+        committed = json.loads((RESULTS / "zoo" / rerun["suite"] / rerun["env"] / f"{name}.json").read_text())
+        ignored = {"train_wall_seconds", "code"}
+        identical = all(committed[key] == rerun[key] for key in (set(committed) & set(rerun)) - ignored)
+        codes = " / ".join(str((row.get("code") or {}).get("commit", "-"))[:7] for row in (committed, rerun))
+        lines.append(
+            f"| {rerun['suite']} | {rerun['env']} | {rerun['variant']} | {rerun['seed']} | {path.stem.rsplit('_rerun', 1)[1]} "
+            f"| {codes} | {committed['train_average_return']:.1f} / {rerun['train_average_return']:.1f} "
+            f"| {committed['eval_mean']:.1f} / {rerun['eval_mean']:.1f} "
+            f"| {committed.get('eval_live_options', '-')} / {rerun.get('eval_live_options', '-')} "
+            f"| {'yes' if identical else 'no'} |"
+        )
+    return [*lines, ""]
+
+
 def main(argv: list[str] | None = None) -> None:
     import argparse
 
@@ -698,6 +731,7 @@ def main(argv: list[str] | None = None) -> None:
     lines += sensitivity_tables()
     lines += defaults_suite_table()
     lines += throughput_table()
+    lines += reruns_table()
     OUT.write_text("\n".join(lines))
     print(OUT.read_text())
     if not args.no_figures:

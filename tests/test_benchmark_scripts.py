@@ -426,3 +426,20 @@ def test_option_excursions_are_the_runs_outside_the_dominant_option():
     shares = excursions.training_shares([[4, 1], [4, 1], [5, 0], [5, 0]], [5, 10, 15, 20], 20)
     assert shares[2] == shares[4] == 0.2 and shares[7] == shares[9] == 0.0
     assert np.isnan([shares[k] for k in (0, 1, 3, 5, 6, 8)]).all()
+
+
+def test_reruns_table_tells_identical_reruns_from_different_ones(tmp_path):
+    report = _module("report")
+    committed = dict(suite="options", env="FourRooms-v0", variant="flexible", seed=0, train_average_return=0.9,
+                     eval_mean=1.0, eval_live_options=2, train_wall_seconds=100.0, code={"commit": "a" * 40})  # fmt: skip
+    (tmp_path / "zoo" / "options" / "FourRooms-v0").mkdir(parents=True)
+    (tmp_path / "zoo" / "options" / "FourRooms-v0" / "flexible_seed0.json").write_text(json.dumps(committed))
+    reruns = tmp_path / "reruns" / "options" / "FourRooms-v0"
+    reruns.mkdir(parents=True)
+    same = {**committed, "train_wall_seconds": 90.0, "code": {"commit": "b" * 40}}
+    (reruns / "flexible_seed0_rerun1.json").write_text(json.dumps(same))
+    (reruns / "flexible_seed0_rerun2.json").write_text(json.dumps({**same, "eval_mean": 0.5}))
+    report.RESULTS = tmp_path
+    rows = [line for line in report.reruns_table() if line.startswith("| options")]
+    assert [row.split(" | ")[4] for row in rows] == ["1", "2"]
+    assert rows[0].endswith("| yes |") and rows[1].endswith("| no |") and "aaaaaaa / bbbbbbb" in rows[0]
