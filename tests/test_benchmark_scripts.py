@@ -80,7 +80,7 @@ def test_zoo_suite_resumes_from_the_zoo_checkpoint(tmp_path):
     for path in [folder / "CartPole-v1.zip", run_dir / "attempt_0" / "steps.txt", result_path, *folder.glob("rl_model_*")]:
         if path.name != "rl_model_256_steps.zip":
             path.unlink()
-    fields = ("timestep", "return", "length", "switches")
+    fields = ("timestep", "return", "length", "switches", *(f"option_{k}" for k in range(4)))  # the recorder's, kept
     kept = [
         {k: row[k] for k in fields} for row in _episodes(run_dir / "attempt_0" / "episodes.csv") if int(row["timestep"]) <= 256
     ]
