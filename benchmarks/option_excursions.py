@@ -36,8 +36,7 @@ def behaviour_episodes(model, env, n_episodes: int, seed: int, pinned: int | Non
     Episodes of the final policy as it acted at the end of training (actions sampled, options epsilon-greedy at the
     policy's epsilon, terminations drawn), or with the option pinned to ``pinned`` throughout.
 
-    :return: Per episode, per step: the option, the option values ``Q_Omega(s, .)``, whether a new option was chosen
-        there (episode start or termination) and the reward
+    :return: Per episode, per step: the option, the option values ``Q_Omega(s, .)`` and the reward
     """
     import torch as th
 
@@ -56,17 +55,16 @@ def behaviour_episodes(model, env, n_episodes: int, seed: int, pinned: int | Non
             if pinned is None:
                 step = policy._act(obs_tensor, previous, start, epsilon, deterministic=False)
                 options, values, actions = step.options, step.heads.option_values[0].cpu().numpy(), step.actions
-                chosen = bool(start[0] or step.terminations[0])
             else:
                 heads = policy.forward_heads(obs_tensor)
                 options = np.full(1, pinned, dtype=np.int64)
                 actions = policy.action_distribution(heads, th.as_tensor(options)).sample()
-                values, chosen = heads.option_values[0].cpu().numpy(), bool(start[0])
+                values = heads.option_values[0].cpu().numpy()
         actions = actions.cpu().numpy().reshape((-1, *model.action_space.shape))
         actions = np.clip(actions, model.action_space.low, model.action_space.high)
         obs, rewards, dones, _ = env.step(actions)
         option = int(options[0])
-        steps.append(dict(option=option, values=values, chosen=chosen, reward=float(rewards[0])))
+        steps.append(dict(option=option, values=values, reward=float(rewards[0])))
         previous, start = options, dones
         if dones[0]:
             episodes.append(steps)
