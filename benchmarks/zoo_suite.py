@@ -279,6 +279,14 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
             "flexible_termination_init_0.05": dict(
                 algo="option_critic", flexible=ENTRY, params={}, policy_kwargs={"termination_init": 0.05}
             ),
+            # terminations starting at 0.1 and learning at 4x the rate: at 1x they end higher at the doorways than
+            # elsewhere (ratio median 2.94) but below what ends an option there, so the same signal, followed faster
+            "flexible_termination_init_0.1_tls4": dict(
+                algo="option_critic",
+                flexible=ENTRY,
+                params={},
+                policy_kwargs={"termination_init": 0.1, "termination_lr_scale": 4.0},
+            ),
             # both: the keys (the best steps to the goal and live options) with the low initial terminations (the best
             # doorway ratio)
             "flexible_intra_normalized_termination_init_0.1": with_keys(policy_kwargs={"termination_init": 0.1}),
