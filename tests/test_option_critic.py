@@ -7,12 +7,14 @@ import pytest
 import torch as th
 from gymnasium import spaces
 from stable_baselines3 import PPO
+from stable_baselines3.common.buffers import RolloutBuffer
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.envs import IdentityEnv, SimpleMultiObsEnv
 from stable_baselines3.common.logger import configure
 
 from sb3_options import DeliberationCostCallback, OptionCritic
+from sb3_options.common.buffers import OptionRolloutBuffer
 from sb3_options.common.type_aliases import OptionHeads
 from sb3_options.common.utils import random_options
 from sb3_options.option_critic.policies import gather_options
@@ -241,6 +243,9 @@ def test_predict_carries_options():
         (dict(clip_range=-0.1), "clip_range"),
         (dict(termination_coef=float("nan")), "termination_coef"),
         (dict(num_options=3, policy_kwargs=dict(num_options=2)), "num_options"),
+        (dict(policy_kwargs=dict(epsilon=0.5)), r"OptionCritic\(epsilon=\.\.\.\)"),
+        (dict(rollout_buffer_class=RolloutBuffer), "rollout_buffer_class must be OptionRolloutBuffer"),
+        (dict(rollout_buffer_class="OptionRolloutBuffer"), "rollout_buffer_class"),
         (dict(policy_kwargs=dict(shared_net_arch=[64, 0])), "shared_net_arch"),
         (dict(policy_kwargs=dict(shared_net_arch=64)), "shared_net_arch"),
         (dict(intra_option_values="yes"), "intra_option_values"),
@@ -786,3 +791,23 @@ def test_random_options_draws_what_randint_draws_and_leaves_the_same_state(num_o
             assert drawn.dtype == expected.dtype and drawn.shape == (size,)
             np.testing.assert_array_equal(drawn, expected)
             np.testing.assert_array_equal(np.random.random(4), after)
+
+
+def test_rollout_buffer_class_must_match_the_observation_space():
+    # a Dict observation needs the Dict buffer; a subclass of the option buffer is accepted
+    with pytest.raises(TypeError, match="DictOptionRolloutBuffer .* for Dict observations"):
+        OptionCritic("MultiInputPolicy", SimpleMultiObsEnv(), rollout_buffer_class=OptionRolloutBuffer)
+
+    class CountingBuffer(OptionRolloutBuffer):
+        pass
+
+    model = OptionCritic("MlpPolicy", "CartPole-v1", n_steps=16, batch_size=16, rollout_buffer_class=CountingBuffer)
+    assert isinstance(model.rollout_buffer, CountingBuffer)
+    model.learn(16)
+
+
+def test_epsilon_schedule_leaving_the_unit_interval_stops_at_the_rollout():
+    # the end points are in [0, 1], the middle is not: caught at the rollout that reads it
+    model = OptionCritic("MlpPolicy", "CartPole-v1", n_steps=16, batch_size=16, epsilon=lambda p: 8 * p * (1 - p))
+    with pytest.raises(ValueError, match=r"epsilon\(0\.5\) must be in \[0, 1\], got 2"):
+        model.learn(32)

@@ -116,3 +116,16 @@ def test_load_with_overrides_keeps_schedules(tmp_path):
     loaded.learn(32)
     with pytest.raises(ValueError, match="epsilon"):
         OptionCritic.load(tmp_path / "model.zip", epsilon=2.0)
+
+
+@pytest.mark.parametrize("how", ["kwargs", "custom_objects"])
+def test_epsilon_given_to_load_reaches_predict(tmp_path, how):
+    # the saved policy's epsilon buffer comes back with the parameters: the override must replace it, not only the
+    # algorithm's schedule that the next rollout reads
+    model = OptionCritic("MlpPolicy", "CartPole-v1", seed=0, epsilon=0.05, **KWARGS)
+    model.save(tmp_path / "model.zip")
+    override = {"epsilon": 0.5} if how == "kwargs" else {"custom_objects": {"epsilon": 0.5}}
+    loaded = OptionCritic.load(tmp_path / "model.zip", **override)
+    assert float(loaded.policy.epsilon) == pytest.approx(0.5)
+    # without an override the saved value stays
+    assert float(OptionCritic.load(tmp_path / "model.zip").policy.epsilon) == pytest.approx(0.05)

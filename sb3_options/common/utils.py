@@ -42,9 +42,10 @@ def gather_options(values: th.Tensor, options: th.Tensor) -> th.Tensor:
     :param options: Integer tensor of shape (batch,)
     :return: Tensor of shape (batch,) or (batch, dim)
     """
-    if not values.requires_grad:
+    if not values.requires_grad and not (th.jit.is_tracing() or th.compiler.is_compiling()):
         # rollout steps: one indexing op (the same entries) where gather takes five; with gradients gather stays, its
-        # backward a scatter-add where indexing's is an accumulating index_put
+        # backward a scatter-add where indexing's is an accumulating index_put (and when traced or exported, where
+        # the cached row indices would fix the batch size)
         return values[_row_indices(values.shape[0], values.device), options.long()]
     index = options.long().view(-1, 1)
     if values.dim() == 3:

@@ -1,6 +1,8 @@
 """OptionCritic: the option-critic architecture with (fixed or flexible) deliberation cost, for SB3."""
 
+import io
 import math
+import pathlib
 import warnings
 from statistics import fmean
 from typing import Any, ClassVar, TypeVar
@@ -220,6 +222,12 @@ class OptionCritic(OnPolicyAlgorithm):
             raise ValueError(f"learning_rate must be a non-negative float or a schedule, got {learning_rate!r}")
 
         policy_kwargs = dict(policy_kwargs or {})
+        if "epsilon" in policy_kwargs:
+            # the policy's epsilon is the algorithm's schedule at each rollout, not a constructor choice of its own
+            raise ValueError(
+                f"policy_kwargs['epsilon']={policy_kwargs['epsilon']!r}: set the exploration of the policy over options "
+                "with OptionCritic(epsilon=...) (a float in [0, 1] or a schedule)"
+            )
         if policy_kwargs.get("num_options", num_options) != num_options:
             raise ValueError(
                 f"num_options={num_options} and policy_kwargs['num_options']={policy_kwargs['num_options']} differ: "
@@ -338,9 +346,17 @@ class OptionCritic(OnPolicyAlgorithm):
             self.clip_range_vf = _check_schedule("clip_range_vf", self.clip_range_vf, 0.0)
         self._setup_lr_schedule()
         self.set_random_seed(self.seed)
+        dict_obs = isinstance(self.observation_space, spaces.Dict)
+        expected_buffer = DictOptionRolloutBuffer if dict_obs else OptionRolloutBuffer
         if self.rollout_buffer_class is None:
-            dict_obs = isinstance(self.observation_space, spaces.Dict)
-            self.rollout_buffer_class = DictOptionRolloutBuffer if dict_obs else OptionRolloutBuffer
+            self.rollout_buffer_class = expected_buffer
+        elif not (isinstance(self.rollout_buffer_class, type) and issubclass(self.rollout_buffer_class, expected_buffer)):
+            # the rollout stores each step's option, termination and deliberation cost, which SB3's buffers cannot
+            space = "Dict" if dict_obs else "non-Dict"
+            raise TypeError(
+                f"rollout_buffer_class must be {expected_buffer.__name__} or a subclass of it for {space} observations "
+                f"(it stores the options), got {self.rollout_buffer_class!r}"
+            )
         self.rollout_buffer = self.rollout_buffer_class(
             self.n_steps,
             self.observation_space,  # type: ignore[arg-type]
@@ -457,7 +473,9 @@ class OptionCritic(OnPolicyAlgorithm):
         self.policy.set_training_mode(False)
         n_steps = 0
         rollout_buffer.reset()
-        epsilon = self.epsilon(self._current_progress_remaining)
+        progress = self._current_progress_remaining
+        # a schedule is checked at its end points when given; this catches one that leaves [0, 1] in between
+        epsilon = check_finite_float(f"epsilon({progress:.4g})", self.epsilon(progress), 0.0, 1.0)
         self.policy.epsilon.fill_(epsilon)
         callback.on_rollout_start()
 
@@ -859,6 +877,25 @@ class OptionCritic(OnPolicyAlgorithm):
             reset_num_timesteps=reset_num_timesteps,
             progress_bar=progress_bar,
         )
+
+    @classmethod
+    def load(  # type: ignore[override]
+        cls: type[SelfOptionCritic],
+        path: str | pathlib.Path | io.BufferedIOBase,
+        env: GymEnv | None = None,
+        device: th.device | str = "auto",
+        custom_objects: dict[str, Any] | None = None,
+        print_system_info: bool = False,
+        force_reset: bool = True,
+        **kwargs: Any,
+    ) -> SelfOptionCritic:
+        model = super().load(path, env, device, custom_objects, print_system_info, force_reset, **kwargs)
+        if "epsilon" in kwargs or "epsilon" in (custom_objects or {}):
+            # set_parameters brought back the saved policy's epsilon: an override must reach predict too, not only
+            # the next rollout (the value the next rollout will use, at the saved progress)
+            progress = model._current_progress_remaining
+            model.policy.epsilon.fill_(check_finite_float(f"epsilon({progress:.4g})", model.epsilon(progress), 0.0, 1.0))
+        return model
 
     def set_parameters(
         self,

@@ -454,8 +454,9 @@ class OptionCriticPolicy(BasePolicy):
         """
         heads = self.forward_heads(obs)
         options, terminations, previous_betas = self.select_options(
-            heads.option_values.cpu().numpy(),
-            heads.termination_probs.cpu().numpy(),
+            # force: detached, so that the stateless forward also runs with gradients on, as ActorCriticPolicy's does
+            heads.option_values.numpy(force=True),
+            heads.termination_probs.numpy(force=True),
             previous_options,
             episode_starts,
             epsilon,
@@ -473,17 +474,42 @@ class OptionCriticPolicy(BasePolicy):
         values = gather_options(heads.option_values, option_tensor)
         return OptionStep(heads, options, terminations, previous_betas, distribution, actions, values, log_prob)
 
-    def forward(self, obs: th.Tensor, deterministic: bool = False) -> th.Tensor:
+    def forward(self, obs: PyTorchObs, deterministic: bool = False) -> tuple[th.Tensor, th.Tensor, th.Tensor]:
         """
-        Actions for observations that all start an episode (stateless use). Use :meth:`predict` with ``state`` to
-        keep options across steps.
+        Stateless use, as ``ActorCriticPolicy.forward``: every row starts an episode, so each gets a new option. Use
+        :meth:`predict` with ``state`` to keep options across steps.
+
+        With ``deterministic`` it is plain torch (the greedy option, the mode of its policy), so ``th.jit.trace`` and
+        ONNX export take it; the exported graph chooses the option afresh at every call, as at an episode start.
+
+        :param obs: Observations, batch first
+        :param deterministic: Greedy option and the mode of its action (else epsilon-greedy and a sampled action)
+        :return: The actions, ``Q_Omega(s, w)`` of each row's option (shape (batch, 1)) and the log probability of the
+            actions under its policy
         """
-        batch = (next(iter(obs.values())) if isinstance(obs, dict) else obs).shape[0]
-        starts = np.ones(batch, dtype=bool)
-        return self._act(obs, np.zeros(batch, dtype=np.int64), starts, float(self.epsilon), deterministic).actions
+        if deterministic:
+            heads = self.forward_heads(obs)
+            options = heads.option_values.argmax(dim=1)
+            distribution = self.action_distribution(heads, options)
+            actions = distribution.mode()
+            values, log_prob = gather_options(heads.option_values, options), distribution.log_prob(actions)
+        else:
+            batch = (next(iter(obs.values())) if isinstance(obs, dict) else obs).shape[0]
+            starts = np.ones(batch, dtype=bool)
+            step = self._act(obs, np.zeros(batch, dtype=np.int64), starts, float(self.epsilon), deterministic=False)
+            actions, values, log_prob = step.actions, step.values, step.log_prob
+        return actions.reshape((-1, *self.action_space.shape)), values.view(-1, 1), log_prob  # type: ignore[misc]
 
     def _predict(self, observation: PyTorchObs, deterministic: bool = False) -> th.Tensor:
-        return self(observation, deterministic)  # type: ignore[arg-type]
+        return self(observation, deterministic)[0]
+
+    def predict_values(self, obs: PyTorchObs) -> th.Tensor:
+        """
+        :param obs: Observations, batch first
+        :return: ``V_Omega(s)`` under the policy over options (the current ``epsilon``), shape (batch, 1), as
+            ``ActorCriticPolicy.predict_values`` returns the state value
+        """
+        return self.option_state_value(self.forward_heads(obs).option_values, float(self.epsilon)).view(-1, 1)
 
     def predict(
         self,

@@ -298,3 +298,57 @@ def test_evaluate_policy_runs_the_options():
         model.policy.termination_net.bias.fill_(20.0)
     mean_reward, _ = evaluate_policy(model, env, n_eval_episodes=3, deterministic=True, warn=False)
     assert mean_reward == 8.0
+
+
+@pytest.mark.parametrize("env_id", ["CartPole-v1", "Pendulum-v1"])
+def test_forward_as_actor_critic_policy(env_id):
+    # policy(obs) returns (actions, values, log_prob) with gradients on, as ActorCriticPolicy's forward does
+    model = OptionCritic("MlpPolicy", env_id, seed=0, **KWARGS)
+    obs = th.as_tensor(np.stack([model.observation_space.sample() for _ in range(3)]))
+    for deterministic in (True, False):
+        actions, values, log_prob = model.policy(obs, deterministic=deterministic)
+        assert actions.shape == (3, *model.action_space.shape) and values.shape == (3, 1) and log_prob.shape == (3,)
+        assert values.requires_grad and log_prob.requires_grad
+    # deterministic: what predict gives at an episode start
+    expected, _ = model.predict(obs.numpy(), deterministic=True)
+    actions = model.policy(obs, deterministic=True)[0].detach().numpy()
+    if isinstance(model.action_space, spaces.Box):
+        actions = np.clip(actions, model.action_space.low, model.action_space.high)
+    np.testing.assert_array_equal(actions, expected)
+
+
+@pytest.mark.parametrize("env_id", ["CartPole-v1", "Pendulum-v1"])
+@pytest.mark.parametrize("grad", [True, False])
+def test_deterministic_forward_exports(env_id, grad):
+    # SB3's export recipe (a module whose forward is policy(obs, deterministic=True)) through torch.export with a
+    # dynamic batch: the exported graph gives predict's actions at an episode start, on a batch it was not made with
+    model = OptionCritic("MlpPolicy", env_id, seed=0, **KWARGS)
+
+    class Exported(th.nn.Module):
+        def __init__(self, policy):
+            super().__init__()
+            self.policy = policy
+
+        def forward(self, observation):
+            return self.policy(observation, deterministic=True)
+
+    example = th.zeros(2, *model.observation_space.shape)
+    with th.set_grad_enabled(grad):
+        exported = th.export.export(
+            Exported(model.policy.eval()), (example,), dynamic_shapes={"observation": {0: th.export.Dim("batch")}}
+        )
+    obs = np.random.default_rng(0).normal(size=(64, *model.observation_space.shape)).astype(np.float32)
+    with th.no_grad():
+        actions = exported.module()(th.as_tensor(obs))[0].numpy()
+    if isinstance(model.action_space, spaces.Box):
+        actions = np.clip(actions, model.action_space.low, model.action_space.high)
+    np.testing.assert_array_equal(actions, model.predict(obs, deterministic=True)[0])
+
+
+def test_predict_values_is_the_value_under_the_policy_over_options():
+    model = OptionCritic("MlpPolicy", "CartPole-v1", seed=0, epsilon=0.2, **KWARGS)
+    obs = th.as_tensor(np.stack([model.observation_space.sample() for _ in range(5)]))
+    with th.no_grad():
+        q = model.policy.forward_heads(obs).option_values
+        expected = 0.8 * q.max(dim=1).values + 0.2 * q.mean(dim=1)
+        np.testing.assert_allclose(model.policy.predict_values(obs).squeeze(1).numpy(), expected.numpy(), rtol=1e-6)
