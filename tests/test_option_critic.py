@@ -313,13 +313,13 @@ def test_detach_terminations_keeps_the_termination_gradient_in_its_head(tmp_path
 
 
 def test_unsupported_spaces():
-    class MultiDiscreteActions(IdentityEnv):
+    class TupleActions(IdentityEnv):
         def __init__(self):
             super().__init__(3)
-            self.action_space = spaces.MultiDiscrete([2, 2])
+            self.action_space = spaces.Tuple((spaces.Discrete(2), spaces.Discrete(2)))
 
-    with pytest.raises(TypeError, match="action space.*Discrete and Box"):
-        OptionCritic("MlpPolicy", MultiDiscreteActions())
+    with pytest.raises(TypeError, match="action space.*Discrete, Box, MultiDiscrete and MultiBinary"):
+        OptionCritic("MlpPolicy", TupleActions())
 
 
 def test_callback_needs_option_critic():

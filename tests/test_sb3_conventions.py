@@ -107,6 +107,42 @@ def test_intra_option_distribution_matches_torch_distributions():
     assert th.allclose(samples.std(dim=0), log_std[0].exp(), rtol=0.03)
 
 
+def test_multicategorical_and_bernoulli_match_torch_distributions():
+    from torch.distributions import Bernoulli, Categorical
+
+    from sb3_options.common.distributions import BernoulliIntraOption, MultiCategoricalIntraOption
+
+    generator = th.Generator().manual_seed(0)
+    nvec = (3, 2, 4)
+    logits = th.randn(6, sum(nvec), generator=generator)
+    references = [Categorical(logits=part) for part in th.split(logits, list(nvec), dim=-1)]
+    actions = th.stack([th.randint(0, n, (6,), generator=generator) for n in nvec], dim=1)
+    ours = MultiCategoricalIntraOption(logits, nvec)
+    expected = sum(reference.log_prob(actions[:, i]) for i, reference in enumerate(references))
+    assert th.allclose(ours.log_prob(actions.float()), expected, atol=1e-6)  # the buffer stores actions as floats
+    assert th.allclose(ours.entropy(), sum(reference.entropy() for reference in references), atol=1e-6)
+    assert th.equal(ours.mode(), th.stack([reference.probs.argmax(dim=-1) for reference in references], dim=1))
+    th.manual_seed(0)
+    draws = MultiCategoricalIntraOption(logits[:1].expand(20_000, -1), nvec).sample()
+    assert draws.shape == (20_000, 3)
+    for i, (n, reference) in enumerate(zip(nvec, references, strict=True)):
+        frequencies = th.bincount(draws[:, i], minlength=n).float() / draws.shape[0]
+        assert th.allclose(frequencies, reference.probs[0], atol=0.015)
+
+    logits = th.randn(6, 5, generator=generator) * 2
+    ours, reference = BernoulliIntraOption(logits), Bernoulli(logits=logits)
+    actions = (th.rand(6, 5, generator=generator) < 0.5).float()
+    assert th.allclose(ours.log_prob(actions), reference.log_prob(actions).sum(dim=-1), atol=1e-5)
+    assert th.allclose(ours.entropy(), reference.entropy().sum(dim=-1), atol=1e-5)
+    assert th.equal(ours.mode(), (logits > 0).float())
+    th.manual_seed(0)
+    draws = BernoulliIntraOption(logits[:1].expand(20_000, -1)).sample()
+    assert th.allclose(draws.mean(dim=0), reference.probs[0], atol=0.015)
+    th.manual_seed(3)
+    actions, log_prob = ours.sample_with_log_prob()
+    assert th.allclose(log_prob, ours.log_prob(actions))
+
+
 @pytest.mark.parametrize("discrete", [True, False])
 def test_sample_with_log_prob_draws_as_sample_and_scores_as_log_prob(discrete: bool):
     from sb3_options.option_critic.policies import IntraOptionDistribution

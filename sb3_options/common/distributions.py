@@ -1,4 +1,5 @@
-"""The intra-option policies of all options as one distribution object: Categorical or diagonal Gaussian."""
+"""The intra-option policy of each row's option as one distribution object: Categorical or diagonal Gaussian, and
+MultiCategorical or Bernoulli for ``MultiDiscrete`` and ``MultiBinary`` actions."""
 
 import numpy as np
 import torch as th
@@ -66,3 +67,72 @@ class IntraOptionDistribution:
             return -(self.log_probs.exp() * self.log_probs).sum(dim=-1)
         assert self.log_std is not None
         return (0.5 + 0.5 * np.log(2 * np.pi) + self.log_std).sum(dim=-1).expand(self.params.shape[0])
+
+
+class MultiCategoricalIntraOption:
+    """
+    The intra-option policy of each row's own option over ``MultiDiscrete`` actions: one Categorical per action
+    dimension, independent given the state (SB3's ``MultiCategoricalDistribution``).
+
+    :param params: Logits of every dimension one after the other, shape (batch, sum(nvec))
+    :param nvec: Number of choices of each action dimension
+    """
+
+    def __init__(self, params: th.Tensor, nvec: tuple[int, ...]):
+        self.params = params
+        self.log_probs = [th.log_softmax(logits, dim=-1) for logits in th.split(params, list(nvec), dim=-1)]
+
+    def sample(self) -> th.Tensor:
+        # Gumbel-max in each dimension
+        return th.stack(
+            [(log_p - (-th.rand_like(log_p).clamp_(min=1e-20).log()).log()).argmax(dim=-1) for log_p in self.log_probs], dim=1
+        )
+
+    def sample_with_log_prob(self) -> tuple[th.Tensor, th.Tensor]:
+        actions = self.sample()
+        return actions, self.log_prob(actions)
+
+    def mode(self) -> th.Tensor:
+        return th.stack([log_p.argmax(dim=-1) for log_p in self.log_probs], dim=1)
+
+    def log_prob(self, actions: th.Tensor) -> th.Tensor:
+        actions = actions.long().view(-1, len(self.log_probs))
+        return sum(log_p.gather(1, actions[:, i : i + 1]).squeeze(1) for i, log_p in enumerate(self.log_probs))  # type: ignore[return-value]
+
+    def entropy(self) -> th.Tensor:
+        return sum(-(log_p.exp() * log_p).sum(dim=-1) for log_p in self.log_probs)  # type: ignore[return-value]
+
+
+class BernoulliIntraOption:
+    """
+    The intra-option policy of each row's own option over ``MultiBinary`` actions: one Bernoulli per action
+    dimension (SB3's ``BernoulliDistribution``), actions as floats 0.0 / 1.0 as SB3 gives them.
+
+    :param params: Logits, shape (batch, n)
+    """
+
+    def __init__(self, params: th.Tensor):
+        self.params = params
+
+    def sample(self) -> th.Tensor:
+        return (th.rand_like(self.params) < th.sigmoid(self.params)).to(self.params.dtype)
+
+    def sample_with_log_prob(self) -> tuple[th.Tensor, th.Tensor]:
+        actions = self.sample()
+        return actions, self.log_prob(actions)
+
+    def mode(self) -> th.Tensor:
+        return (self.params > 0).to(self.params.dtype)
+
+    def log_prob(self, actions: th.Tensor) -> th.Tensor:
+        # log sigmoid(l) where a = 1, log sigmoid(-l) where a = 0, stable for large |l|
+        actions = actions.view_as(self.params).to(self.params.dtype)
+        return -th.nn.functional.binary_cross_entropy_with_logits(self.params, actions, reduction="none").sum(dim=-1)
+
+    def entropy(self) -> th.Tensor:
+        probs = th.sigmoid(self.params)
+        return th.nn.functional.binary_cross_entropy_with_logits(self.params, probs, reduction="none").sum(dim=-1)
+
+
+#: What ``OptionCriticPolicy.action_distribution`` returns, by action space
+AnyIntraOptionDistribution = IntraOptionDistribution | MultiCategoricalIntraOption | BernoulliIntraOption

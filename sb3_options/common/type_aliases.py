@@ -7,7 +7,7 @@ import torch as th
 from stable_baselines3.common.type_aliases import TensorDict
 
 if TYPE_CHECKING:
-    from sb3_options.common.distributions import IntraOptionDistribution
+    from sb3_options.common.distributions import AnyIntraOptionDistribution
 
 
 class OptionHeads(NamedTuple):
@@ -32,7 +32,7 @@ class OptionStep(NamedTuple):
     #: ``beta`` of the previous option here, shape (batch,)
     previous_betas: np.ndarray
     #: The intra-option policy of each row's option
-    distribution: "IntraOptionDistribution"
+    distribution: "AnyIntraOptionDistribution"
     actions: th.Tensor
     #: ``Q_Omega(s, w)`` of each row's option, shape (batch,)
     values: th.Tensor

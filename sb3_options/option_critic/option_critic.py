@@ -25,11 +25,11 @@ from sb3_options.common.statistics import OptionStatistics
 from sb3_options.common.type_aliases import OptionHeads
 from sb3_options.common.utils import check_finite_float, gather_options
 from sb3_options.option_critic.policies import (
-    SUPPORTED_ACTION_SPACES,
     CnnPolicy,
     MlpPolicy,
     MultiInputPolicy,
     OptionCriticPolicy,
+    check_action_space,
     scale_learning_rates,
 )
 
@@ -312,8 +312,7 @@ class OptionCritic(OnPolicyAlgorithm):
 
     @staticmethod
     def _check_spaces(observation_space: spaces.Space, action_space: spaces.Space) -> None:
-        if not isinstance(action_space, SUPPORTED_ACTION_SPACES):
-            raise TypeError(f"OptionCritic does not support the action space {action_space}: supported are Discrete and Box")
+        check_action_space("OptionCritic", action_space)
         if not isinstance(observation_space, SUPPORTED_OBSERVATION_SPACES):
             raise TypeError(
                 f"OptionCritic does not support the observation space {observation_space}: supported are "
@@ -491,7 +490,9 @@ class OptionCritic(OnPolicyAlgorithm):
             actions = step.actions.cpu().numpy()
             clipped_actions = actions
             if isinstance(self.action_space, spaces.Box):
-                # Clip to avoid out of bound error, as we sample from an unbounded Gaussian distribution
+                # Clip to avoid out of bound error, as we sample from an unbounded Gaussian distribution (in the
+                # space's shape: the policy's means are flat)
+                actions = actions.reshape((-1, *self.action_space.shape))
                 clipped_actions = np.clip(actions, self.action_space.low, self.action_space.high)
 
             new_obs, rewards, dones, infos = env.step(clipped_actions)

@@ -20,11 +20,16 @@ from stable_baselines3.common.torch_layers import (
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from torch import nn
 
-from sb3_options.common.distributions import IntraOptionDistribution
+from sb3_options.common.distributions import (
+    AnyIntraOptionDistribution,
+    BernoulliIntraOption,
+    IntraOptionDistribution,
+    MultiCategoricalIntraOption,
+)
 from sb3_options.common.type_aliases import OptionEvaluation, OptionHeads, OptionStep
 from sb3_options.common.utils import check_finite_float, gather_options, random_options
 
-SUPPORTED_ACTION_SPACES = (spaces.Discrete, spaces.Box)
+SUPPORTED_ACTION_SPACES = (spaces.Discrete, spaces.Box, spaces.MultiDiscrete, spaces.MultiBinary)
 #: The ways deterministic predictions end options (``OptionCriticPolicy(deterministic_terminations=...)``)
 DETERMINISTIC_TERMINATIONS = ("threshold", "median", "sample")
 
@@ -42,6 +47,23 @@ def check_layer_sizes(name: str, sizes: list[int] | None) -> list[int]:
     ):
         raise ValueError(f"{name} must be a list of layer sizes (integers >= 1), got {sizes!r}")
     return [int(size) for size in sizes]
+
+
+def check_action_space(owner: str, action_space: spaces.Space) -> None:
+    """
+    :param owner: Who asks (named in the error)
+    :param action_space: Discrete, Box of any shape, or one-dimensional MultiDiscrete / MultiBinary (as SB3's
+        policies: a MultiBinary of several dimensions is to be flattened)
+    """
+    if not isinstance(action_space, SUPPORTED_ACTION_SPACES):
+        raise TypeError(
+            f"{owner} does not support the action space {action_space}: supported are Discrete, Box, MultiDiscrete and "
+            "MultiBinary"
+        )
+    if isinstance(action_space, spaces.MultiBinary) and not isinstance(action_space.n, (int, np.integer)):
+        raise TypeError(f"MultiBinary action spaces must be one-dimensional, got {action_space}: flatten it")
+    if isinstance(action_space, spaces.MultiDiscrete) and action_space.nvec.ndim != 1:
+        raise TypeError(f"MultiDiscrete action spaces must be one-dimensional, got nvec {action_space.nvec.tolist()}")
 
 
 def scale_learning_rates(optimizer: th.optim.Optimizer) -> None:
@@ -159,13 +181,7 @@ class OptionCriticPolicy(BasePolicy):
         detach_terminations: bool = False,
         deterministic_terminations: str = "threshold",
     ):
-        if not isinstance(action_space, SUPPORTED_ACTION_SPACES):
-            raise TypeError(
-                f"OptionCriticPolicy does not support the action space {action_space}: "
-                "supported action spaces are Discrete and Box"
-            )
-        if isinstance(action_space, spaces.Box) and len(action_space.shape) != 1:
-            raise TypeError(f"Box action spaces must be one-dimensional, got shape {action_space.shape}")
+        check_action_space("OptionCriticPolicy", action_space)
         if isinstance(num_options, bool) or not isinstance(num_options, (int, np.integer)) or num_options < 1:
             raise ValueError(f"num_options must be an integer >= 1, got {num_options!r}")
         if optimizer_kwargs is None:
@@ -219,7 +235,14 @@ class OptionCriticPolicy(BasePolicy):
         self.option_temperature = option_temperature
         self.deterministic_terminations = deterministic_terminations
         self.discrete_actions = isinstance(action_space, spaces.Discrete)
-        self.action_dim = int(action_space.n) if self.discrete_actions else int(np.prod(action_space.shape))
+        self.gaussian_actions = isinstance(action_space, spaces.Box)
+        # the number of distribution parameters of one option: logits (Discrete, MultiDiscrete, MultiBinary), means (Box)
+        if self.discrete_actions:
+            self.action_dim = int(action_space.n)
+        elif isinstance(action_space, spaces.MultiDiscrete):
+            self.action_dim = int(action_space.nvec.sum())
+        else:
+            self.action_dim = int(np.prod(action_space.shape))
         self.register_buffer("epsilon", th.tensor(float(epsilon)))
         self._build(lr_schedule)
 
@@ -281,7 +304,7 @@ class OptionCriticPolicy(BasePolicy):
         self.option_value_net = nn.Linear(latent_vf, self.num_options)
         self.termination_net = nn.Linear(latent_pi, self.num_options)
         self.action_net = nn.Linear(latent_pi, self.num_options * self.action_dim)
-        if not self.discrete_actions:
+        if self.gaussian_actions:
             self.log_std = nn.Parameter(th.full((self.num_options, self.action_dim), float(self.log_std_init)))
 
         if self.ortho_init:
@@ -332,7 +355,7 @@ class OptionCriticPolicy(BasePolicy):
             action_params=self.action_net(latent_pi).view(batch, self.num_options, self.action_dim),
         )
 
-    def action_distribution(self, heads: OptionHeads, options: th.Tensor) -> IntraOptionDistribution:
+    def action_distribution(self, heads: OptionHeads, options: th.Tensor) -> AnyIntraOptionDistribution:
         """
         :param heads: Output of :meth:`forward_heads`
         :param options: Option of each row, shape (batch,)
@@ -341,6 +364,10 @@ class OptionCriticPolicy(BasePolicy):
         params = gather_options(heads.action_params, options)
         if self.discrete_actions:
             return IntraOptionDistribution(params)
+        if isinstance(self.action_space, spaces.MultiDiscrete):
+            return MultiCategoricalIntraOption(params, tuple(int(n) for n in self.action_space.nvec))
+        if isinstance(self.action_space, spaces.MultiBinary):
+            return BernoulliIntraOption(params)
         # index_select: its backward is an index_add, cheaper than advanced indexing's accumulating index_put
         return IntraOptionDistribution(params, self.log_std.index_select(0, options.long()))
 

@@ -6,7 +6,8 @@ OptionCritic against the on-policy cases of Stable-Baselines3 2.9's ``tests/test
 The budgets are smaller than SB3's (384 / 512 steps instead of 1200 / 1000). Measured: OptionCritic scores 100 / 100
 at these budgets (Discrete on seeds 0-5, Box on seeds 0-3), while the same runs with a zero learning rate score 25
 (Discrete, seed 0; 0-48 on other seeds) and 49 (Box), so a learner that does not learn fails the threshold.
-MultiDiscrete and MultiBinary actions are a documented limitation: OptionCritic refuses them with a TypeError.
+MultiDiscrete and MultiBinary actions (IdentityEnvMultiDiscrete / IdentityEnvMultiBinary) learn the identity at 2048
+steps (seed 0: 100.0 and 94.35 over 20 deterministic episodes; 512 steps give 38.9 and 40.9).
 
 Left out: DQN and the off-policy continuous models (SAC / TD3 / DDPG, action noise).
 """
@@ -47,8 +48,13 @@ def test_continuous():
 
 @pytest.mark.parametrize(
     "make_env, kwargs",
-    [(lambda: IdentityEnv(DIM), DISCRETE), (lambda: IdentityEnvBox(eps=0.5), CONTINUOUS)],
-    ids=["discrete", "continuous"],
+    [
+        (lambda: IdentityEnv(DIM), DISCRETE),
+        (lambda: IdentityEnvBox(eps=0.5), CONTINUOUS),
+        (lambda: IdentityEnvMultiDiscrete(DIM), DISCRETE),
+        (lambda: IdentityEnvMultiBinary(DIM), DISCRETE),
+    ],
+    ids=["discrete", "continuous", "multidiscrete", "multibinary"],
 )
 def test_the_threshold_needs_learning(make_env, kwargs):
     # The same run with a zero learning rate stays well under the threshold: the tests above measure learning
@@ -59,17 +65,11 @@ def test_the_threshold_needs_learning(make_env, kwargs):
         evaluate_policy(model, _eval_env(make_env), n_eval_episodes=20, reward_threshold=90, warn=False)
 
 
-@pytest.mark.parametrize("env", [IdentityEnvMultiDiscrete(DIM), IdentityEnvMultiBinary(DIM)])
-def test_unsupported_action_spaces(env):
-    # Documented limitation: MultiDiscrete / MultiBinary actions are refused up front
-    with pytest.raises(TypeError, match="OptionCritic does not support the action space"):
-        OptionCritic("MlpPolicy", DummyVecEnv([lambda: env]), **DISCRETE)
-
-
-def test_unsupported_multidimensional_box_actions():
-    # Documented limitation: Box actions must be one-dimensional
-    from gymnasium import spaces
-
-    env = IdentityEnv(space=spaces.Box(-1, 1, shape=(2, 2), dtype=np.float32))
-    with pytest.raises(TypeError, match="Box action spaces must be one-dimensional"):
-        OptionCritic("MlpPolicy", env, **CONTINUOUS)
+@pytest.mark.parametrize(
+    "make_env",
+    [lambda: IdentityEnvMultiDiscrete(DIM), lambda: IdentityEnvMultiBinary(DIM)],
+    ids=["multidiscrete", "multibinary"],
+)
+def test_multidiscrete_and_multibinary(make_env):
+    model = OptionCritic("MlpPolicy", DummyVecEnv([make_env]), **DISCRETE).learn(2048)
+    evaluate_policy(model, _eval_env(make_env), n_eval_episodes=20, reward_threshold=90, warn=False)

@@ -1,10 +1,8 @@
 """
 OptionCritic against the cases of Stable-Baselines3 2.9's ``tests/test_spaces.py``: observation spaces (Discrete,
-MultiDiscrete, MultiBinary, Box of several shapes and dtypes, Dict) and action spaces.
-
-Documented limitation: OptionCritic's intra-option policies are Categorical (``Discrete``) or diagonal Gaussian
-(one-dimensional ``Box``), so ``MultiDiscrete`` and ``MultiBinary`` actions and ``Box`` actions of more than one
-dimension are refused at construction with a ``TypeError`` naming the space. Those cases assert that error.
+MultiDiscrete, MultiBinary, Box of several shapes and dtypes, Dict) and action spaces (Discrete, Box of any shape,
+MultiDiscrete, MultiBinary). As in SB3, a MultiBinary or MultiDiscrete action space of more than one dimension is
+refused with a ``TypeError`` naming the space (to be flattened).
 """
 
 from dataclasses import dataclass
@@ -87,17 +85,14 @@ def test_action_spaces(env):
     assert isinstance(model.action_space, (spaces.Box, spaces.Discrete))
 
 
-# Documented limitation: the action spaces OptionCritic does not support, refused with a TypeError naming the space
+# As SB3's policies: action spaces of several dimensions that are not a Box are refused, naming the space
 @pytest.mark.parametrize(
     "action_space, match",
     [
-        (spaces.Box(low=-1, high=1, shape=(2, 2), dtype=np.float32), r"Box.*\(2, 2\)"),
-        (spaces.Box(low=-1, high=1, shape=(1, 3, 2), dtype=np.float32), r"Box.*\(1, 3, 2\)"),
-        (spaces.MultiDiscrete([3, 2]), r"MultiDiscrete"),
-        (spaces.MultiBinary(4), r"MultiBinary"),
-        (spaces.MultiBinary([2, 3]), r"MultiBinary"),
+        (spaces.MultiBinary([2, 3]), r"MultiBinary.*flatten"),
+        (spaces.MultiDiscrete([[3, 2], [2, 2]]), r"MultiDiscrete.*one-dimensional"),
     ],
-    ids=["box-2x2", "box-1x3x2", "multidiscrete", "multibinary", "multibinary-2d"],
+    ids=["multibinary-2d", "multidiscrete-2d"],
 )
 def test_unsupported_action_spaces(action_space, match):
     env = DummyEnv(BOX_SPACE_FLOAT32, action_space)
@@ -105,10 +100,33 @@ def test_unsupported_action_spaces(action_space, match):
         OptionCritic("MlpPolicy", env, **KWARGS)
 
 
-def test_multidimensional_action_env_is_refused():
-    """SB3's DummyMultidimensionalAction case: learnt by A2C / PPO, refused by OptionCritic (documented limitation)."""
-    with pytest.raises(TypeError, match=r"Box.*\(2, 2\)"):
-        OptionCritic("MlpPolicy", DummyMultidimensionalAction(), **KWARGS)
+@pytest.mark.parametrize(
+    "action_space",
+    [
+        spaces.Box(low=-1, high=1, shape=(2, 2), dtype=np.float32),
+        spaces.Box(low=-1, high=1, shape=(1, 3, 2), dtype=np.float32),
+        spaces.MultiDiscrete([3, 2]),
+        spaces.MultiBinary(4),
+    ],
+    ids=["box-2x2", "box-1x3x2", "multidiscrete", "multibinary"],
+)
+@pytest.mark.parametrize("intra_option", [False, True])
+def test_action_spaces_of_several_dimensions(action_space, intra_option):
+    # the env asserts that every action it gets has the space's shape and lies in it (the Box after clipping)
+    class CheckedEnv(DummyEnv):
+        def step(self, action):
+            assert np.shape(action) == self.action_space.shape and self.action_space.contains(
+                np.asarray(action, dtype=self.action_space.dtype)
+            ), action
+            return super().step(action)
+
+    env = gym.wrappers.TimeLimit(CheckedEnv(BOX_SPACE_FLOAT32, action_space), max_episode_steps=16)
+    keys = dict(intra_option_policies=True, intra_option_values=True, intra_option_clip="own") if intra_option else {}
+    model = OptionCritic("MlpPolicy", env, seed=0, **KWARGS, **keys).learn(64)
+    actions, options = model.predict(np.zeros((3, 2), dtype=np.float32))
+    assert actions.shape == (3, *action_space.shape) and options.shape == (3,)
+    _, lengths = evaluate_policy(model, env, n_eval_episodes=2, warn=False, return_episode_rewards=True)
+    assert lengths == [16, 16]
 
 
 def test_discrete_obs_space():
