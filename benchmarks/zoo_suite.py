@@ -612,6 +612,7 @@ class Run:
             rate = float(rate.split("_")[1]) if isinstance(rate, str) else float(rate)
             self.spec["params"] = {**self.spec["params"], "learning_rate": rate}
         self.run_dir = runs / suite / env_id / f"{variant}_seed{seed}"
+        self.progress = False  # the zoo's progress bar on the training (a terminal's, not a log file's)
         self.on_ppo_entry = self.spec.get("conf") == PPO_ENTRY  # PPO on the option_critic entry's hyperparameters
         if self.on_ppo_entry:
             self.spec["conf"] = str(self.run_dir / "ppo_entry.yml")
@@ -741,6 +742,8 @@ class Run:
         ]  # fmt: skip
         if self.spec.get("conf"):
             command += ["-conf", self.spec["conf"]]
+        if self.progress:
+            command += ["--progress"]
         if checkpoint is not None and self.normalize and checkpoint.name.startswith("rl_model_"):
             # the zoo reads the statistics of -i X.zip from X's folder/{env}/vecnormalize.pkl
             resume = attempt / "resume"
@@ -1020,9 +1023,12 @@ def jobs(suite: str, env_id: str, names: list[str], seeds: list[int]) -> list[di
     return listed
 
 
-def run_job(job: dict, save_freq: int, results: Path, runs: Path, eval_episodes: int, budget_override: dict) -> str:
+def run_job(
+    job: dict, save_freq: int, results: Path, runs: Path, eval_episodes: int, budget_override: dict, progress: bool = False
+) -> str:
     """Train (or resume) and evaluate one job; skipped when its result exists. Picklable, for the executors."""
     run = Run(job["suite"], job["env_id"], job["variant"], job["seed"], save_freq, results, runs)
+    run.progress = progress
     run.steps = budget_override.get("steps") or run.steps
     run.episodes = budget_override.get("episodes") or run.episodes
     if not run.result_path.exists():
@@ -1034,12 +1040,26 @@ def run_job(job: dict, save_freq: int, results: Path, runs: Path, eval_episodes:
     return str(run.result_path)
 
 
+def job_label(job: dict) -> str:
+    return f"{job['suite']} {job['env_id']} {job['variant']} seed {job['seed']}"
+
+
+def result_summary(path: Path) -> str:
+    """:return: One line of a result file: average training return, evaluation, live options (what a log shows)"""
+    result = json.loads(path.read_text())
+    line = f"train average return {result['train_average_return']:.1f}, evaluation {result['eval_mean']:.1f}"
+    if result.get("eval_live_options") is not None:
+        line += f", live options {result['train_live_options']} in training / {result['eval_live_options']} in evaluation"
+    return line
+
+
 def execute(pending: list[dict], args: argparse.Namespace) -> None:
     """Run the jobs with the executor asked for: inline, or through submitit (local workers, or SLURM)."""
     job_args = (args.save_freq, args.results, args.runs, args.eval_episodes, {"steps": args.steps, "episodes": args.episodes})
     if args.executor == "inline":
+        progress = sys.stdout.isatty() if args.progress is None else args.progress
         for job in pending:
-            run_job(job, *job_args)
+            run_job(job, *job_args, progress=progress)
         return
     import submitit
 
@@ -1052,16 +1072,34 @@ def execute(pending: list[dict], args: argparse.Namespace) -> None:
         print(f"submitted {len(submitted)} SLURM jobs: {submitted[0].job_id.split('_')[0]}", flush=True)
         return
     running: list = []
-    failed = []
+    failed: list = []
+    finished = 0
+
+    def collect(done: tuple) -> None:
+        nonlocal finished
+        job, handle, started = done
+        running.remove(done)
+        finished += 1
+        minutes = (time.time() - started) / 60
+        if handle.exception() is not None:
+            failed.append(job)
+            print(f"[{time.strftime('%X')}] failed  {job_label(job)} after {minutes:.1f} min ({finished}/{len(pending)}); "
+                  f"log: {handle.paths.stderr}", flush=True)  # fmt: skip
+        else:
+            print(f"[{time.strftime('%X')}] done    {job_label(job)} in {minutes:.1f} min ({finished}/{len(pending)}): "
+                  f"{result_summary(Path(handle.result()))}", flush=True)  # fmt: skip
+
     for job in pending:  # at most --workers at a time: submitit's local executor starts every job it is given
         while len(running) >= args.workers:
             time.sleep(1.0)
             for done in [item for item in running if item[1].done()]:
-                running.remove(done)
-                failed += [done[0]] if done[1].exception() is not None else []
-        running.append((job, executor.submit(run_job, job, *job_args)))
-    for job, handle in running:
-        failed += [job] if handle.exception() is not None else []
+                collect(done)
+        running.append((job, executor.submit(run_job, job, *job_args), time.time()))
+        print(f"[{time.strftime('%X')}] started {job_label(job)} (log: {running[-1][1].paths.stdout})", flush=True)
+    while running:
+        time.sleep(1.0)
+        for done in [item for item in running if item[1].done()]:
+            collect(done)
     if failed:
         raise SystemExit(f"{len(failed)} job(s) failed (logs under {args.runs / 'submitit'}): {failed}")
 
@@ -1083,6 +1121,14 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2, help="jobs at a time with --executor local (one per core)")
     parser.add_argument("--timeout-min", type=int, default=24 * 60, help="a job's time limit (submitit executors)")
     parser.add_argument("--slurm-partition", help="with --executor slurm")
+    parser.add_argument(
+        "--progress",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="the zoo's progress bar on each training, with --executor inline (default: when the output is a terminal; "
+        "with an episode budget its total is the step cap); the local executor prints a line as each job starts and "
+        "ends instead",
+    )
     parser.add_argument(
         "--termination-rules",
         action="store_true",

@@ -3,6 +3,7 @@
 import csv
 import importlib.util
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -318,6 +319,13 @@ def test_zoo_suite_runs_its_job_list_on_local_workers(tmp_path):
     command += ["--variants", "original", "--episodes", "5", "--eval-episodes", "1", "--executor", "local", "--workers", "2"]
     first = subprocess.run(command, check=True, capture_output=True, text=True, timeout=300)
     assert "2 jobs, 0 finished, 2 to run (local)" in first.stdout
+    # a line as each job starts and ends, the end with the result's numbers
+    for seed in (0, 1):
+        assert f"started options FourRooms-v0 original seed {seed}" in first.stdout
+        done = re.search(rf"done    options FourRooms-v0 original seed {seed} in [0-9.]+ min \([12]/2\): (.*)", first.stdout)
+        assert done is not None, first.stdout
+        result = json.loads((tmp_path / "results" / "options" / "FourRooms-v0" / f"original_seed{seed}.json").read_text())
+        assert f"evaluation {result['eval_mean']:.1f}" in done.group(1) and "live options" in done.group(1)
     results = sorted(p.name for p in (tmp_path / "results" / "options" / "FourRooms-v0").glob("*.json"))
     assert results == ["original_seed0.json", "original_seed1.json"]
     logs = list((tmp_path / "runs" / "submitit").glob("*_log.out"))
