@@ -16,6 +16,13 @@
 # paper's entries, and all of the paper's protocol, are in option_critic_paper.yml (-conf option_critic_paper.yml).
 # Everything else is not given by the paper and is ours: PPO-style (PPOC) updates, as in the zoo's PPO files.
 
+# Environments without an entry of their own (the zoo falls back to this, as for its PPO file): OptionCritic's
+# defaults (PPO's, 4 options) with the flexible deliberation cost. Nothing here is tuned.
+default:
+  n_timesteps: !!float 1e6
+  policy: 'MlpPolicy'
+  callback: sb3_options.DeliberationCostCallback
+
 # Tuned: trial 19 of the Optuna study oc-cartpole-v1 (benchmarks/tuning/studies/oc-cartpole-v1.db, .json), 72 trials
 # run by two `rl_zoo3.train -optimize` workers at once on one PostgreSQL study (`python benchmarks/tune.py --env
 # CartPole-v1 --study oc-cartpole-v1 --trials 120 -n 30000 -params n_envs:8`, stopped after 72), 30k steps a trial,

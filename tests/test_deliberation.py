@@ -259,3 +259,8 @@ def test_the_callback_measures_each_rollouts_option_gap_and_scales_eta_by_it():
     # where kappa is 0 (the first step of an episode)
     etas = model.rollout_buffer.etas
     assert etas.max() == pytest.approx(gaps[0], rel=1e-6) and np.all(etas > 0)
+
+
+def test_training_end_before_the_callback_was_initialised_is_a_no_op():
+    # the zoo calls callbacks[0].on_training_end() in a finally block, also when learn failed before initialising them
+    DeliberationCostCallback().on_training_end()

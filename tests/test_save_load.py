@@ -129,3 +129,24 @@ def test_epsilon_given_to_load_reaches_predict(tmp_path, how):
     assert float(loaded.policy.epsilon) == pytest.approx(0.5)
     # without an override the saved value stays
     assert float(OptionCritic.load(tmp_path / "model.zip").policy.epsilon) == pytest.approx(0.05)
+
+
+def test_model_saved_past_its_budget_loads_and_continues_with_an_epsilon_schedule(tmp_path):
+    # 64 steps of rollouts for a budget of 48: the saved progress is 1 - 64/48 < 0, where a linear epsilon is negative;
+    # loading with the schedule given again (as the zoo's -i does) and continuing must work, the first rollout of the
+    # new learn reading its own progress (1.0 after a reset, as the learning rate restarts)
+    schedule = lambda progress: 0.2 * progress  # noqa: E731
+    model = OptionCritic("MlpPolicy", "CartPole-v1", seed=0, epsilon=schedule, **KWARGS).learn(48)
+    assert model._current_progress_remaining < 0
+    model.save(tmp_path / "model.zip")
+    loaded = OptionCritic.load(tmp_path / "model.zip", env=model.get_env(), epsilon=schedule)
+    assert float(loaded.policy.epsilon) == 0.0  # the schedule at the end of training, not below it
+    seen = []
+    loaded.learn(32, callback=lambda _locals, _globals: seen.append(float(loaded.policy.epsilon)) or True)
+    assert seen[0] == pytest.approx(0.2)
+    # continuing the counter (32 steps so far): the first rollout reads 1 - 32 / (32 + 32)
+    seen.clear()
+    loaded.learn(
+        32, reset_num_timesteps=False, callback=lambda _locals, _globals: seen.append(float(loaded.policy.epsilon)) or True
+    )
+    assert seen[0] == pytest.approx(0.1)

@@ -249,6 +249,21 @@ def test_yaml_entry_builds(zoo, tmp_path, conf, env_id):
         env.close()
 
 
+def test_env_without_an_entry_uses_the_default_entry(zoo, tmp_path):
+    # as the zoo's own files: an env with no entry of its own trains OptionCritic's defaults, with the flexible cost
+    exp = experiment(tmp_path, "Pendulum-v1")
+    hyperparams, _ = exp.read_hyperparameters()
+    hyperparams, _, callbacks, _ = exp._preprocess_hyperparams(hyperparams)
+    assert [type(callback) for callback in callbacks] == [DeliberationCostCallback]
+    env = exp.create_envs(exp.n_envs, no_log=True)
+    try:
+        model = OptionCritic(env=env, **hyperparams)
+        defaults = OptionCritic("MlpPolicy", env)
+        assert (model.n_steps, model.batch_size, model.num_options) == (defaults.n_steps, defaults.batch_size, 4)
+    finally:
+        env.close()
+
+
 @pytest.mark.parametrize(
     "params, callback, cost",
     [

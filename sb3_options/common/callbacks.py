@@ -121,7 +121,9 @@ class DeliberationCostCallback(BaseCallback):
         return float((gather_options(option_values, options) - state_values).abs().mean())
 
     def _on_training_end(self) -> None:
-        self.model.use_deliberation_cost_source(None)
+        # the zoo calls this in a finally block, also when learn failed before the callbacks were initialised
+        if getattr(self, "model", None) is not None:
+            self.model.use_deliberation_cost_source(None)
 
 
 class OptionEpisodeRecorder(BaseCallback):

@@ -395,12 +395,19 @@ class OptionCritic(OnPolicyAlgorithm):
         total_timesteps, callback = super()._setup_learn(
             total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar
         )
+        # The progress that the first rollout's epsilon reads: this call's, as SB3 computes it after each rollout, not
+        # the one saved with the model (past 0 when its last rollout overshot the budget; stale after a reset)
+        self._update_current_progress_remaining(self.num_timesteps, total_timesteps)
         if self._last_options is None or self._last_options.shape != (self.n_envs,):
             self._last_options = np.zeros(self.n_envs, dtype=np.int64)
             self._last_etas = np.zeros(self.n_envs, dtype=np.float32)
         if self.option_stats is None or self.option_stats.n_envs != self.n_envs:
             self.option_stats = OptionStatistics(self.n_envs, self.num_options, self._stats_window_size)
         return total_timesteps, callback
+
+    def _clamped_progress(self) -> float:
+        """:return: The remaining progress in [0, 1] (a model saved at the end of training holds it a little below 0)"""
+        return min(max(self._current_progress_remaining, 0.0), 1.0)
 
     def _deliberation_costs(
         self, options: np.ndarray, previous_options: np.ndarray, terminations: np.ndarray, episode_starts: np.ndarray
@@ -472,7 +479,7 @@ class OptionCritic(OnPolicyAlgorithm):
         self.policy.set_training_mode(False)
         n_steps = 0
         rollout_buffer.reset()
-        progress = self._current_progress_remaining
+        progress = self._clamped_progress()
         # a schedule is checked at its end points when given; this catches one that leaves [0, 1] in between
         epsilon = check_finite_float(f"epsilon({progress:.4g})", self.epsilon(progress), 0.0, 1.0)
         self.policy.epsilon.fill_(epsilon)
@@ -894,7 +901,7 @@ class OptionCritic(OnPolicyAlgorithm):
         if "epsilon" in kwargs or "epsilon" in (custom_objects or {}):
             # set_parameters brought back the saved policy's epsilon: an override must reach predict too, not only
             # the next rollout (the value the next rollout will use, at the saved progress)
-            progress = model._current_progress_remaining
+            progress = model._clamped_progress()
             model.policy.epsilon.fill_(check_finite_float(f"epsilon({progress:.4g})", model.epsilon(progress), 0.0, 1.0))
         return model
 
