@@ -130,7 +130,9 @@ def candidates(*names: str) -> dict[str, dict]:
         "flexible_intra": intra,
         # the termination loss at the policy loss's scale (OptionCritic(normalize_termination_advantage=True))
         "flexible_normalized": {"normalize_termination_advantage": True},
-        # all three: what lets LunarLander's 4 options learn as fast as one (its entry since then; suite steps)
+        # all three: what lets LunarLander's 4 options learn as fast as one (its entry since then; suite steps). Set on
+        # top of the entry: where the entry has them already (LunarLander, CartPole; Ant with intra_option_clip "own"
+        # as well since cc8a1a9) this is the shipped entry, not the keys alone
         "flexible_intra_normalized": {**intra, "normalize_termination_advantage": True},
         # and PPO's clip on each option's own ratio (OptionCritic(intra_option_clip="own")): with Gaussian policies the
         # other options' ratios to the option in force are far outside the clip range
