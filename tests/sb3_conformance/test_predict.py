@@ -347,8 +347,9 @@ def test_deterministic_forward_exports(env_id, grad):
 
 def test_predict_values_is_the_value_under_the_policy_over_options():
     model = OptionCritic("MlpPolicy", "CartPole-v1", seed=0, epsilon=0.2, **KWARGS)
-    obs = th.as_tensor(np.stack([model.observation_space.sample() for _ in range(5)]))
+    obs = th.as_tensor(np.random.default_rng(0).normal(size=(5, 4)).astype(np.float32))
     with th.no_grad():
         q = model.policy.forward_heads(obs).option_values
         expected = 0.8 * q.max(dim=1).values + 0.2 * q.mean(dim=1)
-        np.testing.assert_allclose(model.policy.predict_values(obs).squeeze(1).numpy(), expected.numpy(), rtol=1e-6)
+        # lerp and the explicit sum round differently in float32: values near 0 differ by ~1e-7 absolute
+        np.testing.assert_allclose(model.policy.predict_values(obs).squeeze(1).numpy(), expected.numpy(), rtol=1e-6, atol=1e-6)
