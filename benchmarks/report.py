@@ -193,15 +193,17 @@ def runs_table(suite: str) -> list[str]:
         pairs += [("one_option", "termination_fixed_0.01"), ("one_option", "flexible_detached_terminations")]
         pairs += [("flexible_detached_terminations", "flexible")]
         # the keys that keep the options alive (issue #16's MuJoCo target: live options, above PPO on the same entry)
-        alive = [("ppo_entry", "flexible_intra_normalized"), ("ppo_entry", "flexible_intra_normalized_own")]
-        pairs += [("one_option", "flexible_intra_normalized"), alive[0]]
+        pairs += [("one_option", "flexible_intra_normalized"), ("ppo_entry", "flexible_intra_normalized")]
         paired = [line for env_id in MUJOCO_STEPS for base, other in pairs if (line := _paired(env_id, by_seed, base, other))]
         if paired:
             lines += ["", "Paired on common seeds, average training return (mean difference, 95% bootstrap interval):", ""]
             lines += paired
         by_seed = _returns_by_seed(rows, "eval_mean")
-        alive += [("ppo_entry", "flexible"), ("ppo_entry", "one_option")]
-        paired = [line for env_id in MUJOCO_STEPS for base, other in alive if (line := _paired(env_id, by_seed, base, other))]
+        variants_vs_ppo = ("flexible_intra_normalized", "flexible_intra_normalized_own", "flexible", "one_option")
+        eval_pairs = [("ppo_entry", variant) for variant in variants_vs_ppo]
+        paired = [
+            line for env_id in MUJOCO_STEPS for base, other in eval_pairs if (line := _paired(env_id, by_seed, base, other))
+        ]
         if paired:
             lines += ["", "Paired on common seeds, deterministic evaluation return:", ""]
             lines += paired

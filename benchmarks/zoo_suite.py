@@ -1091,17 +1091,17 @@ def execute(pending: list[dict], args: argparse.Namespace) -> None:
             print(f"[{time.strftime('%X')}] done    {job_label(job)} in {minutes:.1f} min ({finished}/{len(pending)}): "
                   f"{result_summary(Path(handle.result()))}", flush=True)  # fmt: skip
 
-    for job in pending:  # at most --workers at a time: submitit's local executor starts every job it is given
-        while len(running) >= args.workers:
+    def wait_until_at_most(jobs_left: int) -> None:
+        while len(running) > jobs_left:
             time.sleep(1.0)
             for done in [item for item in running if item[1].done()]:
                 collect(done)
+
+    for job in pending:  # at most --workers at a time: submitit's local executor starts every job it is given
+        wait_until_at_most(args.workers - 1)
         running.append((job, executor.submit(run_job, job, *job_args), time.time()))
         print(f"[{time.strftime('%X')}] started {job_label(job)} (log: {running[-1][1].paths.stdout})", flush=True)
-    while running:
-        time.sleep(1.0)
-        for done in [item for item in running if item[1].done()]:
-            collect(done)
+    wait_until_at_most(0)
     if failed:
         raise SystemExit(f"{len(failed)} job(s) failed (logs under {args.runs / 'submitit'}): {failed}")
 

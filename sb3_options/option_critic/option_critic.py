@@ -405,9 +405,14 @@ class OptionCritic(OnPolicyAlgorithm):
             self.option_stats = OptionStatistics(self.n_envs, self.num_options, self._stats_window_size)
         return total_timesteps, callback
 
-    def _clamped_progress(self) -> float:
-        """:return: The remaining progress in [0, 1] (a model saved at the end of training holds it a little below 0)"""
-        return min(max(self._current_progress_remaining, 0.0), 1.0)
+    def _checked_epsilon(self) -> float:
+        """
+        :return: The epsilon schedule at the remaining progress, clamped to [0, 1] (a model saved at the end of
+            training holds it a little below 0), checked in [0, 1]: a schedule is checked at its end points when
+            given, this catches one that leaves [0, 1] in between
+        """
+        progress = min(max(self._current_progress_remaining, 0.0), 1.0)
+        return check_finite_float(f"epsilon({progress:.4g})", self.epsilon(progress), 0.0, 1.0)
 
     def _deliberation_costs(
         self, options: np.ndarray, previous_options: np.ndarray, terminations: np.ndarray, episode_starts: np.ndarray
@@ -479,9 +484,7 @@ class OptionCritic(OnPolicyAlgorithm):
         self.policy.set_training_mode(False)
         n_steps = 0
         rollout_buffer.reset()
-        progress = self._clamped_progress()
-        # a schedule is checked at its end points when given; this catches one that leaves [0, 1] in between
-        epsilon = check_finite_float(f"epsilon({progress:.4g})", self.epsilon(progress), 0.0, 1.0)
+        epsilon = self._checked_epsilon()
         self.policy.epsilon.fill_(epsilon)
         callback.on_rollout_start()
 
@@ -901,8 +904,7 @@ class OptionCritic(OnPolicyAlgorithm):
         if "epsilon" in kwargs or "epsilon" in (custom_objects or {}):
             # set_parameters brought back the saved policy's epsilon: an override must reach predict too, not only
             # the next rollout (the value the next rollout will use, at the saved progress)
-            progress = model._clamped_progress()
-            model.policy.epsilon.fill_(check_finite_float(f"epsilon({progress:.4g})", model.epsilon(progress), 0.0, 1.0))
+            model.policy.epsilon.fill_(model._checked_epsilon())
         return model
 
     def set_parameters(

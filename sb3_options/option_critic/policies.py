@@ -236,11 +236,13 @@ class OptionCriticPolicy(BasePolicy):
         self.deterministic_terminations = deterministic_terminations
         self.discrete_actions = isinstance(action_space, spaces.Discrete)
         self.gaussian_actions = isinstance(action_space, spaces.Box)
+        # choices per action dimension (MultiDiscrete only), read by every action_distribution
+        self.action_nvec = tuple(int(n) for n in action_space.nvec) if isinstance(action_space, spaces.MultiDiscrete) else None
         # the number of distribution parameters of one option: logits (Discrete, MultiDiscrete, MultiBinary), means (Box)
         if self.discrete_actions:
             self.action_dim = int(action_space.n)
-        elif isinstance(action_space, spaces.MultiDiscrete):
-            self.action_dim = int(action_space.nvec.sum())
+        elif self.action_nvec is not None:
+            self.action_dim = sum(self.action_nvec)
         else:
             self.action_dim = int(np.prod(action_space.shape))
         self.register_buffer("epsilon", th.tensor(float(epsilon)))
@@ -364,12 +366,12 @@ class OptionCriticPolicy(BasePolicy):
         params = gather_options(heads.action_params, options)
         if self.discrete_actions:
             return IntraOptionDistribution(params)
-        if isinstance(self.action_space, spaces.MultiDiscrete):
-            return MultiCategoricalIntraOption(params, tuple(int(n) for n in self.action_space.nvec))
-        if isinstance(self.action_space, spaces.MultiBinary):
-            return BernoulliIntraOption(params)
-        # index_select: its backward is an index_add, cheaper than advanced indexing's accumulating index_put
-        return IntraOptionDistribution(params, self.log_std.index_select(0, options.long()))
+        if self.gaussian_actions:
+            # index_select: its backward is an index_add, cheaper than advanced indexing's accumulating index_put
+            return IntraOptionDistribution(params, self.log_std.index_select(0, options.long()))
+        if self.action_nvec is not None:
+            return MultiCategoricalIntraOption(params, self.action_nvec)
+        return BernoulliIntraOption(params)
 
     def evaluate_actions(self, obs: PyTorchObs, actions: th.Tensor, options: th.Tensor) -> OptionEvaluation:
         """
