@@ -186,6 +186,10 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
             # the keys that keep the options alive (suite steps): both entries have them now; CartPole's rows before that
             **candidates("flexible_intra_normalized"),
         }
+        if env_id in (None, "CartPole-v1"):
+            # the entry's clip range decaying linearly to 0 as its learning rate does (PPO's zoo entry: lin_0.2): the
+            # entry's return dips by up to 150 for a few hundred episodes mid-run on most seeds, after reaching 500
+            table["flexible_clip_lin"] = dict(algo="option_critic", flexible=ENTRY, params={"clip_range": "lin_0.1"})
         if env_id in (None, "LunarLander-v3"):
             # the price of options on LunarLander's shipped entry (n_epochs 5 since the study oc-lunarlander-v3-keys,
             # whose candidate rows are that entry with the flexible cost; the one_option and ppo_entry rows ran with 4)
