@@ -87,6 +87,34 @@ def throughput_table() -> list[str]:
     return [*lines, ""]
 
 
+def throughput_breakdown_table() -> list[str]:
+    path = RESULTS / "throughput_breakdown.json"
+    if not path.exists():
+        return []
+    lines = [
+        "### Where the time goes (`python benchmarks/throughput.py --breakdown`)",
+        "",
+        "CPU microseconds per rollout (with its update) of each phase, OptionCritic / baseline, and the torch operations "
+        "a rollout and an update run (counted by torch's profiler: exact, whatever the host's speed). The policy step "
+        "is OptionCritic's `_act` (all option heads, the termination draws and the option choice, the action) against "
+        "`ActorCriticPolicy.forward`; the values at the rollout's end are OptionCritic's continuation values "
+        "(the whole network: the terminations need the policy's latent) against the critic alone.",
+        "",
+    ]
+    rows = json.loads(path.read_text())["rows"]
+    phases = list(rows[0]["option_critic"]["us_per_rollout"])
+    lines += [
+        "| env | baseline | " + " | ".join(phases) + " | torch ops / rollout | torch ops / update |",
+        "| --- | --- | " + " | ".join("---" for _ in phases) + " | --- | --- |",
+    ]
+    for row in rows:
+        oc, base = row["option_critic"], row["baseline"]
+        cells = [f"{oc['us_per_rollout'][p]:.0f} / {base['us_per_rollout'][p]:.0f}" for p in phases]
+        ops = [f"{oc['torch_ops'][part]:.0f} / {base['torch_ops'][part]:.0f}" for part in ("rollout", "update")]
+        lines.append(f"| {row['env']} | {row['baseline']} | " + " | ".join(cells + ops) + " |")
+    return [*lines, ""]
+
+
 # Table 1 of the paper: average training reward, original option-critic and flexible deliberation cost.
 PAPER_TABLE1 = {
     "CartPole-v1": (328.586, 415.418),
@@ -732,7 +760,7 @@ def main(argv: list[str] | None = None) -> None:
     lines += runs_table("candidates") + zoo_style_table()
     lines += sensitivity_tables()
     lines += defaults_suite_table()
-    lines += throughput_table()
+    lines += throughput_table() + throughput_breakdown_table()
     lines += reruns_table()
     OUT.write_text("\n".join(lines))
     print(OUT.read_text())

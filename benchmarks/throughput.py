@@ -15,6 +15,11 @@ beside it, and the steps per second are each model's over all its chunks, by the
     python benchmarks/throughput.py                 # writes benchmarks/results/throughput.json
     python benchmarks/throughput.py --quick --output /tmp/throughput.json  # shorter budgets, a probe
     python benchmarks/throughput.py --optimizer-loop --output benchmarks/results/throughput_optimizer_loop.json
+    python benchmarks/throughput.py --breakdown     # where the time goes: benchmarks/results/throughput_breakdown.json
+
+``--breakdown`` splits each model's rollout and update into phases (the policy's step, the env's step, the values at
+the rollout's end, the update, and the rest of the rollout loop) in CPU time, and counts the torch operations each
+runs (exact, from torch's profiler: what the option machinery adds, independent of the host's speed).
 """
 
 import argparse
@@ -27,11 +32,13 @@ from pathlib import Path
 
 import torch as th
 from stable_baselines3 import A2C, PPO
+from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.env_util import make_vec_env
 
 from sb3_options import OptionCritic
 
 RESULT = Path(__file__).parent / "results" / "throughput.json"
+BREAKDOWN = RESULT.with_name("throughput_breakdown.json")
 
 A2C_MATCH = dict(
     n_steps=5, learning_rate=7e-4, gamma=0.99, ent_coef=0.0, vf_coef=0.5, max_grad_norm=0.5, normalize_advantage=False
@@ -97,6 +104,92 @@ def alternating_chunks(config: dict, env_id: str, chunk_steps: int, chunks: int)
     return seconds
 
 
+def _phase_hooks(model: BaseAlgorithm, is_option_critic: bool) -> dict[str, tuple[object, str]]:
+    """:return: Per phase, the object and method name that runs it (the same phases for both models)"""
+    return {
+        "policy step": (model.policy, "_act" if is_option_critic else "forward"),
+        "env step": (model.env, "step"),
+        "values at rollout end": (model, "_continuation_values") if is_option_critic else (model.policy, "predict_values"),
+        "buffer add": (model.rollout_buffer, "add"),
+        "update": (model, "train"),
+    }
+
+
+def _timed(seconds: dict[str, float], phase: str, method):  # type: ignore[no-untyped-def]
+    def run(*args, **kwargs):  # type: ignore[no-untyped-def]
+        start = time.process_time()
+        try:
+            return method(*args, **kwargs)
+        finally:
+            seconds[phase] += time.process_time() - start
+
+    return run
+
+
+def phase_breakdown(config: dict, env_id: str, rollouts: int, rounds: int) -> dict[str, dict]:
+    """
+    CPU time and torch operations per phase of each model's rollout and update, alternating ``rounds`` times.
+
+    :param rollouts: Rollouts (each with its update) a model trains per round
+    :return: Per model, microseconds per rollout of each phase (``"rest of rollout"``: the loop's own work) and torch
+        operations per rollout of the rollout and of the update
+    """
+    from torch.profiler import ProfilerActivity, profile
+
+    models, seconds = {}, {}
+    for key in ("option_critic", "baseline"):
+        algo, kwargs = config[key]
+        model = algo("MlpPolicy", make_vec_env(env_id, n_envs=config["n_envs"], seed=0), seed=0, device="cpu", **kwargs)
+        model.learn(model.n_steps * model.n_envs, log_interval=None)  # warm-up, before the hooks
+        seconds[key] = dict.fromkeys([*_phase_hooks(model, key == "option_critic"), "rollout"], 0.0)
+        for phase, (owner, name) in _phase_hooks(model, key == "option_critic").items():
+            setattr(owner, name, _timed(seconds[key], phase, getattr(owner, name)))
+        model.collect_rollouts = _timed(seconds[key], "rollout", model.collect_rollouts)  # type: ignore[method-assign]
+        models[key] = model
+    for _ in range(rounds):
+        for model in models.values():
+            model.learn(rollouts * model.n_steps * model.n_envs, reset_num_timesteps=False, log_interval=None)
+    result = {}
+    for key, model in models.items():
+        steps = {phase: value / (rollouts * rounds) * 1e6 for phase, value in seconds[key].items()}
+        inside = sum(value for phase, value in steps.items() if phase not in ("rollout", "update"))
+        steps["rest of rollout"] = steps.pop("rollout") - inside
+        callback = model._init_callback(None)
+        ops = {}
+        for part, run in (("rollout", model.collect_rollouts), ("update", model.train)):
+            with profile(activities=[ProfilerActivity.CPU]) as prof:
+                for _ in range(4):
+                    if part == "rollout":
+                        run(model.env, callback, model.rollout_buffer, model.n_steps)
+                    else:
+                        run()
+            ops[part] = sum(event.count for event in prof.key_averages()) / 4
+        result[key] = {"us_per_rollout": {k: round(v, 1) for k, v in steps.items()}, "torch_ops": ops}
+    return result
+
+
+def write_breakdown(envs: list[str], forms: list[str], optimizer_loop: bool, rounds: int, output: Path) -> None:
+    """Run :func:`phase_breakdown` on each env and form, print it and write it to ``output``."""
+    rollouts = {"a2c": 200, "ppo": 1}  # a round: one throughput chunk
+    rows = []
+    for env_id in envs:
+        for name, config in configs(optimizer_loop).items():
+            if name not in forms:
+                continue
+            phases = phase_breakdown(config, env_id, rollouts[name], rounds)
+            rows.append({"env": env_id, "baseline": name.upper(), "n_envs": config["n_envs"], "rounds": rounds, **phases})
+            print(f"{env_id} vs {name.upper()}, us per rollout (OptionCritic / baseline):")
+            oc, base = phases["option_critic"], phases["baseline"]
+            for phase, value in oc["us_per_rollout"].items():
+                print(f"  {phase:24s} {value:10.1f} {base['us_per_rollout'][phase]:10.1f}")
+            for part in ("rollout", "update"):
+                print(f"  torch ops per {part:9s} {oc['torch_ops'][part]:10.0f} {base['torch_ops'][part]:10.0f}")
+    if output == RESULT:
+        output = BREAKDOWN
+    output.parent.mkdir(parents=True, exist_ok=True)
+    output.write_text(json.dumps({"machine": platform.processor() or platform.machine(), "rows": rows}, indent=2) + "\n")
+
+
 def chunk_ratios(seconds: dict[str, dict[str, list[float]]], clock: str) -> list[float]:
     """:return: Baseline seconds over OptionCritic's, chunk pair by chunk pair, on ``clock`` (``wall`` or ``cpu``)"""
     pairs = zip(seconds["option_critic"][clock], seconds["baseline"][clock], strict=True)
@@ -112,6 +205,7 @@ def main() -> None:
         "--optimizer-loop", action="store_true", help="OptionCritic's optimizer with foreach=False, as A2C's and PPO's run"
     )
     parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--breakdown", action="store_true", help="time and count each phase instead (see above)")
     parser.add_argument("--output", type=Path, default=RESULT, help="result file (default: the committed one)")
     args = parser.parse_args()
     th.set_num_threads(1)
@@ -119,6 +213,9 @@ def main() -> None:
     # chunk steps: 200 rollouts of 8 x 5 (A2C form), one rollout of 2048 and its 10 epochs (PPO form)
     chunk_steps = {"a2c": 8_000, "ppo": 2_048}
     chunks = 4 if args.quick else args.chunks
+    if args.breakdown:
+        write_breakdown(args.envs, args.forms, args.optimizer_loop, rounds=chunks, output=args.output)
+        return
     rows = []
     for env_id in args.envs:
         for name, config in configs(args.optimizer_loop).items():

@@ -451,3 +451,18 @@ def test_reruns_table_tells_identical_reruns_from_different_ones(tmp_path):
     rows = [line for line in report.reruns_table() if line.startswith("| options")]
     assert [row.split(" | ")[4] for row in rows] == ["1", "2"]
     assert rows[0].endswith("| yes |") and rows[1].endswith("| no |") and "aaaaaaa / bbbbbbb" in rows[0]
+
+
+def test_throughput_breakdown_times_every_phase_and_counts_torch_ops():
+    throughput = _module("throughput")
+    phases = throughput.phase_breakdown(throughput.configs()["a2c"], "CartPole-v1", rollouts=3, rounds=2)
+    assert set(phases) == {"option_critic", "baseline"}
+    for model in phases.values():
+        assert set(model["us_per_rollout"]) == {
+            "policy step", "env step", "values at rollout end", "buffer add", "update", "rest of rollout"
+        }  # fmt: skip
+        assert all(value > 0 for key, value in model["us_per_rollout"].items() if key != "rest of rollout")
+        assert model["torch_ops"]["rollout"] > 0 and model["torch_ops"]["update"] > 0
+    # the termination loss is torch operations A2C's update does not run (on CartPole, OptionCritic's rollout runs
+    # fewer than A2C's: its categorical sampling is a few tensor operations, torch's Categorical many more)
+    assert phases["option_critic"]["torch_ops"]["update"] > phases["baseline"]["torch_ops"]["update"]
