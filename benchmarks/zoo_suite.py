@@ -190,6 +190,12 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
             # the entry's clip range decaying linearly to 0 as its learning rate does (PPO's zoo entry: lin_0.2): the
             # entry's return dips by up to 150 for a few hundred episodes mid-run on most seeds, after reaching 500
             table["flexible_clip_lin"] = dict(algo="option_critic", flexible=ENTRY, params={"clip_range": "lin_0.1"})
+            # PPO's zoo entry's discount and GAE (the tuned entry's 0.9993 / 0.9993 give advantages over hundreds of
+            # steps, mostly noise once every episode reaches 500, and normalised to unit scale): the dips stayed with
+            # the clip range decaying (seeds 0-1 456.4 / 470.4 against the entry's 462.6 / 470.4)
+            table["flexible_gamma_0.98_gae_0.8"] = dict(
+                algo="option_critic", flexible=ENTRY, params={"gamma": 0.98, "gae_lambda": 0.8}
+            )
         if env_id in (None, "LunarLander-v3"):
             # the price of options on LunarLander's shipped entry (n_epochs 5 since the study oc-lunarlander-v3-keys,
             # whose candidate rows are that entry with the flexible cost; the one_option and ppo_entry rows ran with 4)
