@@ -196,6 +196,9 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
             table["flexible_gamma_0.98_gae_0.8"] = dict(
                 algo="option_critic", flexible=ENTRY, params={"gamma": 0.98, "gae_lambda": 0.8}
             )
+            # a quarter of the gradient steps per rollout (PPO's zoo entry: batch 256, 20 epochs): the dips were worse with
+            # PPO's discount (seeds 0-1 405.5 / 384.2)
+            table["flexible_batch_256"] = dict(algo="option_critic", flexible=ENTRY, params={"batch_size": 256})
         if env_id in (None, "LunarLander-v3"):
             # the price of options on LunarLander's shipped entry (n_epochs 5 since the study oc-lunarlander-v3-keys,
             # whose candidate rows are that entry with the flexible cost; the one_option and ppo_entry rows ran with 4)
