@@ -314,6 +314,7 @@ TUNED_VARIANTS = {  # table1_tuned's variants, and the rows taken from table1, i
     "flexible_clip_lin": "CartPole's shipped entry, clip range decaying linearly (lin_0.1)",
     "flexible_gamma_0.98_gae_0.8": "CartPole's shipped entry with PPO zoo's gamma 0.98 and gae_lambda 0.8",
     "flexible_batch_256": "CartPole's shipped entry with batch_size 256 (a quarter of the gradient steps)",
+    "flexible_batch_128": "CartPole's shipped entry with batch_size 128 (half the gradient steps)",
     "original": "tuned entry, no deliberation cost",
     "one_option": "tuned entry, num_options=1",
     "ppo_entry": "PPO, the tuned entry's hyperparameters",
@@ -379,7 +380,7 @@ def table1_tuned() -> list[str]:
     pairs = [("original", "flexible"), ("ppo", "flexible"), ("ppo_entry", "flexible"), ("flexible_constant_lr", "flexible")]
     pairs += [("ppo", "one_option"), ("ppo_entry", "one_option"), ("one_option", "flexible")]
     pairs += [("flexible", "flexible_intra_normalized"), ("ppo", "flexible_intra_normalized")]
-    for variant in ("flexible_clip_lin", "flexible_gamma_0.98_gae_0.8", "flexible_batch_256"):
+    for variant in ("flexible_clip_lin", "flexible_gamma_0.98_gae_0.8", "flexible_batch_256", "flexible_batch_128"):
         pairs += [("flexible_intra_normalized", variant), ("ppo", variant)]
     pairs += [(base, row["variant"]) for row in candidates for base in ("flexible", "ppo", "ppo_entry")]
     pairs += [("ppo_entry_n_epochs5", "one_option_n_epochs5"), ("ppo", "one_option_n_epochs5")]

@@ -199,6 +199,8 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
             # a quarter of the gradient steps per rollout (PPO's zoo entry: batch 256, 20 epochs): the dips were worse with
             # PPO's discount (seeds 0-1 405.5 / 384.2)
             table["flexible_batch_256"] = dict(algo="option_critic", flexible=ENTRY, params={"batch_size": 256})
+            # half the gradient steps: batch 256 removed the dips but learnt slower at first (seeds 0-1 450.5 / 458.4)
+            table["flexible_batch_128"] = dict(algo="option_critic", flexible=ENTRY, params={"batch_size": 128})
         if env_id in (None, "LunarLander-v3"):
             # the price of options on LunarLander's shipped entry (n_epochs 5 since the study oc-lunarlander-v3-keys,
             # whose candidate rows are that entry with the flexible cost; the one_option and ppo_entry rows ran with 4)
