@@ -111,7 +111,7 @@ def throughput_breakdown_table() -> list[str]:
         oc, base = row["option_critic"], row["baseline"]
         cells = [f"{oc['us_per_rollout'][p]:.0f} / {base['us_per_rollout'][p]:.0f}" for p in phases]
         ops = [f"{oc['torch_ops'][part]:.0f} / {base['torch_ops'][part]:.0f}" for part in ("rollout", "update")]
-        lines.append(f"| {row['env']} | {row['baseline']} | " + " | ".join(cells + ops) + " |")
+        lines.append(f"| {row['env']} | {row['form']} | " + " | ".join(cells + ops) + " |")
     return [*lines, ""]
 
 

@@ -177,7 +177,7 @@ def write_breakdown(envs: list[str], forms: list[str], optimizer_loop: bool, rou
             if name not in forms:
                 continue
             phases = phase_breakdown(config, env_id, rollouts[name], rounds)
-            rows.append({"env": env_id, "baseline": name.upper(), "n_envs": config["n_envs"], "rounds": rounds, **phases})
+            rows.append({"env": env_id, "form": name.upper(), "n_envs": config["n_envs"], "rounds": rounds, **phases})
             print(f"{env_id} vs {name.upper()}, us per rollout (OptionCritic / baseline):")
             oc, base = phases["option_critic"], phases["baseline"]
             for phase, value in oc["us_per_rollout"].items():
