@@ -23,6 +23,7 @@ runs (exact, from torch's profiler: what the option machinery adds, independent 
 """
 
 import argparse
+import functools
 import json
 import platform
 import statistics
@@ -83,6 +84,12 @@ def configs(optimizer_loop: bool = False) -> dict[str, dict]:
     }
 
 
+def build(config: dict, key: str, env_id: str) -> BaseAlgorithm:
+    """:return: The model ``key`` (``option_critic`` or ``baseline``) of a configuration, on ``env_id``, seed 0, CPU"""
+    algo, kwargs = config[key]
+    return algo("MlpPolicy", make_vec_env(env_id, n_envs=config["n_envs"], seed=0), seed=0, device="cpu", **kwargs)
+
+
 def alternating_chunks(config: dict, env_id: str, chunk_steps: int, chunks: int) -> dict[str, dict[str, list[float]]]:
     """
     Train OptionCritic and the baseline alternately, ``chunk_steps`` at a time after one warm-up chunk each.
@@ -91,8 +98,7 @@ def alternating_chunks(config: dict, env_id: str, chunk_steps: int, chunks: int)
     """
     models = {}
     for key in ("option_critic", "baseline"):
-        algo, kwargs = config[key]
-        models[key] = algo("MlpPolicy", make_vec_env(env_id, n_envs=config["n_envs"], seed=0), seed=0, device="cpu", **kwargs)
+        models[key] = build(config, key, env_id)
         models[key].learn(chunk_steps, log_interval=None)
     seconds: dict[str, dict[str, list[float]]] = {key: {"wall": [], "cpu": []} for key in models}
     for _ in range(chunks):
@@ -138,11 +144,11 @@ def phase_breakdown(config: dict, env_id: str, rollouts: int, rounds: int) -> di
 
     models, seconds = {}, {}
     for key in ("option_critic", "baseline"):
-        algo, kwargs = config[key]
-        model = algo("MlpPolicy", make_vec_env(env_id, n_envs=config["n_envs"], seed=0), seed=0, device="cpu", **kwargs)
+        model = build(config, key, env_id)
         model.learn(model.n_steps * model.n_envs, log_interval=None)  # warm-up, before the hooks
-        seconds[key] = dict.fromkeys([*_phase_hooks(model, key == "option_critic"), "rollout"], 0.0)
-        for phase, (owner, name) in _phase_hooks(model, key == "option_critic").items():
+        hooks = _phase_hooks(model, key == "option_critic")
+        seconds[key] = dict.fromkeys([*hooks, "rollout"], 0.0)
+        for phase, (owner, name) in hooks.items():
             setattr(owner, name, _timed(seconds[key], phase, getattr(owner, name)))
         model.collect_rollouts = _timed(seconds[key], "rollout", model.collect_rollouts)  # type: ignore[method-assign]
         models[key] = model
@@ -155,14 +161,15 @@ def phase_breakdown(config: dict, env_id: str, rollouts: int, rounds: int) -> di
         inside = sum(value for phase, value in steps.items() if phase not in ("rollout", "update"))
         steps["rest of rollout"] = steps.pop("rollout") - inside
         callback = model._init_callback(None)
+        parts = {
+            "rollout": functools.partial(model.collect_rollouts, model.env, callback, model.rollout_buffer, model.n_steps),
+            "update": model.train,
+        }
         ops = {}
-        for part, run in (("rollout", model.collect_rollouts), ("update", model.train)):
+        for part, run in parts.items():
             with profile(activities=[ProfilerActivity.CPU]) as prof:
                 for _ in range(4):
-                    if part == "rollout":
-                        run(model.env, callback, model.rollout_buffer, model.n_steps)
-                    else:
-                        run()
+                    run()
             ops[part] = sum(event.count for event in prof.key_averages()) / 4
         result[key] = {"us_per_rollout": {k: round(v, 1) for k, v in steps.items()}, "torch_ops": ops}
     return result
@@ -184,8 +191,6 @@ def write_breakdown(envs: list[str], forms: list[str], optimizer_loop: bool, rou
                 print(f"  {phase:24s} {value:10.1f} {base['us_per_rollout'][phase]:10.1f}")
             for part in ("rollout", "update"):
                 print(f"  torch ops per {part:9s} {oc['torch_ops'][part]:10.0f} {base['torch_ops'][part]:10.0f}")
-    if output == RESULT:
-        output = BREAKDOWN
     output.parent.mkdir(parents=True, exist_ok=True)
     output.write_text(json.dumps({"machine": platform.processor() or platform.machine(), "rows": rows}, indent=2) + "\n")
 
@@ -206,7 +211,7 @@ def main() -> None:
     )
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--breakdown", action="store_true", help="time and count each phase instead (see above)")
-    parser.add_argument("--output", type=Path, default=RESULT, help="result file (default: the committed one)")
+    parser.add_argument("--output", type=Path, default=None, help="result file (default: the committed one)")
     args = parser.parse_args()
     th.set_num_threads(1)
     warnings.filterwarnings("ignore", message=".*settotalmass.*")
@@ -214,8 +219,9 @@ def main() -> None:
     chunk_steps = {"a2c": 8_000, "ppo": 2_048}
     chunks = 4 if args.quick else args.chunks
     if args.breakdown:
-        write_breakdown(args.envs, args.forms, args.optimizer_loop, rounds=chunks, output=args.output)
+        write_breakdown(args.envs, args.forms, args.optimizer_loop, rounds=chunks, output=args.output or BREAKDOWN)
         return
+    output = args.output or RESULT
     rows = []
     for env_id in args.envs:
         for name, config in configs(args.optimizer_loop).items():
@@ -249,8 +255,8 @@ def main() -> None:
                 f"ratio {ratio:.2f} in CPU time (chunks {min(ratios):.2f}-{max(ratios):.2f}), "
                 f"{wall_ratio:.2f} by the wall clock ({min(wall_ratios):.2f}-{max(wall_ratios):.2f})"
             )
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    args.output.write_text(
+    output.parent.mkdir(parents=True, exist_ok=True)
+    output.write_text(
         json.dumps(
             {
                 "machine": platform.processor() or platform.machine(),
