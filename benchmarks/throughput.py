@@ -115,7 +115,7 @@ def _phase_hooks(model: BaseAlgorithm, is_option_critic: bool) -> dict[str, tupl
     return {
         "policy step": (model.policy, "_act" if is_option_critic else "forward"),
         "env step": (model.env, "step"),
-        "values at rollout end": (model, "_continuation_values") if is_option_critic else (model.policy, "predict_values"),
+        "values at rollout end": (model.policy, "continuation_values" if is_option_critic else "predict_values"),
         "buffer add": (model.rollout_buffer, "add"),
         "update": (model, "train"),
     }
@@ -132,11 +132,13 @@ def _timed(seconds: dict[str, float], phase: str, method):  # type: ignore[no-un
     return run
 
 
-def phase_breakdown(config: dict, env_id: str, rollouts: int, rounds: int) -> dict[str, dict]:
+def phase_breakdown(config: dict, env_id: str, rollouts: int, rounds: int, profiled: int = 4) -> dict[str, dict]:
     """
     CPU time and torch operations per phase of each model's rollout and update, alternating ``rounds`` times.
 
     :param rollouts: Rollouts (each with its update) a model trains per round
+    :param profiled: Rollouts and updates run under torch's profiler to count the operations (the counts are the
+        same on every repetition but for the rare truncation bootstrap; the profiler slows a run several times)
     :return: Per model, microseconds per rollout of each phase (``"rest of rollout"``: the loop's own work) and torch
         operations per rollout of the rollout and of the update
     """
@@ -168,9 +170,9 @@ def phase_breakdown(config: dict, env_id: str, rollouts: int, rounds: int) -> di
         ops = {}
         for part, run in parts.items():
             with profile(activities=[ProfilerActivity.CPU]) as prof:
-                for _ in range(4):
+                for _ in range(profiled):
                     run()
-            ops[part] = sum(event.count for event in prof.key_averages()) / 4
+            ops[part] = sum(event.count for event in prof.key_averages()) / profiled
         result[key] = {"us_per_rollout": {k: round(v, 1) for k, v in steps.items()}, "torch_ops": ops}
     return result
 
@@ -178,12 +180,13 @@ def phase_breakdown(config: dict, env_id: str, rollouts: int, rounds: int) -> di
 def write_breakdown(envs: list[str], forms: list[str], optimizer_loop: bool, rounds: int, output: Path) -> None:
     """Run :func:`phase_breakdown` on each env and form, print it and write it to ``output``."""
     rollouts = {"a2c": 200, "ppo": 1}  # a round: one throughput chunk
+    profiled = {"a2c": 4, "ppo": 1}  # PPO's form: 2048 steps and 320 minibatches a rollout
     rows = []
     for env_id in envs:
         for name, config in configs(optimizer_loop).items():
             if name not in forms:
                 continue
-            phases = phase_breakdown(config, env_id, rollouts[name], rounds)
+            phases = phase_breakdown(config, env_id, rollouts[name], rounds, profiled[name])
             rows.append({"env": env_id, "form": name.upper(), "n_envs": config["n_envs"], "rounds": rounds, **phases})
             print(f"{env_id} vs {name.upper()}, us per rollout (OptionCritic / baseline):")
             oc, base = phases["option_critic"], phases["baseline"]

@@ -189,6 +189,43 @@ def test_each_env_uses_its_own_option():
         assert buffer.values[0, env_idx] == pytest.approx(heads.option_values[env_idx, option].item(), rel=1e-5)
 
 
+def test_set_training_mode_sets_every_modules_flag_as_train_does():
+    class Dropper(th.nn.Module):
+        """A module with its own train(): it must still be called."""
+
+        def __init__(self):
+            super().__init__()
+            self.calls: list[bool] = []
+            self.inner = th.nn.Dropout(0.5)
+
+        def train(self, mode: bool = True):
+            self.calls.append(mode)
+            return super().train(mode)
+
+    policy = OptionCritic("MlpPolicy", "Pendulum-v1", seed=0, policy_kwargs=dict(share_features_extractor=False)).policy
+    policy.extra = Dropper()
+    for mode in (False, True, False):
+        policy.set_training_mode(mode)
+        assert {module.training for module in policy.modules()} == {mode}
+    assert policy.extra.calls == [False, True, False]
+    with pytest.raises(ValueError, match="boolean"):
+        policy.set_training_mode(1)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("env_id", ["CartPole-v1", "Pendulum-v1"])
+def test_continuation_values_are_the_heads_value_of_arriving_with_the_option(env_id):
+    model = OptionCritic("MlpPolicy", env_id, seed=0, num_options=3, policy_kwargs=dict(share_features_extractor=False))
+    obs = th.as_tensor(np.stack([model.observation_space.sample() for _ in range(5)]))
+    options = np.array([2, 0, 1, 1, 0])
+    with th.no_grad():
+        heads = model.policy.forward_heads(obs)
+        values = model.policy.continuation_values(obs, options, 0.2)
+    rows = np.arange(5)
+    q, beta = heads.option_values.numpy(), heads.termination_probs.numpy()[rows, options]
+    v = 0.8 * q.max(axis=1) + 0.2 * q.mean(axis=1)
+    np.testing.assert_allclose(values.numpy(), (1 - beta) * q[rows, options] + beta * v, rtol=1e-6)
+
+
 def test_gather_options_picks_each_rows_option():
     values = th.arange(24.0).view(4, 3, 2)
     options = th.tensor([2, 0, 1, 2])

@@ -110,7 +110,13 @@ class _OptionFields:
 
     def _get_samples(self, batch_inds: np.ndarray, env: VecNormalize | None = None):  # type: ignore[no-untyped-def]
         base = super()._get_samples(batch_inds, env)  # type: ignore[misc]
-        to_torch = self.to_torch  # type: ignore[attr-defined]
+        device = self.device  # type: ignore[attr-defined]
+
+        def to_torch(array: np.ndarray) -> th.Tensor:
+            # the indexed arrays are fresh copies: shared with the tensor instead of copied again (SB3's to_torch
+            # copies, a third of the dispatches of these fields on a minibatch)
+            return th.from_numpy(array).to(device)
+
         return self._samples_type(
             *base,
             to_torch(self.options[batch_inds].flatten()),

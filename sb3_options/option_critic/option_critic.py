@@ -433,14 +433,6 @@ class OptionCritic(OnPolicyAlgorithm):
             raise TypeError(f"source must have a deliberation_costs method (DeliberationCostSource), got {source!r}")
         self.deliberation_cost_source = source
 
-    def _continuation_values(self, obs: Any, options: np.ndarray, epsilon: float) -> th.Tensor:
-        """``U(s, w) = (1 - beta_w(s)) Q_Omega(s, w) + beta_w(s) V_Omega(s)``: the value of arriving in ``s`` with ``w``."""
-        heads = self.policy.forward_heads(obs)
-        options = th.as_tensor(options, device=self.device)
-        beta = gather_options(heads.termination_probs, options)
-        q_w = gather_options(heads.option_values, options)
-        return (1.0 - beta) * q_w + beta * self.policy.option_state_value(heads.option_values, epsilon)
-
     def _check_finite(self, observations: np.ndarray | dict[str, np.ndarray], rewards: np.ndarray) -> None:
         """Stop at the first NaN or infinite reward or observation, before it reaches the buffer and the weights."""
         # A sum is finite when every term is (barring overflow, which the exact check below then sorts out); integer
@@ -530,7 +522,7 @@ class OptionCritic(OnPolicyAlgorithm):
                 ):
                     terminal_obs = self.policy.obs_to_tensor(infos[idx]["terminal_observation"])[0]
                     with th.no_grad():
-                        terminal_value = self._continuation_values(terminal_obs, options[idx : idx + 1], epsilon)[0]
+                        terminal_value = self.policy.continuation_values(terminal_obs, options[idx : idx + 1], epsilon)[0]
                     rewards[idx] += self.gamma * terminal_value.item()
 
             rollout_buffer.add(
@@ -553,7 +545,7 @@ class OptionCritic(OnPolicyAlgorithm):
             self._last_etas = etas
 
         with th.no_grad():
-            last_values = self._continuation_values(obs_as_tensor(new_obs, self.device), options, epsilon)  # type: ignore[arg-type]
+            last_values = self.policy.continuation_values(obs_as_tensor(new_obs, self.device), options, epsilon)  # type: ignore[arg-type]
         rollout_buffer.compute_returns_and_advantage(last_values=last_values, dones=dones)
         buffer = rollout_buffer
         self.option_stats.on_rollout(buffer.options, buffer.terminations, buffer.episode_starts, buffer.termination_probs)

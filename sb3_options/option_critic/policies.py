@@ -94,6 +94,18 @@ def with_foreach_default(optimizer_class: type[th.optim.Optimizer], optimizer_kw
     return {**optimizer_kwargs, "foreach": True} if accepts_foreach and not chosen else dict(optimizer_kwargs)
 
 
+def _set_training_flag(module: nn.Module, mode: bool) -> None:
+    """``module.train(mode)`` for modules that keep nn.Module's ``train``, without its per-module overhead."""
+    module.__dict__["training"] = mode
+    for child in module._modules.values():
+        if child is None:
+            continue
+        if type(child).train is nn.Module.train:
+            _set_training_flag(child, mode)
+        else:
+            child.train(mode)
+
+
 class OptionCriticPolicy(BasePolicy):
     """
     Policy of the option-critic architecture (Bacon et al. 2017).
@@ -338,24 +350,59 @@ class OptionCriticPolicy(BasePolicy):
         )
         scale_learning_rates(self.optimizer)
 
+    def set_training_mode(self, mode: bool) -> None:
+        """
+        Put the policy in training or evaluation mode, as ``nn.Module.train(mode)`` does.
+
+        :param mode: if true, set to training mode, else set to evaluation mode
+        """
+        # nn.Module.train goes through Module.__setattr__ and a children generator for every module: ~70 us on a small
+        # MLP policy, paid twice a rollout (a rollout of the A2OC form takes ~9 ms). The same flag set directly, except
+        # below a module with its own train()
+        if not isinstance(mode, bool):
+            raise ValueError(f"training mode is expected to be a boolean, got {mode!r}")
+        _set_training_flag(self, mode)
+
+    def _latents(self, obs: PyTorchObs) -> tuple[th.Tensor, th.Tensor]:
+        """:return: The policy latent (under the terminations and intra-option policies) and the value latent."""
+        features = self.extract_features(obs, self.features_extractor)
+        if self.share_features_extractor:
+            # An empty trunk is the identity: skip the call (a few microseconds a rollout step)
+            return self.mlp_extractor(self.shared_net(features) if self.shared_net_arch else features)
+        latent_pi = self.mlp_extractor.forward_actor(features)
+        return latent_pi, self.mlp_extractor.forward_critic(self.extract_features(obs, self.vf_features_extractor))
+
+    def _termination_probs(self, latent_pi: th.Tensor) -> th.Tensor:
+        return th.sigmoid(self.termination_net(latent_pi.detach() if self.detach_terminations else latent_pi))
+
     def forward_heads(self, obs: PyTorchObs) -> OptionHeads:
         """
         :param obs: Batch of observations
         :return: Option values, termination probabilities and action parameters for every option
         """
-        features = self.extract_features(obs, self.features_extractor)
-        if self.share_features_extractor:
-            # An empty trunk is the identity: skip the call (a few microseconds a rollout step)
-            latent_pi, latent_vf = self.mlp_extractor(self.shared_net(features) if self.shared_net_arch else features)
-        else:
-            latent_pi = self.mlp_extractor.forward_actor(features)
-            latent_vf = self.mlp_extractor.forward_critic(self.extract_features(obs, self.vf_features_extractor))
-        batch = latent_pi.shape[0]
+        latent_pi, latent_vf = self._latents(obs)
         return OptionHeads(
             option_values=self.option_value_net(latent_vf),
-            termination_probs=th.sigmoid(self.termination_net(latent_pi.detach() if self.detach_terminations else latent_pi)),
-            action_params=self.action_net(latent_pi).view(batch, self.num_options, self.action_dim),
+            termination_probs=self._termination_probs(latent_pi),
+            action_params=self.action_net(latent_pi).view(latent_pi.shape[0], self.num_options, self.action_dim),
         )
+
+    def continuation_values(self, obs: PyTorchObs, options: np.ndarray | th.Tensor, epsilon: float) -> th.Tensor:
+        """
+        ``U(s, w) = (1 - beta_w(s)) Q_Omega(s, w) + beta_w(s) V_Omega(s)``: the value of arriving in ``s`` with the
+        option ``w`` in force, what a rollout bootstraps from at its end and where an episode is truncated.
+
+        :param obs: Observations, batch first
+        :param options: Option in force at each row, shape (batch,)
+        :param epsilon: Exploration rate of the policy over options
+        :return: Shape (batch,)
+        """
+        # the heads without the action head, which the value does not need
+        latent_pi, latent_vf = self._latents(obs)
+        option_values = self.option_value_net(latent_vf)
+        options = th.as_tensor(options, device=option_values.device)
+        beta = gather_options(self._termination_probs(latent_pi), options)
+        return (1.0 - beta) * gather_options(option_values, options) + beta * self.option_state_value(option_values, epsilon)
 
     def action_distribution(self, heads: OptionHeads, options: th.Tensor) -> AnyIntraOptionDistribution:
         """
