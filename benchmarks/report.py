@@ -286,13 +286,15 @@ def table1() -> list[str]:
     return [*lines, ""]
 
 
-def _paired(env_id: str, by_seed: dict, base: str, other: str) -> str | None:
+def _paired(env_id: str, by_seed: dict, base: str, other: str, only: range | None = None) -> str | None:
     """
     ``other`` against ``base`` on the seeds both have: their means, how often ``other`` is higher, and the mean
     difference (other minus base) with a 95% percentile-bootstrap interval over seeds; None without common seeds.
+
+    :param only: The seeds to compare on, of those both have (None: all of them)
     """
     first, second = by_seed.get((env_id, base), {}), by_seed.get((env_id, other), {})
-    seeds = sorted(set(first) & set(second))
+    seeds = sorted(seed for seed in set(first) & set(second) if only is None or seed in only)
     if not seeds:
         return None
     wins = sum(second[seed] > first[seed] for seed in seeds)
@@ -390,7 +392,29 @@ def table1_tuned() -> list[str]:
         for base, other in pairs:
             line = _paired(env_id, by_seed, base, other)
             lines += [line] if line else []
+    fresh = [
+        line
+        for base, other in CARTPOLE_FRESH_PAIRS
+        if (line := _paired("CartPole-v1", by_seed, base, other, only=CARTPOLE_FRESH_SEEDS))
+    ]
+    if fresh:
+        lines += [
+            "",
+            f"CartPole-v1 on fresh seeds ({CARTPOLE_FRESH_SEEDS.start}-{CARTPOLE_FRESH_SEEDS.stop - 1}): batch_size 128 was "
+            f"chosen among the four one-key changes on seeds 0-9, so only seeds it was not chosen on compare it:",
+            "",
+            *fresh,
+        ]
     return [*lines, ""]
+
+
+#: Seeds that played no part in choosing among CartPole's one-key changes (seeds 0-9 did), and the pairs shown on them
+CARTPOLE_FRESH_SEEDS = range(10, 20)
+CARTPOLE_FRESH_PAIRS = [
+    ("ppo", "flexible_intra_normalized"),
+    ("ppo", "flexible_batch_128"),
+    ("flexible_intra_normalized", "flexible_batch_128"),
+]
 
 
 STEPS_VARIANTS = {  # suite steps: column label of each variant, in the order shown
@@ -644,23 +668,30 @@ def cartpole_phases_table(start: int = 300, window: int = 100, dip: float = 480.
         "| --- | --- | --- | --- | --- | --- |",
     ]
     for suite, variants in results.items():
-        by_variant: dict[str, list[list[float]]] = defaultdict(list)
+        # one row per variant and block of ten seeds (0-9, 10-19, ...): the fresh seeds apart from those that chose
+        by_block: dict[tuple[str, int], dict[int, list[float]]] = defaultdict(dict)
         for result in sorted((RESULTS / "zoo" / suite / "CartPole-v1").glob("*.json")):
-            variant = json.loads(result.read_text())["variant"]
-            if variant in variants:
+            run = json.loads(result.read_text())
+            if run["variant"] in variants:
                 episodes = _csv_rows(result.with_name(result.stem + "_episodes.csv"))[:budget]
-                by_variant[variant].append([float(e["return"]) for e in episodes])
-        for variant in variants:
-            runs = by_variant.get(variant)
-            if not runs:
-                continue
+                by_block[run["variant"], run["seed"] // 10][run["seed"]] = [float(e["return"]) for e in episodes]
+        for variant, block in sorted(by_block, key=lambda key: (variants.index(key[0]), key[1])):
+            seeds = sorted(by_block[variant, block])
+            runs = [by_block[variant, block][seed] for seed in seeds]
             later = [[float(np.mean(r[k : k + window])) for k in range(start, budget, window)] for r in runs]
             dips = sum(value < dip for windows in later for value in windows)
             lines.append(
-                f"| {suite} | {variant} | {len(runs)} | {np.mean([np.mean(r[:start]) for r in runs]):.1f} "
+                f"| {suite} | {variant} | {_seed_span(seeds)} | {np.mean([np.mean(r[:start]) for r in runs]):.1f} "
                 f"| {np.mean([np.mean(r[start:]) for r in runs]):.1f} | {dips} of {sum(map(len, later))} |"
             )
     return [*lines, ""]
+
+
+def _seed_span(seeds: list[int]) -> str:
+    """``0-9 (10)`` for consecutive seeds, else the list: which seeds a row holds, and how many."""
+    if seeds == list(range(seeds[0], seeds[-1] + 1)) and len(seeds) > 1:
+        return f"{seeds[0]}-{seeds[-1]} ({len(seeds)})"
+    return f"{', '.join(map(str, seeds))} ({len(seeds)})"
 
 
 def training_by_tenth_table() -> list[str]:
