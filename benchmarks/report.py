@@ -424,6 +424,7 @@ STEPS_VARIANTS = {  # suite steps: column label of each variant, in the order sh
     "flexible_normalized": "option_critic, normalize_termination_advantage",
     "flexible_intra_normalized": "option_critic, intra policies, intra values, normalize_termination_advantage",
     "flexible_intra_normalized_own": "option_critic, the same with intra_option_clip='own'",
+    "flexible_batch_128": "option_critic, CartPole's entry with batch_size 128",
     "one_option": "option_critic, num_options=1",
     "ppo_entry": "PPO, option_critic's hyperparameters",
     "ppo": "PPO (zoo entry)",
@@ -486,6 +487,7 @@ def steps_table() -> list[str]:
         pairs += [("flexible_intra_normalized", "flexible_intra_normalized_own")]
         pairs += [("one_option_n_epochs5", "flexible_n_epochs5"), ("ppo_entry_n_epochs5", "one_option_n_epochs5")]
         pairs += [("ppo_entry_n_epochs5", "flexible_n_epochs5"), ("ppo", "flexible_n_epochs5")]
+        pairs += [("flexible_intra_normalized", "flexible_batch_128"), ("ppo", "flexible_batch_128")]
         for base, other in pairs:
             line = _paired(env_id, by_seed, base, other)
             lines += [line] if line else []
