@@ -209,7 +209,7 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
             table["ppo_entry_n_epochs5"] = dict(algo="ppo", flexible=None, params={"n_epochs": 5}, conf=PPO_ENTRY)
         return table
     if suite == "steps":
-        return {
+        table = {
             "flexible": dict(algo="option_critic", flexible=ENTRY, params={}),
             "ppo": dict(algo="ppo", flexible=None, params={}),
             "one_option": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1}),
@@ -219,8 +219,6 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
             "flexible_n_epochs5": dict(algo="option_critic", flexible=ENTRY, params={"n_epochs": 5}),
             "one_option_n_epochs5": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1, "n_epochs": 5}),
             "ppo_entry_n_epochs5": dict(algo="ppo", flexible=None, params={"n_epochs": 5}, conf=PPO_ENTRY),
-            # CartPole's entry with half its gradient steps (table1_tuned's flexible_batch_128) at the fixed budget
-            "flexible_batch_128": dict(algo="option_critic", flexible=ENTRY, params={"batch_size": 128}),
             **candidates(
                 "flexible_intra_policies",
                 "flexible_intra",
@@ -229,6 +227,10 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
                 "flexible_intra_normalized_own",
             ),
         }
+        if env_id in (None, "CartPole-v1"):
+            # CartPole's entry with half its gradient steps (table1_tuned's flexible_batch_128) at the fixed budget
+            table["flexible_batch_128"] = dict(algo="option_critic", flexible=ENTRY, params={"batch_size": 128})
+        return table
     if suite == "defaults":
         return {
             "flexible": dict(algo="option_critic", flexible="duration", params={}, conf=DEFAULTS_CONF),
