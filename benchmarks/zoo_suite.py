@@ -165,9 +165,25 @@ def four_rooms_figure1() -> dict[str, dict]:
     return table
 
 
+#: CartPole-v1's entry had batch_size 64 until the fresh seeds 10-19 chose 128 (table1_tuned, flexible_batch_128): the
+#: variants measured on it keep 64, so that they rerun to their committed numbers
+CARTPOLE_BATCH_64 = {
+    "table1_tuned": ("flexible_intra_normalized", "flexible_clip_lin", "flexible_gamma_0.98_gae_0.8"),
+    "steps": ("flexible_intra_normalized",),
+}
+
+
 def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
     """Variant name -> algo and zoo ``-params`` (besides the callbacks); ``env_id`` narrows suite candidates to the
     files with an entry for it."""
+    table = _variants(suite, env_id)
+    if env_id == "CartPole-v1":
+        for name in CARTPOLE_BATCH_64.get(suite, ()):
+            table[name]["params"] = {"batch_size": 64, **table[name]["params"]}
+    return table
+
+
+def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
     if suite == "table1":
         return {
             "original": dict(algo="option_critic", flexible=None, params={}, conf=PAPER_CONF),

@@ -37,13 +37,19 @@ default:
 # 454.4 +/- 18.0 without them (their one option took 99.9-100% of the steps; +7.7 [-2.4, +21.0], higher on 7 of 10) and
 # 456.3 for PPO's zoo entry (+5.8 [-1.1, +12.9]; suite table1_tuned, variant flexible_intra_normalized). The suite's
 # `flexible` CartPole rows were run before they were added (each result file records its entry).
+# batch_size 128 instead of the trial's 64 (half the gradient steps: the entry learnt fast, then dipped for a few
+# hundred episodes on most seeds): chosen among four one-key changes on seeds 0-9 (463.2 there, +1.1 [-2.6, +4.7]
+# against batch 64), then measured on fresh seeds 10-19: 466.6 against PPO's zoo entry's 457.7, +8.9 [+3.7, +14.6],
+# higher on 8 of 10, every final evaluation 500 on all 20 seeds (suite table1_tuned, variant flexible_batch_128); at
+# 150k steps 360.9 against PPO's 326.2, +34.7 [+15.8, +51.8], higher on 9 of 10 (suite steps, seeds 0-9), where
+# batch 64 learns faster (381.3 against 357.7 on seeds 0-4).
 CartPole-v1:
   n_envs: 8
   n_timesteps: !!float 8.5e5
   policy: 'MlpPolicy'
   learning_rate: lin_0.0015344944467203187
   n_steps: 32
-  batch_size: 64
+  batch_size: 128
   n_epochs: 20
   gamma: 0.9993297235686782
   gae_lambda: 0.9992991355909357
