@@ -17,7 +17,9 @@ continues it up to ``--trials`` finished trials (the zoo's ``--max-total-trials`
 directory, the committed SQLite copy is loaded into the server first. Trials left RUNNING by workers
 that were killed are marked FAIL first, so that every trial of the study is accounted for. ``kill -INT`` or ``-TERM``
 of this script stops its workers cleanly (the zoo ends their running trials as FAIL) and exports the study;
-``--export-only`` exports a study without running a worker.
+``--export-only`` exports a study without running a worker. ``--enqueue '{"learning_rate": 7e-4, ...}'`` queues a
+reference trial (an entry in the sampler's raw parameters) before the workers start. The study's ``-params`` are
+held: the sampler draws only the other keys (``zoo_plugin.sampler``).
 
 Every export also writes the selected trial as a candidate entry, ``benchmarks/tuning/{study}.yml``: the env's entry
 of ``hyperparams/option_critic.yml`` with the trial's parameters in the zoo's notation (``lin_`` schedules,
@@ -66,6 +68,14 @@ def restore_study(url: str, study_name: str, out_dir: Path) -> bool:
         return False
     optuna.copy_study(from_study_name=study_name, from_storage=f"sqlite:///{db}", to_storage=url)
     return True
+
+
+def enqueue_trial(url: str, study_name: str, params: dict) -> None:
+    """Queue a trial with these raw sampler parameters (``trial.params``), once: the next free worker runs it."""
+    import optuna
+
+    study = optuna.create_study(study_name=study_name, storage=url, direction="maximize", load_if_exists=True)
+    study.enqueue_trial(params, skip_if_exists=True)
 
 
 def selection_key(trial) -> tuple[float, float]:
@@ -215,6 +225,9 @@ def main() -> None:
     parser.add_argument("--port", type=int, default=54329)
     parser.add_argument("--data-dir", type=Path, default=Path("/tmp/sb3-options-postgres"), help="the server's data")
     parser.add_argument("-params", nargs="*", default=[], help="passed to the zoo as -params")
+    parser.add_argument(
+        "--enqueue", type=json.loads, help="a trial to run first, as JSON raw sampler parameters (a reference entry)"
+    )
     parser.add_argument("--keep-server", action="store_true", help="leave the server running at the end")
     parser.add_argument("--export-only", action="store_true", help="run no worker: account for cut trials and export")
     parser.add_argument("--candidate-only", action="store_true", help="write the candidate entry from the summary")
@@ -236,6 +249,8 @@ def main() -> None:
     orphans = fail_orphaned_trials(url, args.study)
     if orphans:
         print(f"{orphans} trial(s) left RUNNING by an earlier cut marked FAIL", flush=True)
+    if args.enqueue:
+        enqueue_trial(url, args.study, args.enqueue)
     command = [
         sys.executable, "-m", "rl_zoo3.train", "--algo", "option_critic", "--env", args.env, "-optimize",
         "--storage", url, "--study-name", args.study, "--max-total-trials", str(args.trials), "--n-trials",

@@ -322,6 +322,54 @@ def test_sampler_and_converter(zoo):
         assert model.policy.shared_net_arch == (shared or [])
 
 
+def test_sampler_leaves_out_held_keys(zoo):
+    import optuna
+
+    from zoo_plugin.sampler import SAMPLED_FOR, sample_option_critic_params
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=0))
+    trial = study.ask()
+    params = sample_option_critic_params(trial, 0, 1, {}, held=["learning_rate", "num_options", "policy_kwargs", "gamma"])
+    assert not {"learning_rate", "lr_schedule", "num_options", "net_arch", "termination_lr_scale", "one_minus_gamma"} & set(
+        trial.params
+    )
+    assert not {"learning_rate", "num_options", "policy_kwargs", "gamma"} & set(params)
+    assert {"n_steps", "batch_size", "epsilon", "termination_coef", "gae_lambda"} <= set(params)
+    # Every sampled key can be held, and holding all of them draws nothing
+    trial = study.ask()
+    assert sample_option_critic_params(trial, 1, 1, {}, held=list(SAMPLED_FOR)) == {} and trial.params == {}
+    with pytest.raises(ValueError, match="n_envs"):
+        sample_option_critic_params(study.ask(), 0, 1, {}, held=["n_envs"])
+
+
+def test_optimize_holds_the_params_keys(zoo, tmp_path):
+    """Under ``-optimize`` the keys of ``-params`` keep their values; ``callback`` holds the flexible cost's."""
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    storage = f"sqlite:///{tmp_path / 'study.db'}"
+    held = {"num_options": 3, "learning_rate": 1e-3, "n_steps": 16, "callback": "sb3_options.DeliberationCostCallback"}
+    for study_name, hyperparams in (("held", held), ("free", {"n_steps": 16})):
+        exp = experiment(
+            tmp_path, hyperparams=hyperparams, n_timesteps=256, optimize_hyperparameters=True, storage=storage,
+            study_name=study_name, n_trials=1, sampler="random", pruner="none", n_evaluations=1, n_eval_episodes=1,
+            no_optim_plots=True, verbose=0,
+        )  # fmt: skip
+        exp.setup_experiment()
+        exp.hyperparameters_optimization()
+    (held_trial,) = optuna.load_study(study_name="held", storage=storage).trials
+    (free_trial,) = optuna.load_study(study_name="free", storage=storage).trials
+    assert held_trial.state == free_trial.state == optuna.trial.TrialState.COMPLETE
+    assert not {"num_options", "learning_rate", "lr_schedule", "n_steps_pow", "kappa_rule", "flexible_scale"} & set(
+        held_trial.params
+    )
+    assert {"batch_size_pow", "epsilon", "net_arch"} <= set(held_trial.params)
+    # Without -params callback, the flexible cost's parameters are drawn; n_steps is held in both
+    assert {"num_options", "learning_rate", "kappa_rule", "flexible_scale"} <= set(free_trial.params)
+    assert "n_steps_pow" not in free_trial.params
+
+
 def test_tuned_callbacks_draw_the_flexible_cost(zoo):
     import optuna
 

@@ -9,7 +9,9 @@ What registering ``option_critic`` with rl_zoo3 means, module by module. Importe
   turns ``epsilon`` into a schedule like the zoo does for ``learning_rate`` (so ``lin_0.1`` works and ``-i`` can
   reload a model), and names the sb3-options extra to install when an environment's
   dependency (MuJoCo, Box2D) is missing; under ``-optimize``, when the entry's callback is the flexible deliberation
-  cost, each trial's callback gets the ``kappa_rule`` and ``scale`` that the trial drew (:func:`tuned_callbacks`).
+  cost, each trial's callback gets the ``kappa_rule`` and ``scale`` that the trial drew (:func:`tuned_callbacks`), and
+  the keys given with ``-params`` are held at their values (the sampler does not draw them; ``-params callback:...``
+  holds the cost's parameters too).
 
 Every patch is idempotent and leaves the other algorithms alone.
 """
@@ -17,6 +19,7 @@ Every patch is idempotent and leaves the other algorithms alone.
 import functools
 import importlib
 import inspect
+import sys
 from collections.abc import Callable
 from types import ModuleType
 from typing import Any
@@ -153,21 +156,29 @@ def patch_exp_manager(module: ModuleType) -> None:
 
     @functools.wraps(original_objective)
     def objective(self, trial: Any) -> float:
-        callbacks = self.specified_callbacks
-        tuned = tuned_callbacks(callbacks, trial) if self.algo == ALGO else callbacks
-        if tuned is callbacks:
+        if self.algo != ALGO:
             return original_objective(self, trial)
-        if self.n_jobs > 1:
+        # The keys given with -params stay at their values: the sampler leaves them out
+        from zoo_plugin.sampler import SAMPLED_FOR
+
+        held = set(self.custom_hyperparams or {})
+        samplers = sys.modules["rl_zoo3.hyperparams_opt"].HYPERPARAMS_SAMPLER
+        sampler = samplers[ALGO]
+        callbacks = self.specified_callbacks
+        tuned = callbacks if "callback" in held else tuned_callbacks(callbacks, trial)
+        if tuned is not callbacks and self.n_jobs > 1:
             # Trials of one process run in threads that share the manager's callbacks
             raise ValueError(
                 f"--n-jobs {self.n_jobs}: tuning the flexible deliberation cost needs --n-jobs 1; run several worker "
                 "processes on one --storage instead (docs/zoo.md, 'Tuning across machines')"
             )
         self.specified_callbacks = tuned
+        samplers[ALGO] = functools.partial(sampler, held=sorted(held & set(SAMPLED_FOR)))
         try:
             return original_objective(self, trial)
         finally:
             self.specified_callbacks = callbacks
+            samplers[ALGO] = sampler
 
     cls.__init__ = __init__
     cls.objective = objective

@@ -13,6 +13,11 @@ initial log-std of the intra-option policies. When the entry's ``callback:`` is 
 (``DeliberationCostCallback``), each trial also draws its ``kappa_rule`` and ``scale``
 (:func:`sample_deliberation_params`, applied to the trial's callback by the zoo plugin).
 
+Held: the keys given with ``-params`` (``rl_zoo3.train -optimize -params num_options:4 epsilon:0.05``). The zoo
+itself would overwrite them with the trial's draw; the plugin tells the sampler to leave them out
+(:data:`SAMPLED_FOR`), so a study can search part of the space around an entry, and the study's recorded command says
+which part. ``-params callback:...`` holds the flexible cost's parameters too.
+
 Not searched: ``n_envs``. The zoo builds the trial's envs before it calls the sampler, so a sampled ``n_envs`` could
 not take effect; sweep it with one study per value (``-params n_envs:8``). Each trial records the worker that ran it
 (``trial.user_attrs["worker"]``: host and process id), which is how a study shared by many machines is audited.
@@ -20,6 +25,7 @@ not take effect; sweep it with one study per value (``-params n_envs:8``). Each 
 
 import os
 import socket
+from collections.abc import Collection
 from typing import TYPE_CHECKING, Any
 
 from torch import nn
@@ -39,6 +45,24 @@ ACTIVATION_FN = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU, "leaky_relu": 
 KAPPA_RULES = ("duration", "reselect", "literal")
 #: Raw parameters of the deliberation-cost callback: they go to the callback, not to OptionCritic
 DELIBERATION_PARAMS = {"kappa_rule": "kappa_rule", "flexible_scale": "scale"}
+
+
+#: The raw parameters drawn for each keyword argument of OptionCritic (what ``-params KEY:...`` holds)
+SAMPLED_FOR: dict[str, tuple[str, ...]] = {
+    "n_steps": ("n_steps_pow",),
+    "batch_size": ("batch_size_pow",),
+    "gamma": ("one_minus_gamma",),
+    "gae_lambda": ("one_minus_gae_lambda",),
+    "learning_rate": ("learning_rate", "lr_schedule"),
+    "ent_coef": ("ent_coef",),
+    "clip_range": ("clip_range",),
+    "n_epochs": ("n_epochs",),
+    "max_grad_norm": ("max_grad_norm",),
+    "policy_kwargs": ("net_arch", "activation_fn", "log_std_init", "termination_lr_scale"),
+    "num_options": ("num_options",),
+    "epsilon": ("epsilon", "epsilon_schedule"),
+    "termination_coef": ("termination_coef",),
+}
 
 
 def _schedule(schedule: str, initial_value: float) -> Any:
@@ -62,8 +86,9 @@ def convert_option_critic_params(sampled_params: dict[str, Any]) -> dict[str, An
     hyperparams = dict(sampled_params)
     policy_kwargs: dict[str, Any] = {}
 
-    hyperparams["gamma"] = 1 - hyperparams.pop("one_minus_gamma")
-    hyperparams["gae_lambda"] = 1 - hyperparams.pop("one_minus_gae_lambda")
+    for name in ("gamma", "gae_lambda"):
+        if f"one_minus_{name}" in hyperparams:
+            hyperparams[name] = 1 - hyperparams.pop(f"one_minus_{name}")
     for name in ("n_steps", "batch_size"):
         if f"{name}_pow" in hyperparams:
             hyperparams[name] = 2 ** hyperparams.pop(f"{name}_pow")
@@ -102,7 +127,11 @@ def sample_deliberation_params(trial: "optuna.Trial") -> dict[str, Any]:
 
 
 def sample_option_critic_params(
-    trial: "optuna.Trial", n_actions: int, n_envs: int, additional_args: dict[str, Any]
+    trial: "optuna.Trial",
+    n_actions: int,
+    n_envs: int,
+    additional_args: dict[str, Any],
+    held: Collection[str] = (),
 ) -> dict[str, Any]:
     """
     Sampler for OptionCritic hyperparameters (same signature as the zoo's samplers).
@@ -111,55 +140,46 @@ def sample_option_critic_params(
     :param n_actions: Dimension of a ``Box`` action space (0 for discrete actions)
     :param n_envs: Number of environments
     :param additional_args: Unused (off-policy specific in the zoo)
+    :param held: Keyword arguments of OptionCritic not to draw (the trial keeps the entry's value): keys of
+        :data:`SAMPLED_FOR`
     :return: Keyword arguments of :class:`~sb3_options.OptionCritic`
     """
     trial.set_user_attr("worker", f"{socket.gethostname()}:{os.getpid()}")
-    # From 2**5=32 to 2**10=1024; a mini-batch larger than the rollout is the whole rollout, as in PPO
-    batch_size_pow = trial.suggest_int("batch_size_pow", 5, 10)
-    # From 2**3=8 to 2**11=2048 steps per env
-    n_steps_pow = trial.suggest_int("n_steps_pow", 3, 11)
-    one_minus_gamma = trial.suggest_float("one_minus_gamma", 0.0001, 0.03, log=True)
-    one_minus_gae_lambda = trial.suggest_float("one_minus_gae_lambda", 0.0001, 0.3, log=True)
-    learning_rate = trial.suggest_float("learning_rate", 1e-5, 0.003, log=True)
-    lr_schedule = trial.suggest_categorical("lr_schedule", ["constant", "linear"])
-    ent_coef = trial.suggest_float("ent_coef", 0.00000001, 0.1, log=True)
-    clip_range = trial.suggest_categorical("clip_range", [0.1, 0.2, 0.3, 0.4])
-    n_epochs = trial.suggest_categorical("n_epochs", [1, 5, 10, 20])
-    max_grad_norm = trial.suggest_float("max_grad_norm", 0.3, 2)
-    net_arch = trial.suggest_categorical("net_arch", list(NET_ARCH))
-    activation_fn = trial.suggest_categorical("activation_fn", ["tanh", "relu"])
-    # Option-critic
-    num_options = trial.suggest_categorical("num_options", [2, 4, 8])
-    epsilon = trial.suggest_float("epsilon", 0.005, 0.2, log=True)
-    epsilon_schedule = trial.suggest_categorical("epsilon_schedule", ["constant", "linear"])
-    termination_coef = trial.suggest_float("termination_coef", 0.1, 10.0, log=True)
-    termination_lr_scale = trial.suggest_float("termination_lr_scale", 0.1, 10.0, log=True)
-
-    sampled_params = {
-        "n_steps_pow": n_steps_pow,
-        "batch_size_pow": batch_size_pow,
-        "one_minus_gamma": one_minus_gamma,
-        "one_minus_gae_lambda": one_minus_gae_lambda,
-        "learning_rate": learning_rate,
-        "lr_schedule": lr_schedule,
-        "ent_coef": ent_coef,
-        "clip_range": clip_range,
-        "n_epochs": n_epochs,
-        "max_grad_norm": max_grad_norm,
-        "net_arch": net_arch,
-        "activation_fn": activation_fn,
-        "num_options": num_options,
-        "epsilon": epsilon,
-        "epsilon_schedule": epsilon_schedule,
-        "termination_coef": termination_coef,
-        "termination_lr_scale": termination_lr_scale,
+    unknown = sorted(set(held) - set(SAMPLED_FOR))
+    if unknown:
+        raise ValueError(f"held={unknown}: the sampler draws only {sorted(SAMPLED_FOR)}")
+    skipped = {raw for key in held for raw in SAMPLED_FOR[key]}
+    if n_actions == 0:
+        skipped.add("log_std_init")
+    suggestions = {
+        # From 2**5=32 to 2**10=1024; a mini-batch larger than the rollout is the whole rollout, as in PPO
+        "batch_size_pow": lambda name: trial.suggest_int(name, 5, 10),
+        # From 2**3=8 to 2**11=2048 steps per env
+        "n_steps_pow": lambda name: trial.suggest_int(name, 3, 11),
+        "one_minus_gamma": lambda name: trial.suggest_float(name, 0.0001, 0.03, log=True),
+        "one_minus_gae_lambda": lambda name: trial.suggest_float(name, 0.0001, 0.3, log=True),
+        "learning_rate": lambda name: trial.suggest_float(name, 1e-5, 0.003, log=True),
+        "lr_schedule": lambda name: trial.suggest_categorical(name, ["constant", "linear"]),
+        "ent_coef": lambda name: trial.suggest_float(name, 0.00000001, 0.1, log=True),
+        "clip_range": lambda name: trial.suggest_categorical(name, [0.1, 0.2, 0.3, 0.4]),
+        "n_epochs": lambda name: trial.suggest_categorical(name, [1, 5, 10, 20]),
+        "max_grad_norm": lambda name: trial.suggest_float(name, 0.3, 2),
+        "net_arch": lambda name: trial.suggest_categorical(name, list(NET_ARCH)),
+        "activation_fn": lambda name: trial.suggest_categorical(name, ["tanh", "relu"]),
+        # Option-critic
+        "num_options": lambda name: trial.suggest_categorical(name, [2, 4, 8]),
+        "epsilon": lambda name: trial.suggest_float(name, 0.005, 0.2, log=True),
+        "epsilon_schedule": lambda name: trial.suggest_categorical(name, ["constant", "linear"]),
+        "termination_coef": lambda name: trial.suggest_float(name, 0.1, 10.0, log=True),
+        "termination_lr_scale": lambda name: trial.suggest_float(name, 0.1, 10.0, log=True),
+        # Box actions only
+        "log_std_init": lambda name: trial.suggest_float(name, -3.0, 0.0),
     }
-    if n_actions > 0:
-        sampled_params["log_std_init"] = trial.suggest_float("log_std_init", -3.0, 0.0)
+    sampled_params = {name: suggest(name) for name, suggest in suggestions.items() if name not in skipped}
 
     hyperparams = convert_option_critic_params(sampled_params)
     # Display true values
-    trial.set_user_attr("gamma", hyperparams["gamma"])
-    trial.set_user_attr("n_steps", hyperparams["n_steps"])
-    trial.set_user_attr("batch_size", hyperparams["batch_size"])
+    for key in ("gamma", "n_steps", "batch_size"):
+        if key in hyperparams:
+            trial.set_user_attr(key, hyperparams[key])
     return hyperparams
