@@ -67,11 +67,12 @@ class OptionStatistics:
         :param options: Option of each env at ``s_t``
         :param episode_starts: Whether ``s_t`` starts an episode
         """
+        # np.count_nonzero rather than .any(): a ufunc reduction costs ~1 us on these few elements, twice a step
         switched = options != self._previous_options
-        any_start = episode_starts.any()
+        any_start = np.count_nonzero(episode_starts) > 0
         if any_start:
             switched &= ~episode_starts
-        if switched.any():
+        if np.count_nonzero(switched):
             self.segment_lengths.extend(self._current_length[switched].tolist())
             rows = self._rows[switched]
             self._closed_option_steps[rows, self._previous_options[rows]] += self._current_length[rows]
@@ -119,7 +120,7 @@ class OptionStatistics:
 
         :param dones: Whether each env's episode ended at this step
         """
-        if not dones.any():
+        if not np.count_nonzero(dones):
             return
         for idx in np.flatnonzero(dones):
             self.segment_lengths.append(int(self._current_length[idx]))

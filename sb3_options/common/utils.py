@@ -34,6 +34,14 @@ def _row_indices(batch: int, device: th.device) -> th.Tensor:
     return th.arange(batch, device=device)
 
 
+@functools.lru_cache(maxsize=16)
+def row_numbers(batch: int) -> np.ndarray:
+    """``np.arange(batch)``, made once per batch size (read-only: shared by every caller)."""
+    rows = np.arange(batch)
+    rows.flags.writeable = False
+    return rows
+
+
 def gather_options(values: th.Tensor, options: th.Tensor) -> th.Tensor:
     """
     Pick, for each row ``i`` of a batch, the entry of its own option ``options[i]``.

@@ -574,6 +574,9 @@ class OptionCritic(OnPolicyAlgorithm):
         clip_range_vf = None if self.clip_range_vf is None else self.clip_range_vf(self._current_progress_remaining)
         epsilon = float(self.policy.epsilon)
 
+        # policy.parameters() walks every module (~50 us): once per update, not once per minibatch
+        parameters = list(self.policy.parameters())
+
         entropy_losses, pg_losses, value_losses, clip_fractions = [], [], [], []
         termination_losses, termination_margins, option_diversities = [], [], []
 
@@ -676,7 +679,7 @@ class OptionCritic(OnPolicyAlgorithm):
                 self.policy.optimizer.zero_grad()
                 loss.backward()
                 # Clip grad norm
-                th.nn.utils.clip_grad_norm_(self.policy.parameters(), self.max_grad_norm)
+                th.nn.utils.clip_grad_norm_(parameters, self.max_grad_norm)
                 self.policy.optimizer.step()
 
             self._n_updates += 1
@@ -734,8 +737,9 @@ class OptionCritic(OnPolicyAlgorithm):
         betas = gather_options(heads.termination_probs, previous_options)
         with th.no_grad():
             state_values = self.policy.option_state_value(heads.option_values, epsilon)
-            margins = gather_options(heads.option_values, previous_options) - state_values + rollout_data.termination_etas
-            margins = margins * masks
+            # detached: gather_options picks by indexing, one op, where the differentiable gather takes four
+            in_force = gather_options(heads.option_values.detach(), previous_options)
+            margins = (in_force - state_values + rollout_data.termination_etas) * masks
             n_valid = masks.sum().clamp(min=1.0)
         return (betas * margins).sum() / n_valid, (margins.sum() / n_valid).item()
 

@@ -27,7 +27,7 @@ from sb3_options.common.distributions import (
     MultiCategoricalIntraOption,
 )
 from sb3_options.common.type_aliases import OptionEvaluation, OptionHeads, OptionStep
-from sb3_options.common.utils import check_finite_float, gather_options, random_options
+from sb3_options.common.utils import check_finite_float, gather_options, random_options, row_numbers
 
 SUPPORTED_ACTION_SPACES = (spaces.Discrete, spaces.Box, spaces.MultiDiscrete, spaces.MultiBinary)
 #: The ways deterministic predictions end options (``OptionCriticPolicy(deterministic_terminations=...)``)
@@ -485,7 +485,7 @@ class OptionCriticPolicy(BasePolicy):
             termination probability of the previous option
         """
         batch = option_values.shape[0]
-        rows = np.arange(batch)
+        rows = row_numbers(batch)
         starts = np.asarray(episode_starts, dtype=bool).reshape(batch)
         previous_options = np.asarray(previous_options, dtype=np.int64).reshape(batch)
         beta = termination_probs[rows, previous_options]
@@ -529,9 +529,10 @@ class OptionCriticPolicy(BasePolicy):
         :meth:`select_options`).
         """
         heads = self.forward_heads(obs)
+        # force: detached, so that the stateless forward also runs with gradients on, as ActorCriticPolicy's does
+        option_values = heads.option_values.numpy(force=True)
         options, terminations, previous_betas = self.select_options(
-            # force: detached, so that the stateless forward also runs with gradients on, as ActorCriticPolicy's does
-            heads.option_values.numpy(force=True),
+            option_values,
             heads.termination_probs.numpy(force=True),
             previous_options,
             episode_starts,
@@ -540,14 +541,21 @@ class OptionCriticPolicy(BasePolicy):
             survival,
         )
         # The device of the heads: the policy's ``device`` property walks every parameter, on every step
-        option_tensor = th.as_tensor(options, device=heads.option_values.device)
+        device = heads.option_values.device
+        # On CPU, from_numpy shares the arrays (~1 us; as_tensor ~4 us); the values are the heads' own, picked in numpy
+        # where a tensor gather costs ~10 us a step
+        option_tensor = th.from_numpy(options) if device.type == "cpu" else th.as_tensor(options, device=device)
+        if heads.option_values.requires_grad:  # the stateless forward with gradients on: values with their graph
+            values = gather_options(heads.option_values, option_tensor)
+        else:
+            values = option_values[row_numbers(len(options)), options]
+            values = th.from_numpy(values) if device.type == "cpu" else th.as_tensor(values, device=device)
         distribution = self.action_distribution(heads, option_tensor)
         if deterministic:
             actions = distribution.mode()
             log_prob = distribution.log_prob(actions)
         else:
             actions, log_prob = distribution.sample_with_log_prob()
-        values = gather_options(heads.option_values, option_tensor)
         return OptionStep(heads, options, terminations, previous_betas, distribution, actions, values, log_prob)
 
     def forward(self, obs: PyTorchObs, deterministic: bool = False) -> tuple[th.Tensor, th.Tensor, th.Tensor]:
