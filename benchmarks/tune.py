@@ -137,35 +137,48 @@ def study_params(command: str | None) -> dict:
     return values
 
 
-def write_candidate(summary: dict, env_id: str, out_dir: Path = TUNING) -> Path:
+def write_candidate(summary: dict, env_id: str, out_dir: Path = TUNING, trial: int | None = None) -> Path:
     """
     The selected trial of a study as ``{out_dir}/{study}.yml``: today's shipped entry for ``env_id`` with the study's
     ``-params`` and the trial's parameters (the flexible cost's merged into the entry's ``DeliberationCostCallback``,
-    as the trial's were).
+    as the trial's were). With ``trial``, that trial instead (of the study's SQLite copy in ``out_dir/studies``), as
+    ``{out_dir}/{study}-trial{N}.yml``.
     """
+    selected = summary["selected_trial"]
+    if trial is not None:
+        import optuna
+
+        storage = f"sqlite:///{out_dir / 'studies' / summary['study']}.db"
+        params = optuna.load_study(study_name=summary["study"], storage=storage).trials[trial].params
+        summary = {**summary, "selected_trial": trial, "selected_params": params}
     import yaml
 
     from zoo_plugin.registration import with_deliberation_kwargs
 
     entry = dict(yaml.safe_load((ROOT / "hyperparams" / "option_critic.yml").read_text())[env_id])
     entry.update(study_params(summary.get("command")))
-    trial = zoo_notation(summary["selected_params"])
-    cost = trial.pop("callback", [{}])[0].get("sb3_options.DeliberationCostCallback")
-    entry.update(trial)
+    drawn = zoo_notation(summary["selected_params"])
+    cost = drawn.pop("callback", [{}])[0].get("sb3_options.DeliberationCostCallback")
+    entry.update(drawn)
     if cost is not None:
         entry["callback"] = with_deliberation_kwargs(entry.get("callback"), lambda: cost)
     study = summary["study"]
+    path = out_dir / (f"{study}.yml" if trial is None else f"{study}-trial{trial}.yml")
     header = [
         f"# Candidate for {env_id}: trial {summary['selected_trial']} of the Optuna study {study}",
         f"# (benchmarks/tuning/studies/{study}.db and .json: {summary['trials']} trials, "
         + ", ".join(f"{count} {state}" for state, count in summary["states"].items())
         + "), the trial",
-        "# with the best final evaluation (ties: the best mean of its evaluations). Written by benchmarks/tune.py: the",
+        (
+            "# with the best final evaluation (ties: the best mean of its evaluations)."
+            if trial is None
+            else f"# chosen with --trial {trial} (the study's selected trial, {selected}, is in {study}.yml)."
+        )
+        + " Written by benchmarks/tune.py: the",
         "# entry of hyperparams/option_critic.yml when the file was written, with the study's -params and the trial's",
         "# parameters. Run on the env's benchmark budget:",
-        f"#   python benchmarks/zoo_suite.py --suite candidates --env {env_id} --variants {study}",
+        f"#   python benchmarks/zoo_suite.py --suite candidates --env {env_id} --variants {path.stem}",
     ]
-    path = out_dir / f"{study}.yml"
     path.write_text("\n".join(header) + "\n" + yaml.safe_dump({env_id: entry}, sort_keys=False, width=1000))
     return path
 
@@ -231,10 +244,11 @@ def main() -> None:
     parser.add_argument("--keep-server", action="store_true", help="leave the server running at the end")
     parser.add_argument("--export-only", action="store_true", help="run no worker: account for cut trials and export")
     parser.add_argument("--candidate-only", action="store_true", help="write the candidate entry from the summary")
+    parser.add_argument("--trial", type=int, help="with --candidate-only: that trial's entry, not the selected one's")
     args = parser.parse_args()
     if args.candidate_only:
         summary = json.loads((STUDIES / f"{args.study}.json").read_text())
-        print(f"wrote {write_candidate(summary, args.env)}")
+        print(f"wrote {write_candidate(summary, args.env, trial=args.trial)}")
         return
     if args.n_timesteps is None and not args.export_only:
         parser.error("-n/--n-timesteps is required to run workers")

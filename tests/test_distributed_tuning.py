@@ -183,6 +183,21 @@ def test_candidate_entry_is_what_the_trial_trained(tmp_path):
     entry = yaml.safe_load(path.read_text())["LunarLander-v3"]
     assert entry["n_envs"] == 4 and entry["intra_option_policies"] is True  # the study's -params; the rest of the entry
 
+    # --trial: another trial of the study's SQLite copy, in a file of its own
+    import optuna
+
+    (tmp_path / "studies").mkdir()
+    study = optuna.create_study(study_name="s", storage=f"sqlite:///{tmp_path / 'studies' / 's.db'}", direction="maximize")
+    choices = optuna.distributions.CategoricalDistribution([5, 10, 20])
+    for n_epochs in (5, 10):
+        study.add_trial(
+            optuna.trial.create_trial(params={"n_epochs": n_epochs}, distributions={"n_epochs": choices}, value=n_epochs)
+        )
+    other = tune.write_candidate({**summary, "command": command}, "LunarLander-v3", tmp_path, trial=1)
+    assert other == tmp_path / "s-trial1.yml" and "trial 1 of the Optuna study s" in other.read_text()
+    assert "selected trial, 3, is in s.yml" in other.read_text()
+    assert yaml.safe_load(other.read_text())["LunarLander-v3"]["n_epochs"] == 10
+
     exp = ExperimentManager(argparse.Namespace(), "option_critic", "LunarLander-v3", str(tmp_path / "logs"), config=str(path))
     hyperparams, _ = exp.read_hyperparameters()
     hyperparams, _, callbacks, _ = exp._preprocess_hyperparams(hyperparams)
