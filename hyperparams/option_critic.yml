@@ -83,6 +83,10 @@ CartPole-v1:
 # On the paper's protocol, seeds 0-9 (suite candidates, benchmarks/tuning/oc-lunarlander-v3-keys.yml): average
 # training return 147.2 +/- 12.0 against 132.8 with n_epochs 4 (+14.4 [-2.2, +29.9], higher on 7 of 10: level), final
 # evaluation 267.1 pooled against 257.5; PPO's zoo entry 93.5 (+53.7 [+35.7, +74.1]).
+# The study oc-lunarlander-v3-base (37 trials of 200k steps, the PPO keys and network searched, the options held)
+# found trials that evaluate higher at 200k steps (275.4, 231.2; this entry 133.6), but on the paper's protocol they
+# average 58.8 (seed 0) and 113.1 / 44.1 (seeds 0, 1) over training against this entry's 154.2 / 163.1 (suite
+# candidates, benchmarks/tuning/oc-lunarlander-v3-base*.yml; docs/benchmark.md).
 LunarLander-v3:
   n_envs: 8
   n_timesteps: !!float 2e6
