@@ -178,7 +178,8 @@ def phase_breakdown(config: dict, env_id: str, rollouts: int, rounds: int, profi
 
 
 def write_breakdown(envs: list[str], forms: list[str], optimizer_loop: bool, rounds: int, output: Path) -> None:
-    """Run :func:`phase_breakdown` on each env and form, print it and write it to ``output``."""
+    """Run :func:`phase_breakdown` on each env and form, print it and write it to ``output`` (replacing the rows of
+    those envs and forms, keeping the others)."""
     rollouts = {"a2c": 200, "ppo": 1}  # a round: one throughput chunk
     profiled = {"a2c": 4, "ppo": 1}  # PPO's form: 2048 steps and 320 minibatches a rollout
     rows = []
@@ -194,6 +195,10 @@ def write_breakdown(envs: list[str], forms: list[str], optimizer_loop: bool, rou
                 print(f"  {phase:24s} {value:10.1f} {base['us_per_rollout'][phase]:10.1f}")
             for part in ("rollout", "update"):
                 print(f"  torch ops per {part:9s} {oc['torch_ops'][part]:10.0f} {base['torch_ops'][part]:10.0f}")
+    # the rows of the other envs and forms stay (one form can be remeasured on its own)
+    measured = {(row["env"], row["form"]) for row in rows}
+    kept = json.loads(output.read_text())["rows"] if output.exists() else []
+    rows = [row for row in kept if (row["env"], row["form"]) not in measured] + rows
     output.parent.mkdir(parents=True, exist_ok=True)
     output.write_text(json.dumps({"machine": platform.processor() or platform.machine(), "rows": rows}, indent=2) + "\n")
 
