@@ -19,7 +19,9 @@ that were killed are marked FAIL first, so that every trial of the study is acco
 of this script stops its workers cleanly (the zoo ends their running trials as FAIL) and exports the study;
 ``--export-only`` exports a study without running a worker. ``--enqueue '{"learning_rate": 7e-4, ...}'`` queues a
 reference trial (an entry in the sampler's raw parameters) before the workers start. The study's ``-params`` are
-held: the sampler draws only the other keys (``zoo_plugin.sampler``).
+held: the sampler draws only the other keys (``zoo_plugin.sampler``). ``--objective train_average_return`` makes each
+trial report its training episodes' average return, the paper's metric, instead of the zoo's final evaluation
+(``zoo_plugin.objective``; every trial records both).
 
 Every export also writes the selected trial as a candidate entry, ``benchmarks/tuning/{study}.yml``: the env's entry
 of ``hyperparams/option_critic.yml`` with the trial's parameters in the zoo's notation (``lin_`` schedules,
@@ -206,6 +208,7 @@ def export_study(url: str, study_name: str, out_dir: Path) -> dict:
     summary = {
         "study": study_name,
         "command": study.user_attrs.get("command"),
+        "objective": study.user_attrs.get("objective", "evaluation"),
         "trials": len(study.trials),
         "states": states,
         "trials_per_worker": workers,
@@ -238,6 +241,12 @@ def main() -> None:
     parser.add_argument("--port", type=int, default=54329)
     parser.add_argument("--data-dir", type=Path, default=Path("/tmp/sb3-options-postgres"), help="the server's data")
     parser.add_argument("-params", nargs="*", default=[], help="passed to the zoo as -params")
+    parser.add_argument(
+        "--objective",
+        choices=["evaluation", "train_average_return"],
+        default="evaluation",
+        help="what a trial reports: the zoo's evaluation at its end, or its training episodes' average return",
+    )
     parser.add_argument(
         "--enqueue", type=json.loads, help="a trial to run first, as JSON raw sampler parameters (a reference entry)"
     )
@@ -283,7 +292,7 @@ def main() -> None:
         folder = run_dir / f"worker{index}"
         folder.mkdir(parents=True, exist_ok=True)
         log = (folder / f"worker_{int(time.time())}.log").open("w")
-        env = {**os.environ, "OMP_NUM_THREADS": "1", "PYTHONWARNINGS": "ignore"}
+        env = {**os.environ, "OMP_NUM_THREADS": "1", "PYTHONWARNINGS": "ignore", "SB3_OPTIONS_OBJECTIVE": args.objective}
         workers.append(
             subprocess.Popen(
                 [*command, "-f", "logs"], cwd=folder, env=env, stdout=log, stderr=subprocess.STDOUT,

@@ -370,6 +370,37 @@ def test_optimize_holds_the_params_keys(zoo, tmp_path):
     assert "n_steps_pow" not in free_trial.params
 
 
+@pytest.mark.parametrize("objective", ["", "train_average_return"])
+def test_optimize_records_and_can_optimise_the_training_return(zoo, tmp_path, monkeypatch, objective):
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    monkeypatch.setenv("SB3_OPTIONS_OBJECTIVE", objective)
+    storage = f"sqlite:///{tmp_path / 'study.db'}"
+    exp = experiment(
+        tmp_path, hyperparams={"n_steps": 16}, n_timesteps=512, optimize_hyperparameters=True, storage=storage,
+        study_name="s", n_trials=1, sampler="random", pruner="none", n_evaluations=1, n_eval_episodes=2,
+        no_optim_plots=True, verbose=0,
+    )  # fmt: skip
+    exp.setup_experiment()
+    exp.hyperparameters_optimization()
+    study = optuna.load_study(study_name="s", storage=storage)
+    (trial,) = study.trials
+    assert trial.user_attrs["train_episodes"] > 0  # CartPole's random episodes last ~20 steps
+    recorded = trial.user_attrs["train_average_return"]
+    assert recorded > 0 and study.user_attrs["objective"] == (objective or "evaluation")
+    # the zoo's objective is the evaluation (2 deterministic episodes), a different number from the training average
+    assert (trial.value == recorded) == (objective == "train_average_return")
+
+
+def test_unknown_objective_is_an_error(monkeypatch):
+    from zoo_plugin.objective import objective_name
+
+    monkeypatch.setenv("SB3_OPTIONS_OBJECTIVE", "eval")
+    with pytest.raises(ValueError, match="SB3_OPTIONS_OBJECTIVE='eval': accepted values are evaluation, train_average_return"):
+        objective_name()
+
+
 def test_tuned_callbacks_draw_the_flexible_cost(zoo):
     import optuna
 

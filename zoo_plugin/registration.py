@@ -159,6 +159,7 @@ def patch_exp_manager(module: ModuleType) -> None:
         if self.algo != ALGO:
             return original_objective(self, trial)
         # The keys given with -params stay at their values: the sampler leaves them out
+        from zoo_plugin.objective import objective_name
         from zoo_plugin.sampler import SAMPLED_FOR
 
         held = set(self.custom_hyperparams or {})
@@ -166,19 +167,28 @@ def patch_exp_manager(module: ModuleType) -> None:
         sampler = samplers[ALGO]
         callbacks = self.specified_callbacks
         tuned = callbacks if "callback" in held else tuned_callbacks(callbacks, trial)
-        if tuned is not callbacks and self.n_jobs > 1:
-            # Trials of one process run in threads that share the manager's callbacks
+        if self.n_jobs > 1:
+            # Trials of one process run in threads that share the manager's callbacks, which hold each trial's own
             raise ValueError(
-                f"--n-jobs {self.n_jobs}: tuning the flexible deliberation cost needs --n-jobs 1; run several worker "
-                "processes on one --storage instead (docs/zoo.md, 'Tuning across machines')"
+                f"--n-jobs {self.n_jobs}: option_critic trials need --n-jobs 1; run several worker processes on one "
+                "--storage instead (docs/zoo.md, 'Tuning across machines')"
             )
-        self.specified_callbacks = tuned
+        objective = objective_name()
+        if "objective" not in trial.study.user_attrs:
+            trial.study.set_user_attr("objective", objective)
+        if tuned is None:
+            tuned = []
+        self.specified_callbacks = [
+            *(tuned if isinstance(tuned, list) else [tuned]),
+            {"zoo_plugin.objective.TrainingReturnRecorder": {"trial": trial}},
+        ]
         samplers[ALGO] = functools.partial(sampler, held=sorted(held & set(SAMPLED_FOR)))
         try:
-            return original_objective(self, trial)
+            value = original_objective(self, trial)
         finally:
             self.specified_callbacks = callbacks
             samplers[ALGO] = sampler
+        return trial.user_attrs["train_average_return"] if objective == "train_average_return" else value
 
     cls.__init__ = __init__
     cls.objective = objective
