@@ -172,7 +172,11 @@ def write_candidate(summary: dict, env_id: str, out_dir: Path = TUNING, trial: i
         + ", ".join(f"{count} {state}" for state, count in summary["states"].items())
         + "), the trial",
         (
-            "# with the best final evaluation (ties: the best mean of its evaluations)."
+            (
+                "# with the best final evaluation (ties: the best mean of its evaluations)."
+                if summary.get("objective", "evaluation") == "evaluation"
+                else "# with the best average return of its training episodes (the study's objective)."
+            )
             if trial is None
             else f"# chosen with --trial {trial} (the study's selected trial, {selected}, is in {study}.yml)."
         )
