@@ -86,7 +86,9 @@ CartPole-v1:
 # The study oc-lunarlander-v3-base (37 trials of 200k steps, the PPO keys and network searched, the options held)
 # found trials that evaluate higher at 200k steps (275.4, 231.2; this entry 133.6), but on the paper's protocol they
 # average 58.8 (seed 0) and 113.1 / 44.1 (seeds 0, 1) over training against this entry's 154.2 / 163.1 (suite
-# candidates, benchmarks/tuning/oc-lunarlander-v3-base*.yml; docs/benchmark.md).
+# candidates, benchmarks/tuning/oc-lunarlander-v3-base*.yml; docs/benchmark.md). The study oc-lunarlander-v3-train-return
+# (the same search, each trial's value its training episodes' average return over 200k steps; this entry -52.0, best
+# trial 82.7) gave an entry that starts faster but averages 80.8 / 53.4 on the protocol (seeds 0, 1).
 LunarLander-v3:
   n_envs: 8
   n_timesteps: !!float 2e6
