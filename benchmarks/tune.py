@@ -166,21 +166,18 @@ def write_candidate(summary: dict, env_id: str, out_dir: Path = TUNING, trial: i
         entry["callback"] = with_deliberation_kwargs(entry.get("callback"), lambda: cost)
     study = summary["study"]
     path = out_dir / (f"{study}.yml" if trial is None else f"{study}-trial{trial}.yml")
+    if trial is not None:
+        chosen = f"chosen with --trial {trial} (the study's selected trial, {selected}, is in {study}.yml)."
+    elif summary.get("objective", "evaluation") == "evaluation":
+        chosen = "with the best final evaluation (ties: the best mean of its evaluations)."
+    else:
+        chosen = "with the best average return of its training episodes (the study's objective)."
     header = [
         f"# Candidate for {env_id}: trial {summary['selected_trial']} of the Optuna study {study}",
         f"# (benchmarks/tuning/studies/{study}.db and .json: {summary['trials']} trials, "
         + ", ".join(f"{count} {state}" for state, count in summary["states"].items())
         + "), the trial",
-        (
-            (
-                "# with the best final evaluation (ties: the best mean of its evaluations)."
-                if summary.get("objective", "evaluation") == "evaluation"
-                else "# with the best average return of its training episodes (the study's objective)."
-            )
-            if trial is None
-            else f"# chosen with --trial {trial} (the study's selected trial, {selected}, is in {study}.yml)."
-        )
-        + " Written by benchmarks/tune.py: the",
+        f"# {chosen} Written by benchmarks/tune.py: the",
         "# entry of hyperparams/option_critic.yml when the file was written, with the study's -params and the trial's",
         "# parameters. Run on the env's benchmark budget:",
         f"#   python benchmarks/zoo_suite.py --suite candidates --env {env_id} --variants {path.stem}",

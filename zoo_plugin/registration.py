@@ -176,12 +176,8 @@ def patch_exp_manager(module: ModuleType) -> None:
         objective = objective_name()
         if "objective" not in trial.study.user_attrs:
             trial.study.set_user_attr("objective", objective)
-        if tuned is None:
-            tuned = []
-        self.specified_callbacks = [
-            *(tuned if isinstance(tuned, list) else [tuned]),
-            {"zoo_plugin.objective.TrainingReturnRecorder": {"trial": trial}},
-        ]
+        tuned = [] if tuned is None else tuned if isinstance(tuned, list) else [tuned]
+        self.specified_callbacks = [*tuned, {"zoo_plugin.objective.TrainingReturnRecorder": {"trial": trial}}]
         samplers[ALGO] = functools.partial(sampler, held=sorted(held & set(SAMPLED_FOR)))
         try:
             value = original_objective(self, trial)

@@ -8,6 +8,7 @@ from stable_baselines3.common.buffers import DictRolloutBuffer, RolloutBuffer
 from stable_baselines3.common.vec_env import VecNormalize
 
 from sb3_options.common.type_aliases import DictOptionRolloutBufferSamples, OptionRolloutBufferSamples
+from sb3_options.common.utils import numpy_to_device
 
 # Per-step fields added to SB3's rollout buffer, all of shape (n_steps, n_envs).
 _OPTION_FIELDS = {
@@ -112,18 +113,15 @@ class _OptionFields:
         base = super()._get_samples(batch_inds, env)  # type: ignore[misc]
         device = self.device  # type: ignore[attr-defined]
 
-        def to_torch(array: np.ndarray) -> th.Tensor:
-            # the indexed arrays are fresh copies: shared with the tensor instead of copied again (SB3's to_torch
-            # copies, a third of the dispatches of these fields on a minibatch)
-            return th.from_numpy(array).to(device)
-
+        # the indexed arrays are fresh copies: shared with the tensor instead of copied again (SB3's to_torch copies, a
+        # third of the dispatches of these fields on a minibatch)
         return self._samples_type(
             *base,
-            to_torch(self.options[batch_inds].flatten()),
-            to_torch(self.previous_options[batch_inds].flatten()),
-            to_torch(self.termination_etas[batch_inds].flatten()),
-            to_torch(self.termination_masks[batch_inds].flatten()),
-            None if self.old_option_log_probs is None else to_torch(self.old_option_log_probs[batch_inds]),
+            numpy_to_device(self.options[batch_inds].flatten(), device),
+            numpy_to_device(self.previous_options[batch_inds].flatten(), device),
+            numpy_to_device(self.termination_etas[batch_inds].flatten(), device),
+            numpy_to_device(self.termination_masks[batch_inds].flatten(), device),
+            None if self.old_option_log_probs is None else numpy_to_device(self.old_option_log_probs[batch_inds], device),
         )
 
 

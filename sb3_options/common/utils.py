@@ -42,6 +42,14 @@ def row_numbers(batch: int) -> np.ndarray:
     return rows
 
 
+def numpy_to_device(array: np.ndarray, device: th.device | str) -> th.Tensor:
+    """
+    A tensor on ``device`` of a fresh numpy array that nothing else writes to: on CPU it shares the array's memory
+    (``th.from_numpy``, ~1 us, where ``th.as_tensor`` and SB3's ``obs_as_tensor`` take several), elsewhere a copy.
+    """
+    return th.from_numpy(array).to(device)
+
+
 def gather_options(values: th.Tensor, options: th.Tensor) -> th.Tensor:
     """
     Pick, for each row ``i`` of a batch, the entry of its own option ``options[i]``.

@@ -27,7 +27,7 @@ from sb3_options.common.distributions import (
     MultiCategoricalIntraOption,
 )
 from sb3_options.common.type_aliases import OptionEvaluation, OptionHeads, OptionStep
-from sb3_options.common.utils import check_finite_float, gather_options, random_options, row_numbers
+from sb3_options.common.utils import check_finite_float, gather_options, numpy_to_device, random_options, row_numbers
 
 SUPPORTED_ACTION_SPACES = (spaces.Discrete, spaces.Box, spaces.MultiDiscrete, spaces.MultiBinary)
 #: The ways deterministic predictions end options (``OptionCriticPolicy(deterministic_terminations=...)``)
@@ -542,14 +542,12 @@ class OptionCriticPolicy(BasePolicy):
         )
         # The device of the heads: the policy's ``device`` property walks every parameter, on every step
         device = heads.option_values.device
-        # On CPU, from_numpy shares the arrays (~1 us; as_tensor ~4 us); the values are the heads' own, picked in numpy
-        # where a tensor gather costs ~10 us a step
-        option_tensor = th.from_numpy(options) if device.type == "cpu" else th.as_tensor(options, device=device)
+        option_tensor = numpy_to_device(options, device)
         if heads.option_values.requires_grad:  # the stateless forward with gradients on: values with their graph
             values = gather_options(heads.option_values, option_tensor)
         else:
-            values = option_values[row_numbers(len(options)), options]
-            values = th.from_numpy(values) if device.type == "cpu" else th.as_tensor(values, device=device)
+            # the heads' own values, picked in numpy where a tensor gather costs ~10 us a step
+            values = numpy_to_device(option_values[row_numbers(len(options)), options], device)
         distribution = self.action_distribution(heads, option_tensor)
         if deterministic:
             actions = distribution.mode()
