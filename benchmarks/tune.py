@@ -18,7 +18,8 @@ directory, the committed SQLite copy is loaded into the server first. Trials lef
 that were killed are marked FAIL first, so that every trial of the study is accounted for. ``kill -INT`` or ``-TERM``
 of this script stops its workers cleanly (the zoo ends their running trials as FAIL) and exports the study;
 ``--export-only`` exports a study without running a worker. ``--enqueue '{"learning_rate": 7e-4, ...}'`` queues a
-reference trial (an entry in the sampler's raw parameters) before the workers start. The study's ``-params`` are
+reference trial (an entry in the sampler's raw parameters) before the workers start; repeated, it queues several, run
+in order. The study's ``-params`` are
 held: the sampler draws only the other keys (``zoo_plugin.sampler``). ``--objective train_average_return`` makes each
 trial report its training episodes' average return, the paper's metric, instead of the zoo's final evaluation
 (``zoo_plugin.objective``; every trial records both).
@@ -249,7 +250,11 @@ def main() -> None:
         help="what a trial reports: the zoo's evaluation at its end, or its training episodes' average return",
     )
     parser.add_argument(
-        "--enqueue", type=json.loads, help="a trial to run first, as JSON raw sampler parameters (a reference entry)"
+        "--enqueue",
+        type=json.loads,
+        action="append",
+        default=[],
+        help="a trial to run first, as JSON raw sampler parameters (a reference entry); repeat it to queue several, in order",
     )
     parser.add_argument("--keep-server", action="store_true", help="leave the server running at the end")
     parser.add_argument("--export-only", action="store_true", help="run no worker: account for cut trials and export")
@@ -273,8 +278,8 @@ def main() -> None:
     orphans = fail_orphaned_trials(url, args.study)
     if orphans:
         print(f"{orphans} trial(s) left RUNNING by an earlier cut marked FAIL", flush=True)
-    if args.enqueue:
-        enqueue_trial(url, args.study, args.enqueue)
+    for params in args.enqueue:
+        enqueue_trial(url, args.study, params)
     command = [
         sys.executable, "-m", "rl_zoo3.train", "--algo", "option_critic", "--env", args.env, "-optimize",
         "--storage", url, "--study-name", args.study, "--max-total-trials", str(args.trials), "--n-trials",
