@@ -338,6 +338,26 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             # the original option-critic and the default entry at that learning rate: the recovery target is relative
             # to the original's, so a learning rate is weighed as a default only with both rows on it
             "original_lr_0.01": dict(algo="option_critic", flexible=None, params={"learning_rate": 0.01}),
+            # intra-option policies that do not read the state (policy_kwargs constant_actions): with the tabular
+            # features every option can represent a whole route to the goal, so nothing makes a switch pay; an option
+            # that is one distribution over the four moves ("go east") has to end where the route turns, at the
+            # doorways among other cells. The original with them too: the recovery target is relative to the original's
+            "flexible_constant_actions": dict(
+                algo="option_critic", flexible=ENTRY, params={}, policy_kwargs={"constant_actions": True}
+            ),
+            "original_constant_actions": dict(
+                algo="option_critic", flexible=None, params={}, policy_kwargs={"constant_actions": True}
+            ),
+            # with eta in units of the running mean option-value gap: in reward units (eta up to 1 against gaps of
+            # hundredths) the constant options' terminations stay near 0 (seed 0: 68 steps to the goal, one option per
+            # greedy episode that never ends), where the gaps between options that move differently are large
+            "flexible_constant_actions_option_gap": dict(
+                algo="option_critic",
+                flexible=ENTRY,
+                params={},
+                cost={"relative_to": "option_gap"},
+                policy_kwargs={"constant_actions": True},
+            ),
             "flexible_lr_0.01": dict(algo="option_critic", flexible=ENTRY, params={"learning_rate": 0.01}),
             # at 1e-2 the flexible entry recovers in half the original's episodes (median 124 against 290) but its
             # terminations do not mark the doorways (ratio 0.85); terminations starting at 0.1 gave the best doorway

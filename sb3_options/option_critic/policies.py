@@ -94,6 +94,22 @@ def with_foreach_default(optimizer_class: type[th.optim.Optimizer], optimizer_kw
     return {**optimizer_kwargs, "foreach": True} if accepts_foreach and not chosen else dict(optimizer_kwargs)
 
 
+class ConstantHead(nn.Module):
+    """
+    A head that ignores its input: the same learned output for every row (the intra-option policies of
+    ``OptionCriticPolicy(constant_actions=True)``). Starts at 0: uniform logits, zero means.
+
+    :param out_features: Size of the output of one row
+    """
+
+    def __init__(self, out_features: int):
+        super().__init__()
+        self.bias = nn.Parameter(th.zeros(out_features))
+
+    def forward(self, latent: th.Tensor) -> th.Tensor:
+        return self.bias.expand(latent.shape[0], -1)
+
+
 def _set_training_flag(module: nn.Module, mode: bool) -> None:
     """``module.train(mode)`` for modules that keep nn.Module's ``train``, without its per-module overhead."""
     module.__dict__["training"] = mode
@@ -167,6 +183,10 @@ class OptionCriticPolicy(BasePolicy):
         ``"threshold"`` on its first step; ``predict``'s state is then ``(options, survival)``, the second the
         probability ``prod_k (1 - beta_k)``). ``"sample"``: drawn as in training (seeded by numpy's global generator,
         like the rest of the option draws). Also an attribute, to evaluate a loaded model another way
+    :param constant_actions: If True, each option's intra-option policy is one learned distribution over actions that
+        does not depend on the state (its own logits or Gaussian means; :class:`ConstantHead`): options become skills
+        such as "go east", which the policy over options and the terminations sequence, and the policy latent feeds
+        the terminations only. False (default): ``pi_w(a | s)`` reads the policy latent
     """
 
     def __init__(
@@ -192,6 +212,7 @@ class OptionCriticPolicy(BasePolicy):
         termination_init: float | None = None,
         detach_terminations: bool = False,
         deterministic_terminations: str = "threshold",
+        constant_actions: bool = False,
     ):
         check_action_space("OptionCriticPolicy", action_space)
         if isinstance(num_options, bool) or not isinstance(num_options, (int, np.integer)) or num_options < 1:
@@ -240,6 +261,9 @@ class OptionCriticPolicy(BasePolicy):
         if not isinstance(detach_terminations, (bool, np.bool_)):
             raise TypeError(f"detach_terminations must be True or False, got {detach_terminations!r}")
         self.detach_terminations = bool(detach_terminations)
+        if not isinstance(constant_actions, (bool, np.bool_)):
+            raise TypeError(f"constant_actions must be True or False, got {constant_actions!r}")
+        self.constant_actions = bool(constant_actions)
         if option_temperature is not None:
             option_temperature = check_finite_float("option_temperature", option_temperature)
             if not option_temperature > 0.0:
@@ -283,6 +307,7 @@ class OptionCriticPolicy(BasePolicy):
                 termination_init=self.termination_init,
                 detach_terminations=self.detach_terminations,
                 deterministic_terminations=self.deterministic_terminations,
+                constant_actions=self.constant_actions,
             )
         )
         return data
@@ -317,7 +342,8 @@ class OptionCriticPolicy(BasePolicy):
         latent_pi, latent_vf = self.mlp_extractor.latent_dim_pi, self.mlp_extractor.latent_dim_vf
         self.option_value_net = nn.Linear(latent_vf, self.num_options)
         self.termination_net = nn.Linear(latent_pi, self.num_options)
-        self.action_net = nn.Linear(latent_pi, self.num_options * self.action_dim)
+        action_params = self.num_options * self.action_dim
+        self.action_net = ConstantHead(action_params) if self.constant_actions else nn.Linear(latent_pi, action_params)
         if self.gaussian_actions:
             self.log_std = nn.Parameter(th.full((self.num_options, self.action_dim), float(self.log_std_init)))
 
