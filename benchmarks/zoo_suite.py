@@ -358,6 +358,19 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
                 cost={"relative_to": "option_gap"},
                 policy_kwargs={"constant_actions": True},
             ),
+            # and in between: eta in reward units at a tenth of the scale (eta = 0.1 / (1 + kappa)). In units of the
+            # gaps, the terminations go to 1 as without a cost (seed 0: 1.9-step options, 27.1 steps to the goal), the
+            # greedy direction flipping from cell to cell among the many shortest routes of a grid
+            **{
+                f"flexible_constant_actions_scale_{scale:g}": dict(
+                    algo="option_critic",
+                    flexible=ENTRY,
+                    params={},
+                    cost={"scale": scale},
+                    policy_kwargs={"constant_actions": True},
+                )
+                for scale in (0.1, 0.02)
+            },
             "flexible_lr_0.01": dict(algo="option_critic", flexible=ENTRY, params={"learning_rate": 0.01}),
             # at 1e-2 the flexible entry recovers in half the original's episodes (median 124 against 290) but its
             # terminations do not mark the doorways (ratio 0.85); terminations starting at 0.1 gave the best doorway
