@@ -8,7 +8,7 @@ The paper's figures from the committed raw results (no training), written to ben
   (suite mujoco);
 - ``figure5_switches.png``: option changes per training episode, LunarLander-v3 and HalfCheetah-v5;
 - ``sensitivity.png``: score and mean option duration against the deliberation cost (suite sensitivity);
-- ``figure2_four_rooms.png``: where the options end on Four-Rooms, every seed of each variant (suite options);
+- ``figure2_four_rooms.png``: where the options end on Four-Rooms, every seed of each variant run on all of them (suite options);
 - ``steps_budget.png``: training return against timesteps at the fixed step budget, every variant (suite steps).
 
 Curves: mean over seeds with a 95% bootstrap band of the mean (none with one seed). Only finished runs (their JSON
@@ -17,6 +17,7 @@ exists) are drawn.
     python benchmarks/figures.py        # also run by python benchmarks/report.py
 """
 
+import collections
 import csv
 import json
 import sys
@@ -253,10 +254,16 @@ def figure2(results: Path, out: Path) -> Path | None:
     rows = [row for row in rows if "termination_maps" in row and several_options(row)]
     if not rows:
         return None
-    variants = sorted({row["variant"] for row in rows}, key=lambda v: (v != "original", v))
-    seeds = sorted({row["seed"] for row in rows})
+    # the variants run on every seed: a probe on one or two seeds is in RESULTS.md's tables, not a row of panels here
+    seed_counts = collections.Counter(row["variant"] for row in rows)
+    full = max(seed_counts.values())
+    variants = sorted((v for v, count in seed_counts.items() if count == full), key=lambda v: (v != "original", v))
+    seeds = sorted({row["seed"] for row in rows if row["variant"] in variants})
     wall_mask = FourRoomsEnv().wall_mask
-    fig, axes = plt.subplots(len(variants), len(seeds), figsize=(1.9 * len(seeds), 2.2 * len(variants)), squeeze=False)
+    fig, axes = plt.subplots(
+        len(variants), len(seeds), figsize=(1.6 * len(seeds) + 1.5, 1.8 * len(variants) + 0.6), squeeze=False,
+        layout="constrained",
+    )  # fmt: skip
     image = None
     option_colors = plt.get_cmap("tab10")
     for i, variant in enumerate(variants):
@@ -281,7 +288,7 @@ def figure2(results: Path, out: Path) -> Path | None:
             ratio = row["doorway_termination_ratio"]
             ax.set_title(f"seed {seed}: {len(live)} live, x{ratio:.1f}", fontsize=7)
             if j == 0:
-                ax.set_ylabel(variant)
+                ax.set_ylabel(variant, fontsize=7)
     title = "Four-Rooms: mean termination probability of the live options (x: doorway ratio), greedy path by option"
     fig.suptitle(title, fontsize=9)
     if image is not None:
