@@ -8,7 +8,7 @@ The paper's figures from the committed raw results (no training), written to ben
   (suite mujoco);
 - ``figure5_switches.png``: option changes per training episode, LunarLander-v3 and HalfCheetah-v5;
 - ``sensitivity.png``: score and mean option duration against the deliberation cost (suite sensitivity);
-- ``figure2_four_rooms.png``: where the options end on Four-Rooms, every seed of each variant run on all of them (suite options);
+- ``figure2_four_rooms.png``: where the options end on Four-Rooms, every seed of the variants run on all (suite options);
 - ``steps_budget.png``: training return against timesteps at the fixed step budget, every variant (suite steps).
 
 Curves: mean over seeds with a 95% bootstrap band of the mean (none with one seed). Only finished runs (their JSON
