@@ -592,8 +592,12 @@ class OptionCritic(OnPolicyAlgorithm):
                 )
                 # Normalize advantage
                 advantages = rollout_data.advantages
+                # the advantages' scale, computed once for the policy loss and the termination loss that use it
+                advantage_scale = None
+                if (self.normalize_advantage or self.normalize_termination_advantage) and len(advantages) > 1:
+                    advantage_scale = advantages.std() + 1e-8
                 if self.normalize_advantage and len(advantages) > 1:
-                    advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
+                    advantages = (advantages - advantages.mean()) / advantage_scale
 
                 # ratio between old and new policy, should be one at the first iteration
                 log_ratio = log_prob - rollout_data.old_log_prob
@@ -641,7 +645,7 @@ class OptionCritic(OnPolicyAlgorithm):
                 if self.num_options > 1:
                     termination_loss, termination_margin = self._termination_loss(heads, rollout_data, epsilon)
                     if self.normalize_termination_advantage and len(advantages) > 1:
-                        termination_loss = termination_loss / (rollout_data.advantages.std() + 1e-8)
+                        termination_loss = termination_loss / advantage_scale
                     termination_losses.append(termination_loss.item())
                 else:
                     # One option: ending it chooses it again, so the terminations have nothing to learn, and their
