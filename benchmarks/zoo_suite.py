@@ -223,6 +223,9 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             one_option = {"num_options": 1, "n_epochs": 5}
             table["one_option_n_epochs5"] = dict(algo="option_critic", flexible=ENTRY, params=one_option)
             table["ppo_entry_n_epochs5"] = dict(algo="ppo", flexible=None, params={"n_epochs": 5}, conf=PPO_ENTRY)
+            # the entry with 10 epochs instead of 5 (the study oc-lunarlander-v3-long's trial 9, one change enqueued:
+            # 187.3 over its 600k steps against the entry's 115.8 as trial 0, on each trial's own seed)
+            table["flexible_n_epochs10"] = dict(algo="option_critic", flexible=ENTRY, params={"n_epochs": 10})
         return table
     if suite == "steps":
         table = {
