@@ -1,5 +1,5 @@
-# Candidate for LunarLander-v3: trial 1 of the Optuna study oc-lunarlander-v3-long
-# (benchmarks/tuning/studies/oc-lunarlander-v3-long.db and .json: 6 trials, 4 COMPLETE, 2 FAIL), the trial
+# Candidate for LunarLander-v3: trial 9 of the Optuna study oc-lunarlander-v3-long
+# (benchmarks/tuning/studies/oc-lunarlander-v3-long.db and .json: 15 trials, 9 COMPLETE, 6 FAIL), the trial
 # with the best average return of its training episodes (the study's objective). Written by benchmarks/tune.py: the
 # entry of hyperparams/option_critic.yml when the file was written, with the study's -params and the trial's
 # parameters. Run on the env's benchmark budget:
@@ -8,14 +8,14 @@ LunarLander-v3:
   n_envs: 8
   n_timesteps: 2000000.0
   policy: MlpPolicy
-  learning_rate: lin_0.002020964556958019
-  n_steps: 8
-  batch_size: 128
-  n_epochs: 20
-  gamma: 0.9976229042836455
-  gae_lambda: 0.9975190970660449
+  learning_rate: 0.0007
+  n_steps: 256
+  batch_size: 64
+  n_epochs: 10
+  gamma: 0.999
+  gae_lambda: 0.98
   clip_range: 0.2
-  ent_coef: 1.3419936015324527e-05
+  ent_coef: 0.01
   num_options: 4
   epsilon: 0.05
   termination_coef: 1.0
@@ -24,5 +24,5 @@ LunarLander-v3:
   intra_option_values: true
   normalize_termination_advantage: true
   callback: sb3_options.DeliberationCostCallback
-  max_grad_norm: 0.9336664859572932
-  policy_kwargs: 'dict(net_arch={''pi'': [64, 64], ''vf'': [64, 64]}, activation_fn=nn.ReLU, termination_lr_scale=0.1805527030346763)'
+  max_grad_norm: 0.5
+  policy_kwargs: 'dict(net_arch={''pi'': [64, 64], ''vf'': [64, 64]}, activation_fn=nn.Tanh, termination_lr_scale=1.0)'
