@@ -294,13 +294,13 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
                 continue
             table[path.stem] = dict(algo="option_critic", flexible=ENTRY, params={}, conf=str(path))
             table[f"{path.stem}_original"] = dict(algo="option_critic", flexible=None, params={}, conf=str(path))
-        long_study = TUNING / "oc-lunarlander-v3-long.yml"
+        long_study = TUNING / "oc-lunarlander-v3-long-trial1.yml"
         if env_id in (None, "LunarLander-v3") and long_study.exists():
             # its trial decayed the learning rate (lin_) over the trial's 600k steps; on the protocol's step cap (2000
             # episodes x 1000 steps) the same schedule is still at 3/4 when the 2000 episodes end (seeds 0-1: 59.9 and
             # 63.7, returns falling back after episode 500 as with a constant rate). Capped at 700k steps, about where
             # the 2000 episodes end, the rate decays as in the trial (a run that gets there first ends short of them)
-            table["oc-lunarlander-v3-long_700k"] = dict(
+            table["oc-lunarlander-v3-long-trial1_700k"] = dict(
                 algo="option_critic", flexible=ENTRY, params={}, conf=str(long_study), steps=700_000
             )
         return table

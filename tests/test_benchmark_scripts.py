@@ -219,7 +219,7 @@ def test_candidates_suite_runs_each_candidate_file_on_its_env(tmp_path):
     # each file with and without its cost, then the hand-made variants of the files (their own step caps)
     assert files and list(zoo_suite.variants("candidates")) == [
         name for path in files for name in (path.stem, f"{path.stem}_original")
-    ] + ["oc-lunarlander-v3-long_700k"]
+    ] + ["oc-lunarlander-v3-long-trial1_700k"]
     ant = [path for path in files if "Ant-v5" in yaml.safe_load(path.read_text())]
     assert ant and list(zoo_suite.variants("candidates", "Ant-v5")) == [
         name for path in ant for name in (path.stem, f"{path.stem}_original")
@@ -244,8 +244,8 @@ def test_candidates_suite_runs_each_candidate_file_on_its_env(tmp_path):
 def test_variant_step_cap(tmp_path):
     # a variant's own step cap is the zoo's -n (what lin_ schedules decay over); the episode budget stays
     zoo_suite = _module("zoo_suite")
-    capped = zoo_suite.Run("candidates", "LunarLander-v3", "oc-lunarlander-v3-long_700k", 0, 1000, tmp_path, tmp_path)
-    uncapped = zoo_suite.Run("candidates", "LunarLander-v3", "oc-lunarlander-v3-long", 0, 1000, tmp_path, tmp_path)
+    capped = zoo_suite.Run("candidates", "LunarLander-v3", "oc-lunarlander-v3-long-trial1_700k", 0, 1000, tmp_path, tmp_path)
+    uncapped = zoo_suite.Run("candidates", "LunarLander-v3", "oc-lunarlander-v3-long-trial1", 0, 1000, tmp_path, tmp_path)
     assert (capped.steps, capped.episodes) == (700_000, 2000) and (uncapped.steps, uncapped.episodes) == (2_000_000, 2000)
     assert capped.entry == uncapped.entry and capped.deliberation_kwargs == uncapped.deliberation_kwargs
 
