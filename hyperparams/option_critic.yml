@@ -91,8 +91,8 @@ CartPole-v1:
 # trial 82.7) gave an entry that starts faster but averages 80.8 / 53.4 on the protocol (seeds 0, 1); the study
 # oc-lunarlander-v3-long (600k-step trials; this entry 115.8) found that entry with a decaying rate at 134.6, which
 # averages 111.8 / 97.2 on the protocol (seeds 0, 1, suite candidates oc-lunarlander-v3-long-trial1_700k), and this
-# entry with n_epochs 10 at 187.3 (trial 9), which averages 158.2 on the protocol against this entry's 148.7 on the
-# same seeds 0-5 (higher on 4 of 6: level so far; suite table1_tuned flexible_n_epochs10).
+# entry with n_epochs 10 at 187.3 (trial 9), which averages 159.8 on the protocol against this entry's 146.8 on the
+# same seeds 0-7 (higher on 5 of 8: level so far; suite table1_tuned flexible_n_epochs10).
 LunarLander-v3:
   n_envs: 8
   n_timesteps: !!float 2e6
