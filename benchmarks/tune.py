@@ -19,10 +19,9 @@ that were killed are marked FAIL first, so that every trial of the study is acco
 of this script stops its workers cleanly (the zoo ends their running trials as FAIL) and exports the study;
 ``--export-only`` exports a study without running a worker. ``--enqueue '{"learning_rate": 7e-4, ...}'`` queues a
 reference trial (an entry in the sampler's raw parameters) before the workers start; repeated, it queues several, run
-in order. The study's ``-params`` are
-held: the sampler draws only the other keys (``zoo_plugin.sampler``). ``--objective train_average_return`` makes each
-trial report its training episodes' average return, the paper's metric, instead of the zoo's final evaluation
-(``zoo_plugin.objective``; every trial records both).
+in order. The study's ``-params`` are held: the sampler draws only the other keys (``zoo_plugin.sampler``).
+``--objective train_average_return`` makes each trial report its training episodes' average return, the paper's
+metric, instead of the zoo's final evaluation (``zoo_plugin.objective``; every trial records both).
 
 Every export also writes the selected trial as a candidate entry, ``benchmarks/tuning/{study}.yml``: the env's entry
 of ``hyperparams/option_critic.yml`` with the trial's parameters in the zoo's notation (``lin_`` schedules,
