@@ -312,7 +312,7 @@ TUNED_VARIANTS = {  # table1_tuned's variants, and the rows taken from table1, i
     "LunarLander with n_epochs 4)",
     "flexible_constant_lr": "tuned entry, learning rate constant (the trial as selected)",
     "flexible_intra_normalized": "tuned entry + intra-option policies and values, normalised termination advantage "
-    "(LunarLander's shipped entry; CartPole's until batch_size 128, these rows with its batch_size 64)",
+    "(LunarLander's entry with n_epochs 4; CartPole's until batch_size 128, these rows with its batch_size 64)",
     "flexible_clip_lin": "CartPole's batch-64 entry, clip range decaying linearly (lin_0.1)",
     "flexible_gamma_0.98_gae_0.8": "CartPole's batch-64 entry with PPO zoo's gamma 0.98 and gae_lambda 0.8",
     "flexible_batch_256": "CartPole's batch-64 entry with batch_size 256 (a quarter of the gradient steps)",
@@ -323,6 +323,10 @@ TUNED_VARIANTS = {  # table1_tuned's variants, and the rows taken from table1, i
     "ppo_entry": "PPO, the tuned entry's hyperparameters",
     "one_option_n_epochs5": "tuned entry with n_epochs 5 (LunarLander's shipped value), num_options=1",
     "ppo_entry_n_epochs5": "PPO, the tuned entry's hyperparameters with n_epochs 5",
+    "flexible_n_epochs10": "tuned entry with n_epochs 10 (LunarLander's shipped entry since trial 9 of the study "
+    "oc-lunarlander-v3-long)",
+    "one_option_n_epochs10": "tuned entry with n_epochs 10, num_options=1",
+    "ppo_entry_n_epochs10": "PPO, the tuned entry's hyperparameters with n_epochs 10",
     "ppo": "PPO (zoo entry)",
     "a2c": "A2C (zoo entry)",
 }
@@ -388,6 +392,10 @@ def table1_tuned() -> list[str]:
     pairs += [(base, row["variant"]) for row in candidates for base in ("flexible", "ppo", "ppo_entry")]
     pairs += [("ppo_entry_n_epochs5", "one_option_n_epochs5"), ("ppo", "one_option_n_epochs5")]
     pairs += [(base, row["variant"]) for row in candidates for base in ("one_option_n_epochs5", "ppo_entry_n_epochs5")]
+    # LunarLander's shipped entry since n_epochs 10: against the n_epochs-5 entry (its candidate rows) and the baselines
+    pairs += [(base, "flexible_n_epochs10") for base in ("oc-lunarlander-v3-keys", "ppo", "one_option_n_epochs10")]
+    pairs += [(base, "flexible_n_epochs10") for base in ("ppo_entry_n_epochs10", "one_option_n_epochs5")]
+    pairs += [("ppo_entry_n_epochs10", "one_option_n_epochs10")]
     pairs = list(dict.fromkeys(pairs))
     for env_id in PAPER_EPISODES:
         for base, other in pairs:

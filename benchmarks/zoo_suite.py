@@ -226,6 +226,10 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             # the entry with 10 epochs instead of 5 (the study oc-lunarlander-v3-long's trial 9, one change enqueued:
             # 187.3 over its 600k steps against the entry's 115.8 as trial 0, on each trial's own seed)
             table["flexible_n_epochs10"] = dict(algo="option_critic", flexible=ENTRY, params={"n_epochs": 10})
+            # ... the shipped entry since, with one option, and PPO on its hyperparameters (n_epochs pinned likewise)
+            one_option_10 = {"num_options": 1, "n_epochs": 10}
+            table["one_option_n_epochs10"] = dict(algo="option_critic", flexible=ENTRY, params=one_option_10)
+            table["ppo_entry_n_epochs10"] = dict(algo="ppo", flexible=None, params={"n_epochs": 10}, conf=PPO_ENTRY)
         return table
     if suite == "steps":
         table = {

@@ -91,8 +91,9 @@ CartPole-v1:
 # trial 82.7) gave an entry that starts faster but averages 80.8 / 53.4 on the protocol (seeds 0, 1); the study
 # oc-lunarlander-v3-long (600k-step trials; this entry 115.8) found that entry with a decaying rate at 134.6, which
 # averages 111.8 / 97.2 on the protocol (seeds 0, 1, suite candidates oc-lunarlander-v3-long-trial1_700k), and this
-# entry with n_epochs 10 at 187.3 (trial 9), which averages 159.8 on the protocol against this entry's 146.8 on the
-# same seeds 0-7 (higher on 5 of 8: level so far; suite table1_tuned flexible_n_epochs10).
+# entry with n_epochs 10 at 187.3 (trial 9), now the entry: n_epochs 10 (was 5). On the paper's protocol, seeds 0-9
+# (suite table1_tuned, flexible_n_epochs10): 160.8 +/- 13.5 against 147.2 with n_epochs 5 (+13.6 [+1.8, +26.6], higher
+# on 7 of 10), final evaluation 271.3 pooled against 267.1; about 1.6x the wall time here.
 LunarLander-v3:
   n_envs: 8
   n_timesteps: !!float 2e6
@@ -100,7 +101,7 @@ LunarLander-v3:
   learning_rate: !!float 7e-4  # paper
   n_steps: 256
   batch_size: 64
-  n_epochs: 5
+  n_epochs: 10
   gamma: 0.999
   gae_lambda: 0.98
   clip_range: 0.2
