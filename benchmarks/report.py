@@ -438,9 +438,12 @@ STEPS_VARIANTS = {  # suite steps: column label of each variant, in the order sh
     "one_option": "option_critic, num_options=1",
     "ppo_entry": "PPO, option_critic's hyperparameters",
     "ppo": "PPO (zoo entry)",
-    "flexible_n_epochs5": "option_critic, n_epochs 5 (LunarLander's shipped entry)",
+    "flexible_n_epochs5": "option_critic, n_epochs 5 (LunarLander's entry until n_epochs 10)",
     "one_option_n_epochs5": "option_critic, n_epochs 5, num_options=1",
     "ppo_entry_n_epochs5": "PPO, option_critic's hyperparameters with n_epochs 5",
+    "flexible_n_epochs10": "option_critic, n_epochs 10 (LunarLander's shipped entry)",
+    "one_option_n_epochs10": "option_critic, n_epochs 10, num_options=1",
+    "ppo_entry_n_epochs10": "PPO, option_critic's hyperparameters with n_epochs 10",
 }
 
 
@@ -497,6 +500,9 @@ def steps_table() -> list[str]:
         pairs += [("flexible_intra_normalized", "flexible_intra_normalized_own")]
         pairs += [("one_option_n_epochs5", "flexible_n_epochs5"), ("ppo_entry_n_epochs5", "one_option_n_epochs5")]
         pairs += [("ppo_entry_n_epochs5", "flexible_n_epochs5"), ("ppo", "flexible_n_epochs5")]
+        pairs += [("one_option_n_epochs10", "flexible_n_epochs10"), ("ppo_entry_n_epochs10", "one_option_n_epochs10")]
+        pairs += [("ppo_entry_n_epochs10", "flexible_n_epochs10"), ("ppo", "flexible_n_epochs10")]
+        pairs += [("flexible_n_epochs5", "flexible_n_epochs10")]
         pairs += [("flexible_intra_normalized", "flexible_batch_128"), ("ppo", "flexible_batch_128")]
         for base, other in pairs:
             line = _paired(env_id, by_seed, base, other)

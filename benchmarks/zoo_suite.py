@@ -242,6 +242,10 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             "flexible_n_epochs5": dict(algo="option_critic", flexible=ENTRY, params={"n_epochs": 5}),
             "one_option_n_epochs5": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1, "n_epochs": 5}),
             "ppo_entry_n_epochs5": dict(algo="ppo", flexible=None, params={"n_epochs": 5}, conf=PPO_ENTRY),
+            # ... and with n_epochs 10, the shipped value since the study oc-lunarlander-v3-long
+            "flexible_n_epochs10": dict(algo="option_critic", flexible=ENTRY, params={"n_epochs": 10}),
+            "one_option_n_epochs10": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1, "n_epochs": 10}),
+            "ppo_entry_n_epochs10": dict(algo="ppo", flexible=None, params={"n_epochs": 10}, conf=PPO_ENTRY),
             **candidates(
                 "flexible_intra_policies",
                 "flexible_intra",
