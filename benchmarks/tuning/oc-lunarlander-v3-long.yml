@@ -1,5 +1,5 @@
 # Candidate for LunarLander-v3: trial 9 of the Optuna study oc-lunarlander-v3-long
-# (benchmarks/tuning/studies/oc-lunarlander-v3-long.db and .json: 15 trials, 9 COMPLETE, 6 FAIL), the trial
+# (benchmarks/tuning/studies/oc-lunarlander-v3-long.db and .json: 19 trials, 12 COMPLETE, 6 FAIL, 1 PRUNED), the trial
 # with the best average return of its training episodes (the study's objective). Written by benchmarks/tune.py: the
 # entry of hyperparams/option_critic.yml when the file was written, with the study's -params and the trial's
 # parameters. Run on the env's benchmark budget:
