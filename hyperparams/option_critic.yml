@@ -72,25 +72,25 @@ CartPole-v1:
 # 8 x 256 steps a rollout: the paper's budget is 2000 episodes (~170k steps while the lander still crashes), and
 # 16 x 1024 steps a rollout gave only 10 updates in it (average training return -171.9, seed 0).
 # The last three keys let the 4 options learn as fast as one (benchmarks/zoo_suite.py --suite steps, 300k steps, seeds
-# 0-4, average training return): without them -141.3, with num_options=1 -4.8, with them -2.9 (+1.9 [-30.0, +33.3]
-# against one option; 4 options with at least 10% of the training steps on every seed); added one at a time:
+# 0-4, average training return): without them -141.3, with num_options=1 2.7, with them -2.9 (-5.6 [-55.3, +37.7]
+# against one option: level; 4 options with at least 10% of the training steps on every seed); added one at a time:
 # intra_option_policies -96.7, + intra_option_values -60.8, + normalize_termination_advantage -2.9
 # (normalize_termination_advantage alone: -62.1). The suite's `flexible` LunarLander rows were run before they were
 # added (each result file records its entry); its `flexible_intra_normalized` rows are this entry with n_epochs 4.
 # n_epochs 5 (was 4): the study oc-lunarlander-v3-keys (benchmarks/tuning/studies/, 19 trials of 300k steps by two
-# -optimize workers at once on one PostgreSQL study, and this entry enqueued as a reference trial with n_epochs 5, the
+# -optimize workers at once on one PostgreSQL study, and the entry enqueued as a reference trial with n_epochs 5, the
 # sampler's nearest value) found nothing better than the reference (254.2 at 300k steps; best sampled trial 178.7).
 # On the paper's protocol, seeds 0-9 (suite candidates, benchmarks/tuning/oc-lunarlander-v3-keys.yml): average
 # training return 147.2 +/- 12.0 against 132.8 with n_epochs 4 (+14.4 [-2.2, +29.9], higher on 7 of 10: level), final
 # evaluation 267.1 pooled against 257.5; PPO's zoo entry 93.5 (+53.7 [+35.7, +74.1]).
 # The study oc-lunarlander-v3-base (37 trials of 200k steps, the PPO keys and network searched, the options held)
-# found trials that evaluate higher at 200k steps (275.4, 231.2; this entry 133.6), but on the paper's protocol they
-# average 58.8 (seed 0) and 113.1 / 44.1 (seeds 0, 1) over training against this entry's 154.2 / 163.1 (suite
+# found trials that evaluate higher at 200k steps (275.4, 231.2; the n_epochs-5 entry 133.6), but on the paper's protocol they
+# average 58.8 (seed 0) and 113.1 / 44.1 (seeds 0, 1) over training against the n_epochs-5 entry's 154.2 / 163.1 (suite
 # candidates, benchmarks/tuning/oc-lunarlander-v3-base*.yml; docs/benchmark.md). The study oc-lunarlander-v3-train-return
-# (the same search, each trial's value its training episodes' average return over 200k steps; this entry -52.0, best
+# (the same search, each trial's value its training episodes' average return over 200k steps; the n_epochs-5 entry -52.0, best
 # trial 82.7) gave an entry that starts faster but averages 80.8 / 53.4 on the protocol (seeds 0, 1); the study
-# oc-lunarlander-v3-long (600k-step trials; this entry 115.8) found that entry with a decaying rate at 134.6, which
-# averages 111.8 / 97.2 on the protocol (seeds 0, 1, suite candidates oc-lunarlander-v3-long-trial1_700k), and this
+# oc-lunarlander-v3-long (600k-step trials; the n_epochs-5 entry 115.8) found that entry with a decaying rate at 134.6, which
+# averages 111.8 / 97.2 on the protocol (seeds 0, 1, suite candidates oc-lunarlander-v3-long-trial1_700k), and that
 # entry with n_epochs 10 at 187.3 (trial 9), now the entry: n_epochs 10 (was 5). On the paper's protocol, seeds 0-9
 # (suite table1_tuned, flexible_n_epochs10): 160.8 +/- 13.5 against 147.2 with n_epochs 5 (+13.6 [+1.8, +26.6], higher
 # on 7 of 10), final evaluation 271.3 pooled against 267.1; about 1.6x the wall time here.
