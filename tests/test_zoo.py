@@ -391,6 +391,37 @@ def test_optimize_records_and_can_optimise_the_training_return(zoo, tmp_path, mo
     assert recorded > 0 and study.user_attrs["objective"] == (objective or "evaluation")
     # the zoo's objective is the evaluation (2 deterministic episodes), a different number from the training average
     assert (trial.value == recorded) == (objective == "train_average_return")
+    # the one intermediate report (at the last step, what the pruner compares) is the objective's number too
+    assert study.user_attrs["intermediate_values"] == (objective or "evaluation")
+    assert trial.intermediate_values == {1: recorded if objective else trial.value}
+
+
+def test_a_study_keeps_what_its_trials_report():
+    import optuna
+
+    from zoo_plugin.objective import TrainingReturnRecorder, TrainingReturnTrial, intermediate_values
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    fresh = optuna.create_study(direction="maximize")
+    assert intermediate_values(fresh, "train_average_return") == "train_average_return"
+    assert intermediate_values(fresh, "evaluation") == "train_average_return"  # fixed by the first worker
+    # a study whose trials reported (evaluations) before it recorded the choice goes on with evaluations
+    older = optuna.create_study(direction="maximize")
+    trial = older.ask()
+    trial.report(250.0, 1)
+    older.tell(trial, 250.0)
+    assert intermediate_values(older, "train_average_return") == "evaluation"
+    assert older.user_attrs["intermediate_values"] == "evaluation"
+
+    trial = fresh.ask()
+    proxy = TrainingReturnTrial(trial)
+    recorder = TrainingReturnRecorder(proxy)
+    proxy.report(250.0, 1)  # no training episode has ended: no report, so nothing to prune on
+    assert trial.number == proxy.number and not fresh.trials[0].intermediate_values
+    recorder.locals = {"infos": [{"episode": {"r": -100.0}}, {}, {"episode": {"r": 50.0}}]}
+    recorder._on_step()
+    proxy.report(250.0, 2)
+    assert fresh.trials[0].intermediate_values == {2: -25.0}
 
 
 def test_unknown_objective_is_an_error(monkeypatch):

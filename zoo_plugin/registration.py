@@ -159,7 +159,7 @@ def patch_exp_manager(module: ModuleType) -> None:
         if self.algo != ALGO:
             return original_objective(self, trial)
         # The keys given with -params stay at their values: the sampler leaves them out
-        from zoo_plugin.objective import objective_name
+        from zoo_plugin.objective import TrainingReturnTrial, intermediate_values, objective_name
         from zoo_plugin.sampler import SAMPLED_FOR
 
         held = set(self.custom_hyperparams or {})
@@ -176,11 +176,15 @@ def patch_exp_manager(module: ModuleType) -> None:
         objective = objective_name()
         if "objective" not in trial.study.user_attrs:
             trial.study.set_user_attr("objective", objective)
+        # the trial as the zoo sees it: with the training return as objective, its intermediate reports (what the
+        # pruner compares) are the training return so far too, unless the study's earlier trials reported evaluations
+        reported = intermediate_values(trial.study, objective)
+        zoo_trial = TrainingReturnTrial(trial) if reported == "train_average_return" else trial
         tuned = [] if tuned is None else tuned if isinstance(tuned, list) else [tuned]
-        self.specified_callbacks = [*tuned, {"zoo_plugin.objective.TrainingReturnRecorder": {"trial": trial}}]
+        self.specified_callbacks = [*tuned, {"zoo_plugin.objective.TrainingReturnRecorder": {"trial": zoo_trial}}]
         samplers[ALGO] = functools.partial(sampler, held=sorted(held & set(SAMPLED_FOR)))
         try:
-            value = original_objective(self, trial)
+            value = original_objective(self, zoo_trial)
         finally:
             self.specified_callbacks = callbacks
             samplers[ALGO] = sampler
