@@ -717,25 +717,32 @@ def lunarlander_blocks_table(block: int = 250, target: float = 240.0) -> list[st
         "",
         f"From each run's `*_episodes.csv` (its first {budget} episodes): the mean training return of each block of "
         f"{block} episodes, mean over seeds; the best block of any seed; and, per seed, the average the episodes after "
-        f"the first block would need for an average of {target:g} over all {budget} (min-max over seeds).",
+        f"the first block would need for an average of {target:g} over all {budget} (min-max over seeds); the mean "
+        f"episode length of each block (longer: more hovering or slower landings), and the training steps the first "
+        f"{budget // 2} episodes took (mean over seeds), which sets how many episodes a fixed step budget holds.",
         "",
-        "| suite | variant | seeds | return by block | best block | needed after the first |",
-        "| --- | --- | --- | --- | --- | --- |",
-    ]
+        "| suite | variant | seeds | return by block | best block | needed after the first | length by block "
+        f"| steps to episode {budget // 2} |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]  # fmt: skip
     for suite, variants in shown.items():
         for variant in variants:
-            runs = []
+            runs, lengths, half_steps = [], [], []
             for result in sorted((RESULTS / "zoo" / suite / "LunarLander-v3").glob(f"{variant}_seed*.json")):
                 episodes = _csv_rows(result.with_name(result.stem + "_episodes.csv"))[:budget]
                 returns = [float(e["return"]) for e in episodes]
                 runs.append([float(np.mean(returns[k : k + block])) for k in range(0, budget, block)])
+                steps = [float(e["length"]) for e in episodes]
+                lengths.append([float(np.mean(steps[k : k + block])) for k in range(0, budget, block)])
+                half_steps.append(float(episodes[budget // 2 - 1]["timestep"]))
             if not runs:
                 continue
             blocks = np.array(runs)
             needed = (target * budget - blocks[:, 0] * block) / (budget - block)
             lines.append(
                 f"| {suite} | {variant} | {len(runs)} | " + " / ".join(f"{value:.1f}" for value in blocks.mean(axis=0))
-                + f" | {blocks.max():.1f} | {needed.min():.1f}-{needed.max():.1f} |"
+                + f" | {blocks.max():.1f} | {needed.min():.1f}-{needed.max():.1f} | "
+                + " / ".join(f"{value:.0f}" for value in np.mean(lengths, axis=0)) + f" | {np.mean(half_steps):.0f} |"
             )  # fmt: skip
     return [*lines, ""]
 
