@@ -230,6 +230,11 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             one_option_10 = {"num_options": 1, "n_epochs": 10}
             table["one_option_n_epochs10"] = dict(algo="option_critic", flexible=ENTRY, params=one_option_10)
             table["ppo_entry_n_epochs10"] = dict(algo="ppo", flexible=None, params={"n_epochs": 10}, conf=PPO_ENTRY)
+            # the n_epochs-10 entry with its learning rate decaying linearly to 0 (study oc-lunarlander-v3-long, trial
+            # 19, one change enqueued: 194.4 over its 600k steps against 187.3 for trial 9, the entry)
+            table["flexible_lr_lin"] = dict(
+                algo="option_critic", flexible=ENTRY, params={"n_epochs": 10, "learning_rate": "lin_7e-4"}
+            )
         return table
     if suite == "steps":
         table = {
