@@ -1,5 +1,5 @@
-# Candidate for LunarLander-v3: trial 9 of the Optuna study oc-lunarlander-v3-long
-# (benchmarks/tuning/studies/oc-lunarlander-v3-long.db and .json: 19 trials, 12 COMPLETE, 6 FAIL, 1 PRUNED), the trial
+# Candidate for LunarLander-v3: trial 19 of the Optuna study oc-lunarlander-v3-long
+# (benchmarks/tuning/studies/oc-lunarlander-v3-long.db and .json: 23 trials, 15 COMPLETE, 6 FAIL, 2 PRUNED), the trial
 # with the best average return of its training episodes (the study's objective). Written by benchmarks/tune.py: the
 # entry of hyperparams/option_critic.yml when the file was written, with the study's -params and the trial's
 # parameters. Run on the env's benchmark budget:
@@ -8,7 +8,7 @@ LunarLander-v3:
   n_envs: 8
   n_timesteps: 2000000.0
   policy: MlpPolicy
-  learning_rate: 0.0007
+  learning_rate: lin_0.0007
   n_steps: 256
   batch_size: 64
   n_epochs: 10
