@@ -327,7 +327,7 @@ TUNED_VARIANTS = {  # table1_tuned's variants, and the rows taken from table1, i
     "oc-lunarlander-v3-long)",
     "one_option_n_epochs10": "tuned entry with n_epochs 10, num_options=1",
     "ppo_entry_n_epochs10": "PPO, the tuned entry's hyperparameters with n_epochs 10",
-    "flexible_lr_lin": "LunarLander's n_epochs-10 entry, learning rate decaying linearly (lin_7e-4)",
+    "flexible_lr_lin_850k": "LunarLander's n_epochs-10 entry, learning rate decaying linearly (lin_7e-4) over 850k steps",
     "ppo": "PPO (zoo entry)",
     "a2c": "A2C (zoo entry)",
 }
@@ -397,7 +397,7 @@ def table1_tuned() -> list[str]:
     pairs += [(base, "flexible_n_epochs10") for base in ("oc-lunarlander-v3-keys", "ppo", "one_option_n_epochs10")]
     pairs += [(base, "flexible_n_epochs10") for base in ("ppo_entry_n_epochs10", "one_option_n_epochs5")]
     pairs += [("ppo_entry_n_epochs10", "one_option_n_epochs10")]
-    pairs += [(base, "flexible_lr_lin") for base in ("flexible_n_epochs10", "ppo", "ppo_entry_n_epochs10")]
+    pairs += [(base, "flexible_lr_lin_850k") for base in ("flexible_n_epochs10", "ppo", "ppo_entry_n_epochs10")]
     pairs = list(dict.fromkeys(pairs))
     for env_id in PAPER_EPISODES:
         for base, other in pairs:
@@ -711,7 +711,7 @@ def lunarlander_blocks_table(block: int = 250, target: float = 240.0) -> list[st
     """LunarLander's paper-protocol runs in blocks of episodes, and what the rest would need for the target average."""
     budget = PAPER_EPISODES["LunarLander-v3"]
     shown = {
-        "table1_tuned": ("flexible_n_epochs10", "one_option_n_epochs10", "ppo_entry_n_epochs10", "flexible_lr_lin"),
+        "table1_tuned": ("flexible_n_epochs10", "one_option_n_epochs10", "ppo_entry_n_epochs10", "flexible_lr_lin_850k"),
         "candidates": ("oc-lunarlander-v3-keys",),
     }
     lines = [

@@ -231,9 +231,14 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             table["one_option_n_epochs10"] = dict(algo="option_critic", flexible=ENTRY, params=one_option_10)
             table["ppo_entry_n_epochs10"] = dict(algo="ppo", flexible=None, params={"n_epochs": 10}, conf=PPO_ENTRY)
             # the n_epochs-10 entry with its learning rate decaying linearly to 0 (study oc-lunarlander-v3-long, trial
-            # 19, one change enqueued: 194.4 over its 600k steps against 187.3 for trial 9, the entry)
-            table["flexible_lr_lin"] = dict(
-                algo="option_critic", flexible=ENTRY, params={"n_epochs": 10, "learning_rate": "lin_7e-4"}
+            # 19, one change enqueued: 194.4 over its 600k steps against 187.3 for trial 9, the entry). Over the
+            # protocol's step cap (2000 episodes x 1000 steps) it would still be at 2/3 when the episodes end; the
+            # entry's 2000 episodes took 598k-807k steps (10 seeds), so the rate decays over 850k steps instead
+            table["flexible_lr_lin_850k"] = dict(
+                algo="option_critic",
+                flexible=ENTRY,
+                params={"n_epochs": 10, "learning_rate": "lin_7e-4"},
+                steps=850_000,
             )
         return table
     if suite == "steps":
