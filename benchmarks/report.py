@@ -721,15 +721,16 @@ def lunarlander_blocks_table(block: int = 250, target: float = 240.0) -> list[st
         f"{block} episodes, mean over seeds; the best block of any seed; and, per seed, the average the episodes after "
         f"the first block would need for an average of {target:g} over all {budget} (min-max over seeds); the mean "
         f"episode length of each block (longer: more hovering or slower landings), and the training steps the first "
-        f"{budget // 2} episodes took (mean over seeds), which sets how many episodes a fixed step budget holds.",
+        f"{budget // 2} episodes took (mean over seeds), which sets how many episodes a fixed step budget holds, and "
+        f"all {budget} (min-max over seeds).",
         "",
         "| suite | variant | seeds | return by block | best block | needed after the first | length by block "
-        f"| steps to episode {budget // 2} |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+        f"| steps to episode {budget // 2} | steps to episode {budget} |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]  # fmt: skip
     for suite, variants in shown.items():
         for variant in variants:
-            runs, lengths, half_steps = [], [], []
+            runs, lengths, half_steps, all_steps = [], [], [], []
             for result in sorted((RESULTS / "zoo" / suite / "LunarLander-v3").glob(f"{variant}_seed*.json")):
                 episodes = _csv_rows(result.with_name(result.stem + "_episodes.csv"))[:budget]
                 returns = [float(e["return"]) for e in episodes]
@@ -737,6 +738,7 @@ def lunarlander_blocks_table(block: int = 250, target: float = 240.0) -> list[st
                 steps = [float(e["length"]) for e in episodes]
                 lengths.append([float(np.mean(steps[k : k + block])) for k in range(0, budget, block)])
                 half_steps.append(float(episodes[budget // 2 - 1]["timestep"]))
+                all_steps.append(float(episodes[-1]["timestep"]))
             if not runs:
                 continue
             blocks = np.array(runs)
@@ -744,7 +746,8 @@ def lunarlander_blocks_table(block: int = 250, target: float = 240.0) -> list[st
             lines.append(
                 f"| {suite} | {variant} | {len(runs)} | " + " / ".join(f"{value:.1f}" for value in blocks.mean(axis=0))
                 + f" | {blocks.max():.1f} | {needed.min():.1f}-{needed.max():.1f} | "
-                + " / ".join(f"{value:.0f}" for value in np.mean(lengths, axis=0)) + f" | {np.mean(half_steps):.0f} |"
+                + " / ".join(f"{value:.0f}" for value in np.mean(lengths, axis=0)) + f" | {np.mean(half_steps):.0f} "
+                + f"| {min(all_steps):.0f}-{max(all_steps):.0f} |"
             )  # fmt: skip
     return [*lines, ""]
 
