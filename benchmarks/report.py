@@ -328,6 +328,8 @@ TUNED_VARIANTS = {  # table1_tuned's variants, and the rows taken from table1, i
     "one_option_n_epochs10": "tuned entry with n_epochs 10, num_options=1",
     "ppo_entry_n_epochs10": "PPO, the tuned entry's hyperparameters with n_epochs 10",
     "flexible_lr_lin_850k": "LunarLander's n_epochs-10 entry, learning rate decaying linearly (lin_7e-4) over 850k steps",
+    "one_option_lr_lin_850k": "the same, num_options=1",
+    "ppo_entry_lr_lin_850k": "PPO, the same hyperparameters (lin_7e-4 over 850k steps)",
     "ppo": "PPO (zoo entry)",
     "a2c": "A2C (zoo entry)",
 }
@@ -398,6 +400,8 @@ def table1_tuned() -> list[str]:
     pairs += [(base, "flexible_n_epochs10") for base in ("ppo_entry_n_epochs10", "one_option_n_epochs5")]
     pairs += [("ppo_entry_n_epochs10", "one_option_n_epochs10")]
     pairs += [(base, "flexible_lr_lin_850k") for base in ("flexible_n_epochs10", "ppo", "ppo_entry_n_epochs10")]
+    pairs += [(base, "flexible_lr_lin_850k") for base in ("one_option_lr_lin_850k", "ppo_entry_lr_lin_850k")]
+    pairs += [("ppo_entry_lr_lin_850k", "one_option_lr_lin_850k")]
     pairs = list(dict.fromkeys(pairs))
     for env_id in PAPER_EPISODES:
         for base, other in pairs:
@@ -711,7 +715,14 @@ def lunarlander_blocks_table(block: int = 250, target: float = 240.0) -> list[st
     """LunarLander's paper-protocol runs in blocks of episodes, and what the rest would need for the target average."""
     budget = PAPER_EPISODES["LunarLander-v3"]
     shown = {
-        "table1_tuned": ("flexible_n_epochs10", "one_option_n_epochs10", "ppo_entry_n_epochs10", "flexible_lr_lin_850k"),
+        "table1_tuned": (
+            "flexible_n_epochs10",
+            "one_option_n_epochs10",
+            "ppo_entry_n_epochs10",
+            "flexible_lr_lin_850k",
+            "one_option_lr_lin_850k",
+            "ppo_entry_lr_lin_850k",
+        ),
         "candidates": ("oc-lunarlander-v3-keys",),
     }
     lines = [

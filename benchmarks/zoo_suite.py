@@ -234,12 +234,13 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             # 19, one change enqueued: 194.4 over its 600k steps against 187.3 for trial 9, the entry). Over the
             # protocol's step cap (2000 episodes x 1000 steps) it would still be at 2/3 when the episodes end; the
             # entry's 2000 episodes took 598k-807k steps (10 seeds), so the rate decays over 850k steps instead
-            table["flexible_lr_lin_850k"] = dict(
-                algo="option_critic",
-                flexible=ENTRY,
-                params={"n_epochs": 10, "learning_rate": "lin_7e-4"},
-                steps=850_000,
+            lr_lin = {"n_epochs": 10, "learning_rate": "lin_7e-4"}
+            table["flexible_lr_lin_850k"] = dict(algo="option_critic", flexible=ENTRY, params=lr_lin, steps=850_000)
+            # ... with one option, and PPO on its hyperparameters (the same schedule, the same cap)
+            table["one_option_lr_lin_850k"] = dict(
+                algo="option_critic", flexible=ENTRY, params={**lr_lin, "num_options": 1}, steps=850_000
             )
+            table["ppo_entry_lr_lin_850k"] = dict(algo="ppo", flexible=None, params=lr_lin, conf=PPO_ENTRY, steps=850_000)
         return table
     if suite == "steps":
         table = {
