@@ -318,6 +318,8 @@ TUNED_VARIANTS = {  # table1_tuned's variants, and the rows taken from table1, i
     "flexible_batch_256": "CartPole's batch-64 entry with batch_size 256 (a quarter of the gradient steps)",
     "flexible_batch_128": "CartPole's batch-64 entry with batch_size 128 (half the gradient steps): its shipped entry "
     "since the fresh seeds 10-19",
+    "one_option_batch_128": "CartPole's shipped entry (batch_size 128), num_options=1",
+    "ppo_entry_batch_128": "PPO, CartPole's shipped entry's hyperparameters (batch_size 128)",
     "original": "tuned entry, no deliberation cost",
     "one_option": "tuned entry, num_options=1",
     "ppo_entry": "PPO, the tuned entry's hyperparameters",
@@ -402,6 +404,8 @@ def table1_tuned() -> list[str]:
     pairs += [(base, "flexible_lr_lin_850k") for base in ("flexible_n_epochs10", "ppo", "ppo_entry_n_epochs10")]
     pairs += [(base, "flexible_lr_lin_850k") for base in ("one_option_lr_lin_850k", "ppo_entry_lr_lin_850k")]
     pairs += [("ppo_entry_lr_lin_850k", "one_option_lr_lin_850k")]
+    pairs += [(base, "flexible_batch_128") for base in ("one_option_batch_128", "ppo_entry_batch_128")]
+    pairs += [(base, "one_option_batch_128") for base in ("ppo_entry_batch_128", "ppo")]
     pairs = list(dict.fromkeys(pairs))
     for env_id in PAPER_EPISODES:
         for base, other in pairs:

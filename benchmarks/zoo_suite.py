@@ -217,6 +217,12 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             table["flexible_batch_256"] = dict(algo="option_critic", flexible=ENTRY, params={"batch_size": 256})
             # half the gradient steps: batch 256 removed the dips but learnt slower at first (seeds 0-1 450.5 / 458.4)
             table["flexible_batch_128"] = dict(algo="option_critic", flexible=ENTRY, params={"batch_size": 128})
+            # the price of options on that shipped entry: one option, and PPO on its hyperparameters (batch_size pinned,
+            # as the rows above; the one_option and ppo_entry rows ran on the entry before its keys)
+            table["one_option_batch_128"] = dict(
+                algo="option_critic", flexible=ENTRY, params={"num_options": 1, "batch_size": 128}
+            )
+            table["ppo_entry_batch_128"] = dict(algo="ppo", flexible=None, params={"batch_size": 128}, conf=PPO_ENTRY)
         if env_id in (None, "LunarLander-v3"):
             # the price of options on LunarLander's shipped entry (n_epochs 5 since the study oc-lunarlander-v3-keys,
             # whose candidate rows are that entry with the flexible cost; the one_option and ppo_entry rows ran with 4)
