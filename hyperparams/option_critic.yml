@@ -93,7 +93,9 @@ CartPole-v1:
 # averages 111.8 / 97.2 on the protocol (seeds 0, 1, suite candidates oc-lunarlander-v3-long-trial1_700k), and that
 # entry with n_epochs 10 at 187.3 (trial 9), now the entry: n_epochs 10 (was 5). On the paper's protocol, seeds 0-9
 # (suite table1_tuned, flexible_n_epochs10): 160.8 +/- 13.5 against 147.2 with n_epochs 5 (+13.6 [+1.8, +26.6], higher
-# on 7 of 10), final evaluation 271.3 pooled against 267.1; about 1.6x the wall time here.
+# on 7 of 10), final evaluation 271.3 pooled against 267.1; about 1.6x the wall time here. The study's best trial since
+# (trial 19: this entry with lin_7e-4, 194.4) is level with it on the protocol (lin_ over 850k steps, variant
+# flexible_lr_lin_850k: 161.6, +0.8 [-15.4, +16.5], 10 seeds), so the rate stays constant.
 LunarLander-v3:
   n_envs: 8
   n_timesteps: !!float 2e6
