@@ -454,6 +454,7 @@ STEPS_VARIANTS = {  # suite steps: column label of each variant, in the order sh
     "flexible_n_epochs10": "option_critic, n_epochs 10 (LunarLander's shipped entry)",
     "one_option_n_epochs10": "option_critic, n_epochs 10, num_options=1",
     "ppo_entry_n_epochs10": "PPO, option_critic's hyperparameters with n_epochs 10",
+    "flexible_n_epochs10_detached": "option_critic, n_epochs 10, detach_terminations=True",
 }
 
 
@@ -513,6 +514,7 @@ def steps_table() -> list[str]:
         pairs += [("one_option_n_epochs10", "flexible_n_epochs10"), ("ppo_entry_n_epochs10", "one_option_n_epochs10")]
         pairs += [("ppo_entry_n_epochs10", "flexible_n_epochs10"), ("ppo", "flexible_n_epochs10")]
         pairs += [("flexible_n_epochs5", "flexible_n_epochs10")]
+        pairs += [(base, "flexible_n_epochs10_detached") for base in ("flexible_n_epochs10", "one_option_n_epochs10")]
         pairs += [("flexible_intra_normalized", "flexible_batch_128"), ("ppo", "flexible_batch_128")]
         for base, other in pairs:
             line = _paired(env_id, by_seed, base, other)
