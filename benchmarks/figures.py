@@ -254,11 +254,12 @@ def figure2(results: Path, out: Path) -> Path | None:
     rows = [row for row in rows if "termination_maps" in row and several_options(row)]
     if not rows:
         return None
-    # the variants run on every seed: a probe on one or two seeds is in RESULTS.md's tables, not a row of panels here
+    # the variants run on the suite's usual seed count (the most common one): a probe on one or two seeds is in
+    # RESULTS.md's tables, not a row of panels here; a variant run on more seeds is drawn on the seeds all share
     seed_counts = collections.Counter(row["variant"] for row in rows)
-    full = max(seed_counts.values())
-    variants = sorted((v for v, count in seed_counts.items() if count == full), key=lambda v: (v != "original", v))
-    seeds = sorted({row["seed"] for row in rows if row["variant"] in variants})
+    full = collections.Counter(seed_counts.values()).most_common(1)[0][0]
+    variants = sorted((v for v, count in seed_counts.items() if count >= full), key=lambda v: (v != "original", v))
+    seeds = sorted(set.intersection(*({row["seed"] for row in rows if row["variant"] == v} for v in variants)))
     wall_mask = FourRoomsEnv().wall_mask
     fig, axes = plt.subplots(
         len(variants), len(seeds), figsize=(1.6 * len(seeds) + 1.5, 1.8 * len(variants) + 0.6), squeeze=False,
