@@ -752,8 +752,8 @@ def lunarlander_blocks_table(block: int = 250, target: float = 240.0) -> list[st
                 episodes = _csv_rows(result.with_name(result.stem + "_episodes.csv"))[:budget]
                 returns = [float(e["return"]) for e in episodes]
                 runs.append([float(np.mean(returns[k : k + block])) for k in range(0, budget, block)])
-                steps = [float(e["length"]) for e in episodes]
-                lengths.append([float(np.mean(steps[k : k + block])) for k in range(0, budget, block)])
+                episode_lengths = [float(e["length"]) for e in episodes]
+                lengths.append([float(np.mean(episode_lengths[k : k + block])) for k in range(0, budget, block)])
                 half_steps.append(float(episodes[budget // 2 - 1]["timestep"]))
                 all_steps.append(float(episodes[-1]["timestep"]))
             if not runs:

@@ -263,12 +263,6 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             "flexible_n_epochs10": dict(algo="option_critic", flexible=ENTRY, params={"n_epochs": 10}),
             "one_option_n_epochs10": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1, "n_epochs": 10}),
             "ppo_entry_n_epochs10": dict(algo="ppo", flexible=None, params={"n_epochs": 10}, conf=PPO_ENTRY),
-            # ... with the termination head on the policy latent detached: at 300k steps the 4 options train below one
-            # (seeds 0-4), and the termination loss's gradient into the layers the intra-option policies share is the
-            # one part of their update that one option does not have
-            "flexible_n_epochs10_detached": dict(
-                algo="option_critic", flexible=ENTRY, params={"n_epochs": 10}, policy_kwargs={"detach_terminations": True}
-            ),
             **candidates(
                 "flexible_intra_policies",
                 "flexible_intra",
@@ -280,6 +274,13 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
         if env_id in (None, "CartPole-v1"):
             # CartPole's entry with half its gradient steps (table1_tuned's flexible_batch_128) at the fixed budget
             table["flexible_batch_128"] = dict(algo="option_critic", flexible=ENTRY, params={"batch_size": 128})
+        if env_id in (None, "LunarLander-v3"):
+            # its n_epochs-10 entry with the termination head on the policy latent detached: at 300k steps the 4 options
+            # train below one (seeds 0-4), and the termination loss's gradient into the layers the intra-option policies
+            # share is the one part of their update that one option does not have
+            table["flexible_n_epochs10_detached"] = dict(
+                algo="option_critic", flexible=ENTRY, params={"n_epochs": 10}, policy_kwargs={"detach_terminations": True}
+            )
         return table
     if suite == "defaults":
         return {
