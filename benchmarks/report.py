@@ -7,6 +7,7 @@ Regenerate the benchmark tables from the committed raw results (no training):
 import json
 import sys
 from collections import defaultdict
+from collections.abc import Collection
 from pathlib import Path
 
 import numpy as np
@@ -286,7 +287,74 @@ def table1() -> list[str]:
     return [*lines, ""]
 
 
-def _paired(env_id: str, by_seed: dict, base: str, other: str, only: range | None = None) -> str | None:
+#: Table 1's rows on each environment's shipped entry (suite table1_tuned, the entry's value of the key it has changed
+#: since pinned, so that the rows stay the shipped entry's): original (no deliberation cost), flexible (the entry as
+#: shipped), one option, PPO on the same hyperparameters
+SHIPPED_ROWS = {
+    "CartPole-v1": ("original_batch_128", "flexible_batch_128", "one_option_batch_128", "ppo_entry_batch_128"),
+    "LunarLander-v3": ("original_n_epochs10", "flexible_n_epochs10", "one_option_n_epochs10", "ppo_entry_n_epochs10"),
+}
+
+
+def table1_shipped() -> list[str]:
+    """Table 1's protocol on the shipped CartPole-v1 and LunarLander-v3 entries, in the shape of the paper's table."""
+    rows = zoo_rows("table1_tuned") + [row for row in zoo_rows("table1") if row["variant"] in ("ppo", "a2c")]
+    by_seed = _returns_by_seed(rows)
+    evaluations = _returns_by_seed(rows, key="eval_mean")
+    if not any((env_id, names[0]) in by_seed for env_id, names in SHIPPED_ROWS.items()):
+        return []
+    lines = [
+        "## Table 1 on the shipped entries: average training return",
+        "",
+        "The paper's protocol (its episode budgets) with the default `option_critic.yml` as shipped (`python "
+        "benchmarks/zoo_suite.py --suite table1_tuned --env ENV --variants ...`, the variants named in "
+        "`benchmarks/report.py`'s `SHIPPED_ROWS`): the original option-critic (the entry without its "
+        "`DeliberationCostCallback`), the flexible cost (the entry as shipped), the entry with `num_options=1`, PPO on "
+        "the entry's hyperparameters, and PPO's and A2C's zoo entries (the runs of the block above). Cells: mean +/- std "
+        "over the original row's seeds (their number), a row that lacks some of them over its own seeds (named); the "
+        "final evaluation: the flexible entry's deterministic evaluation, 10 episodes a seed, mean over seeds.",
+        "",
+        "| environment | seeds | paper original / flexible | original | flexible | flexible - original [95% CI] "
+        "| num_options=1 | PPO, same hyperparameters | PPO zoo | A2C zoo | final evaluation (flexible) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for env_id, (original, flexible, one_option, ppo_entry) in SHIPPED_ROWS.items():
+        seeds = sorted(by_seed.get((env_id, original), {}))
+        if not seeds:
+            continue
+
+        def cell(variant: str, values: dict = by_seed, env_id: str = env_id, seeds: list = seeds) -> str:
+            runs = values.get((env_id, variant), {})
+            if not runs:
+                return "-"
+            if all(seed in runs for seed in seeds):
+                return _mean_std([runs[seed] for seed in seeds])
+            return _mean_std(list(runs.values())) + f" (seeds {_seed_span(sorted(runs))})"
+
+        first, second = by_seed[(env_id, original)], by_seed.get((env_id, flexible), {})
+        common = [seed for seed in seeds if seed in second]
+        difference = "-"
+        if common:
+            differences = [second[seed] - first[seed] for seed in common]
+            low, high = bootstrap_ci(differences, statistic=np.mean)
+            difference = f"{np.mean(differences):+.1f} [{low:+.1f}, {high:+.1f}] ({len(common)})"
+        paper_original, paper_flexible = PAPER_TABLE1[env_id]
+        cells = [cell(original), cell(flexible), difference, cell(one_option), cell(ppo_entry), cell("ppo"), cell("a2c")]
+        lines.append(
+            f"| {env_id} | {_seed_span(seeds)} | {paper_original:.1f} / {paper_flexible:.1f} | "
+            + " | ".join(cells)
+            + f" | {cell(flexible, evaluations)} |"
+        )
+    lines += ["", "Paired on the original row's seeds (mean difference, 95% percentile-bootstrap interval over seeds):", ""]
+    for env_id, (original, flexible, one_option, _) in SHIPPED_ROWS.items():
+        seeds = set(by_seed.get((env_id, original), {}))
+        for base, other in ((original, flexible), ("ppo", flexible), ("ppo", original), (one_option, flexible)):
+            line = _paired(env_id, by_seed, base, other, only=seeds) if seeds else None
+            lines += [line] if line else []
+    return [*lines, ""]
+
+
+def _paired(env_id: str, by_seed: dict, base: str, other: str, only: Collection[int] | None = None) -> str | None:
     """
     ``other`` against ``base`` on the seeds both have: their means, how often ``other`` is higher, and the mean
     difference (other minus base) with a 95% percentile-bootstrap interval over seeds; None without common seeds.
@@ -320,6 +388,7 @@ TUNED_VARIANTS = {  # table1_tuned's variants, and the rows taken from table1, i
     "since the fresh seeds 10-19",
     "one_option_batch_128": "CartPole's shipped entry (batch_size 128), num_options=1",
     "ppo_entry_batch_128": "PPO, CartPole's shipped entry's hyperparameters (batch_size 128)",
+    "original_batch_128": "CartPole's shipped entry (batch_size 128), no deliberation cost",
     "original": "tuned entry, no deliberation cost",
     "one_option": "tuned entry, num_options=1",
     "ppo_entry": "PPO, the tuned entry's hyperparameters",
@@ -329,6 +398,7 @@ TUNED_VARIANTS = {  # table1_tuned's variants, and the rows taken from table1, i
     "oc-lunarlander-v3-long)",
     "one_option_n_epochs10": "tuned entry with n_epochs 10, num_options=1",
     "ppo_entry_n_epochs10": "PPO, the tuned entry's hyperparameters with n_epochs 10",
+    "original_n_epochs10": "tuned entry with n_epochs 10, no deliberation cost",
     "flexible_lr_lin_850k": "LunarLander's n_epochs-10 entry, learning rate decaying linearly (lin_7e-4) over 850k steps",
     "one_option_lr_lin_850k": "the same, num_options=1",
     "ppo_entry_lr_lin_850k": "PPO, the same hyperparameters (lin_7e-4 over 850k steps)",
@@ -406,6 +476,7 @@ def table1_tuned() -> list[str]:
     pairs += [("ppo_entry_lr_lin_850k", "one_option_lr_lin_850k")]
     pairs += [(base, "flexible_batch_128") for base in ("one_option_batch_128", "ppo_entry_batch_128")]
     pairs += [(base, "one_option_batch_128") for base in ("ppo_entry_batch_128", "ppo")]
+    pairs += [("original_batch_128", "flexible_batch_128"), ("original_n_epochs10", "flexible_n_epochs10")]
     pairs = list(dict.fromkeys(pairs))
     for env_id in PAPER_EPISODES:
         for base, other in pairs:
@@ -908,7 +979,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--no-figures", action="store_true", help="tables only")
     args = parser.parse_args(argv)
     lines = ["# Benchmark results", "", "Generated by `python benchmarks/report.py` from `benchmarks/results/`.", ""]
-    lines += table1() + table1_tuned() + cartpole_phases_table() + lunarlander_blocks_table()
+    lines += table1() + table1_shipped() + table1_tuned() + cartpole_phases_table() + lunarlander_blocks_table()
     lines += steps_table() + options_table()
     lines += runs_table("mujoco") + termination_rules_table() + training_by_tenth_table() + excursions_table()
     lines += runs_table("candidates") + zoo_style_table()

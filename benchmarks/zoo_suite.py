@@ -223,6 +223,8 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
                 algo="option_critic", flexible=ENTRY, params={"num_options": 1, "batch_size": 128}
             )
             table["ppo_entry_batch_128"] = dict(algo="ppo", flexible=None, params={"batch_size": 128}, conf=PPO_ENTRY)
+            # ... and the original option-critic (no deliberation cost) on it, for Table 1's flexible-minus-original pair
+            table["original_batch_128"] = dict(algo="option_critic", flexible=None, params={"batch_size": 128})
         if env_id in (None, "LunarLander-v3"):
             # the price of options on LunarLander's shipped entry (n_epochs 5 since the study oc-lunarlander-v3-keys,
             # whose candidate rows are that entry with the flexible cost; the one_option and ppo_entry rows ran with 4)
@@ -236,6 +238,7 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             one_option_10 = {"num_options": 1, "n_epochs": 10}
             table["one_option_n_epochs10"] = dict(algo="option_critic", flexible=ENTRY, params=one_option_10)
             table["ppo_entry_n_epochs10"] = dict(algo="ppo", flexible=None, params={"n_epochs": 10}, conf=PPO_ENTRY)
+            table["original_n_epochs10"] = dict(algo="option_critic", flexible=None, params={"n_epochs": 10})
             # the n_epochs-10 entry with its learning rate decaying linearly to 0 (study oc-lunarlander-v3-long, trial
             # 19, one change enqueued: 194.4 over its 600k steps against 187.3 for trial 9, the entry). Over the
             # protocol's step cap (2000 episodes x 1000 steps) it would still be at 2/3 when the episodes end; the

@@ -211,6 +211,44 @@ def test_tuned_suites_use_the_entry_as_shipped(tmp_path):
     assert zoo_suite.entry_deliberation_kwargs("LunarLander-v3", "option_critic_paper.yml") == {}
 
 
+def test_table1_shipped_rows_are_the_shipped_entries(tmp_path):
+    import yaml
+
+    zoo_suite, report = _module("zoo_suite"), _module("report")
+    entries = yaml.safe_load((ROOT / "hyperparams" / "option_critic.yml").read_text())
+    for env_id, (original, flexible, one_option, ppo_entry) in report.SHIPPED_ROWS.items():
+        names = report.SHIPPED_ROWS[env_id]
+        runs = {name: zoo_suite.Run("table1_tuned", env_id, name, 0, 1000, tmp_path, tmp_path) for name in names}
+        # the pinned key is the entry's value: a changed entry makes these rows stale, and this test says so
+        pinned = runs[flexible].spec["params"]
+        assert pinned and all(entries[env_id][key] == value for key, value in pinned.items())
+        assert runs[original].spec["params"] == pinned and runs[original].deliberation_kwargs is None
+        assert runs[flexible].deliberation_kwargs is not None  # the entry's own callback arguments ({} for none)
+        assert runs[one_option].spec["params"] == {**pinned, "num_options": 1}
+        assert runs[one_option].deliberation_kwargs == runs[flexible].deliberation_kwargs
+        assert runs[ppo_entry].spec["algo"] == "ppo" and runs[ppo_entry].spec["params"] == pinned
+
+
+def test_table1_shipped_pairs_flexible_with_original_on_the_original_seeds(tmp_path):
+    report = _module("report")
+    folder = tmp_path / "zoo" / "table1_tuned" / "CartPole-v1"
+    folder.mkdir(parents=True)
+    returns = {"original_batch_128": {10: 400.0, 11: 410.0}, "flexible_batch_128": {0: 100.0, 10: 450.0, 11: 450.0}}
+    for variant, by_seed in returns.items():
+        for seed, value in by_seed.items():
+            row = dict(suite="table1_tuned", env="CartPole-v1", variant=variant, seed=seed, algo="option_critic",
+                       train_average_return=value, eval_mean=500.0, eval_returns=[500.0])  # fmt: skip
+            (folder / f"{variant}_seed{seed}.json").write_text(json.dumps(row))
+    report.RESULTS = tmp_path
+    lines = report.table1_shipped()
+    row = next(line for line in lines if line.startswith("| CartPole-v1"))
+    cells = row.split(" | ")
+    assert cells[1] == "10-11 (2)" and cells[3].startswith("405.0 +/- 5.0 (2)")
+    assert cells[4].startswith("450.0 +/- 0.0 (2)")  # seed 0 of the flexible row is not on the original's seeds
+    assert cells[5].startswith("+45.0 [+40.0, +50.0] (2)")
+    assert any("flexible_batch_128 higher on 2; difference +45.0" in line for line in lines)
+
+
 def test_candidates_suite_runs_each_candidate_file_on_its_env(tmp_path):
     import yaml
 
