@@ -215,6 +215,7 @@ def test_set_training_mode_sets_every_modules_flag_as_train_does():
 @pytest.mark.parametrize("env_id", ["CartPole-v1", "Pendulum-v1"])
 def test_continuation_values_are_the_heads_value_of_arriving_with_the_option(env_id):
     model = OptionCritic("MlpPolicy", env_id, seed=0, num_options=3, policy_kwargs=dict(share_features_extractor=False))
+    model.observation_space.seed(0)  # the space's own generator, which the model's seed leaves alone
     obs = th.as_tensor(np.stack([model.observation_space.sample() for _ in range(5)]))
     options = np.array([2, 0, 1, 1, 0])
     with th.no_grad():
@@ -223,7 +224,8 @@ def test_continuation_values_are_the_heads_value_of_arriving_with_the_option(env
     rows = np.arange(5)
     q, beta = heads.option_values.numpy(), heads.termination_probs.numpy()[rows, options]
     v = 0.8 * q.max(axis=1) + 0.2 * q.mean(axis=1)
-    np.testing.assert_allclose(values.numpy(), (1 - beta) * q[rows, options] + beta * v, rtol=1e-6)
+    # float32 both ways, in different orders (torch's lerp): rounding apart, relative to the values' scale near 0
+    np.testing.assert_allclose(values.numpy(), (1 - beta) * q[rows, options] + beta * v, rtol=1e-6, atol=1e-7)
 
 
 def test_gather_options_picks_each_rows_option():

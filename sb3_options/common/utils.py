@@ -31,7 +31,9 @@ def check_finite_float(name: str, value: Any, low: float | None = None, high: fl
 
 @functools.lru_cache(maxsize=16)
 def _row_indices(batch: int, device: th.device) -> th.Tensor:
-    return th.arange(batch, device=device)
+    # a normal tensor even when first made in a rollout's inference mode: the update indexes with it too
+    with th.inference_mode(False):
+        return th.arange(batch, device=device)
 
 
 @functools.lru_cache(maxsize=16)

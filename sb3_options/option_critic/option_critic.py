@@ -482,7 +482,9 @@ class OptionCritic(OnPolicyAlgorithm):
 
         while n_steps < n_rollout_steps:
             episode_starts = np.asarray(self._last_episode_starts, dtype=bool)
-            with th.no_grad():
+            # inference mode, not SB3's no_grad: the same numbers, without autograd's version counters on every op of
+            # the step (the rollout's tensors go to the buffer as numpy copies, never into a graph)
+            with th.inference_mode():
                 obs_tensor = obs_as_tensor(self._last_obs, self.device)  # type: ignore[arg-type]
                 step = self.policy._act(obs_tensor, self._last_options, episode_starts, epsilon, deterministic=False)
             options, terminations = step.options, step.terminations
@@ -521,7 +523,7 @@ class OptionCritic(OnPolicyAlgorithm):
                     and infos[idx].get("TimeLimit.truncated", False)
                 ):
                     terminal_obs = self.policy.obs_to_tensor(infos[idx]["terminal_observation"])[0]
-                    with th.no_grad():
+                    with th.inference_mode():
                         terminal_value = self.policy.continuation_values(terminal_obs, options[idx : idx + 1], epsilon)[0]
                     rewards[idx] += self.gamma * terminal_value.item()
 
@@ -544,7 +546,7 @@ class OptionCritic(OnPolicyAlgorithm):
             self._last_options = options
             self._last_etas = etas
 
-        with th.no_grad():
+        with th.inference_mode():
             last_values = self.policy.continuation_values(obs_as_tensor(new_obs, self.device), options, epsilon)  # type: ignore[arg-type]
         rollout_buffer.compute_returns_and_advantage(last_values=last_values, dones=dones)
         buffer = rollout_buffer
