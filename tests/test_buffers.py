@@ -1,6 +1,7 @@
 """OptionRolloutBuffer against a plain reference implementation (property-based, several envs)."""
 
 import numpy as np
+import pytest
 import torch as th
 from gymnasium import spaces
 from hypothesis import given, settings
@@ -44,19 +45,21 @@ def test_returns_and_advantages_match_reference(n_steps, n_envs, gamma, lam, see
     values = rng.normal(size=(n_steps, n_envs)).astype(np.float32)
     starts = rng.random((n_steps, n_envs)) < 0.3
     options = rng.integers(num_options, size=(n_steps, n_envs))
+    log_probs = rng.normal(size=(n_steps, n_envs)).astype(np.float32)
+    termination_etas = rng.random((n_steps, n_envs)).astype(np.float32)
     for t in range(n_steps):
         buffer.add(
-            np.full((n_envs, 2), t, dtype=np.float32),
+            np.stack([np.full(n_envs, t), np.arange(n_envs)], axis=1).astype(np.float32),  # (step, env) of the sample
             rng.integers(2, size=(n_envs, 1)),
             rewards[t],
             starts[t],
             th.as_tensor(values[t]),
-            th.zeros(n_envs),
+            th.as_tensor(log_probs[t]),
             option=options[t],
             previous_option=options[t - 1] if t else options[0],
             termination=rng.random(n_envs) < 0.5,
             eta=np.full(n_envs, 0.5),
-            termination_eta=np.full(n_envs, 0.25),
+            termination_eta=termination_etas[t],
         )
     last_values = rng.normal(size=n_envs).astype(np.float32)
     last_dones = rng.random(n_envs) < 0.3
@@ -64,26 +67,28 @@ def test_returns_and_advantages_match_reference(n_steps, n_envs, gamma, lam, see
     advantages, returns = reference_gae(rewards, values, starts.astype(np.float32), last_values, last_dones, gamma, lam)
     np.testing.assert_allclose(buffer.advantages, advantages, rtol=1e-4, atol=1e-4)
     np.testing.assert_allclose(buffer.returns, returns, rtol=1e-4, atol=1e-4)
+    stored_advantages, stored_returns = buffer.advantages.copy(), buffer.returns.copy()
 
-    # Minibatches keep each sample's fields together: observation (step), option, and termination mask
-    seen = 0
-    for batch in buffer.get(batch_size=max(1, n_steps * n_envs // 3)):
-        steps = batch.observations[:, 0].long().numpy()
-        for step, option, previous, mask, eta in zip(
-            steps,
-            batch.options.numpy(),
-            batch.previous_options.numpy(),
-            batch.termination_masks.numpy(),
-            batch.termination_etas.numpy(),
-            strict=True,
-        ):
-            assert option in options[step]
-            assert mask in (0.0, 1.0)
-            assert eta == 0.25
-            if step:
-                assert previous in options[step - 1]
-        seen += len(steps)
-    assert seen == n_steps * n_envs
+    # Minibatches keep each sample's fields together, exactly as stored (the per-sample scalars are packed for sampling)
+    seen = []
+    for _ in range(2):  # a second epoch samples the same stored rollout again
+        for batch in buffer.get(batch_size=max(1, n_steps * n_envs // 3)):
+            for row in range(len(batch.options)):
+                t, env = batch.observations[row].long().tolist()
+                expected = dict(
+                    old_values=values[t, env],
+                    old_log_prob=log_probs[t, env],
+                    advantages=stored_advantages[t, env],
+                    returns=stored_returns[t, env],
+                    options=options[t, env],
+                    previous_options=options[t - 1, env] if t else options[0, env],
+                    termination_etas=termination_etas[t, env],
+                    termination_masks=1.0 - starts[t, env],
+                )
+                assert {key: getattr(batch, key)[row].item() for key in expected} == pytest.approx(expected, rel=0, abs=0)
+                assert batch.options.dtype == th.int64 and batch.old_values.is_contiguous()
+                seen.append((t, env))
+    assert sorted(seen) == sorted([(t, env) for t in range(n_steps) for env in range(n_envs)] * 2)
 
 
 def test_termination_mask_is_one_minus_episode_start():

@@ -53,6 +53,7 @@ class _OptionFields:
         for name, dtype in _OPTION_FIELDS.items():
             setattr(self, name, np.zeros((self.buffer_size, self.n_envs), dtype=dtype))
         self.old_option_log_probs = None
+        self._packed: tuple[np.ndarray, np.ndarray] | None = None
         super().reset()  # type: ignore[misc]
 
     def add(
@@ -110,19 +111,42 @@ class _OptionFields:
         yield from super().get(batch_size)  # type: ignore[misc]
 
     def _get_samples(self, batch_inds: np.ndarray, env: VecNormalize | None = None):  # type: ignore[no-untyped-def]
-        base = super()._get_samples(batch_inds, env)  # type: ignore[misc]
+        # SB3's fields and ours, each a fresh copy of its rows shared with its tensor; the per-sample scalars are packed
+        # once per rollout into one float and one integer array, so that a minibatch indexes and wraps two arrays
+        # instead of eight (each row of the packed arrays is contiguous, as the separate arrays are: the same numbers)
+        if self._packed is None:
+            self._packed = self._pack()
+        floats, integers = self._packed
         device = self.device  # type: ignore[attr-defined]
-
-        # the indexed arrays are fresh copies: shared with the tensor instead of copied again (SB3's to_torch copies, a
-        # third of the dispatches of these fields on a minibatch)
+        # np.take along the samples: C-contiguous rows, where floats[:, batch_inds] would give strided ones
+        scalars = numpy_to_device(np.take(floats, batch_inds, 1), device)
+        values, log_probs, advantages, returns, termination_etas, masks = scalars
+        options, previous_options = numpy_to_device(np.take(integers, batch_inds, 1), device)
+        if isinstance(self.observations, dict):  # type: ignore[attr-defined]
+            observations = {key: numpy_to_device(obs[batch_inds], device) for key, obs in self.observations.items()}  # type: ignore[attr-defined]
+        else:
+            observations = numpy_to_device(self.observations[batch_inds], device)  # type: ignore[attr-defined]
+        # float32 as SB3's buffers return them (backward compatible)
+        actions = numpy_to_device(self.actions[batch_inds].astype(np.float32, copy=False), device)  # type: ignore[attr-defined]
         return self._samples_type(
-            *base,
-            numpy_to_device(self.options[batch_inds].flatten(), device),
-            numpy_to_device(self.previous_options[batch_inds].flatten(), device),
-            numpy_to_device(self.termination_etas[batch_inds].flatten(), device),
-            numpy_to_device(self.termination_masks[batch_inds].flatten(), device),
+            observations,
+            actions,
+            values,
+            log_probs,
+            advantages,
+            returns,
+            options,
+            previous_options,
+            termination_etas,
+            masks,
             None if self.old_option_log_probs is None else numpy_to_device(self.old_option_log_probs[batch_inds], device),
         )
+
+    def _pack(self) -> tuple[np.ndarray, np.ndarray]:
+        """:return: The flattened per-sample floats and option indices, one row per field, one column per sample."""
+        names = ("values", "log_probs", "advantages", "returns", "termination_etas", "termination_masks")
+        floats = np.stack([getattr(self, name).reshape(-1) for name in names]).astype(np.float32, copy=False)
+        return floats, np.stack([self.options.reshape(-1), self.previous_options.reshape(-1)])
 
 
 class OptionRolloutBuffer(_OptionFields, RolloutBuffer):
