@@ -312,10 +312,10 @@ def table1_shipped() -> list[str]:
         "`DeliberationCostCallback`), the flexible cost (the entry as shipped), the entry with `num_options=1`, PPO on "
         "the entry's hyperparameters, and PPO's and A2C's zoo entries (the runs of the block above). Cells: mean +/- std "
         "over the original row's seeds (their number), a row that lacks some of them over its own seeds (named); the "
-        "final evaluation: the flexible entry's deterministic evaluation, 10 episodes a seed, mean over seeds.",
+        "final evaluation: the deterministic evaluation of the final policies, 10 episodes a seed, mean over seeds.",
         "",
         "| environment | seeds | paper original / flexible | original | flexible | flexible - original [95% CI] "
-        "| num_options=1 | PPO, same hyperparameters | PPO zoo | A2C zoo | final evaluation (flexible) |",
+        "| num_options=1 | PPO, same hyperparameters | PPO zoo | A2C zoo | final evaluation original / flexible |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for env_id, (original, flexible, one_option, ppo_entry) in SHIPPED_ROWS.items():
@@ -329,7 +329,8 @@ def table1_shipped() -> list[str]:
                 return "-"
             if all(seed in runs for seed in seeds):
                 return _mean_std([runs[seed] for seed in seeds])
-            return _mean_std(list(runs.values())) + f" (seeds {_seed_span(sorted(runs))})"
+            own = list(runs.values())
+            return f"{np.mean(own):.1f} +/- {np.std(own):.1f}; seeds {_seed_span(sorted(runs))}"
 
         first, second = by_seed[(env_id, original)], by_seed.get((env_id, flexible), {})
         common = [seed for seed in seeds if seed in second]
@@ -343,7 +344,7 @@ def table1_shipped() -> list[str]:
         lines.append(
             f"| {env_id} | {_seed_span(seeds)} | {paper_original:.1f} / {paper_flexible:.1f} | "
             + " | ".join(cells)
-            + f" | {cell(flexible, evaluations)} |"
+            + f" | {cell(original, evaluations)} / {cell(flexible, evaluations)} |"
         )
     lines += ["", "Paired on the original row's seeds (mean difference, 95% percentile-bootstrap interval over seeds):", ""]
     for env_id, (original, flexible, one_option, _) in SHIPPED_ROWS.items():

@@ -244,7 +244,9 @@ def test_table1_shipped_pairs_flexible_with_original_on_the_original_seeds(tmp_p
     row = next(line for line in lines if line.startswith("| CartPole-v1"))
     cells = row.split(" | ")
     assert cells[1] == "10-11 (2)" and cells[3].startswith("405.0 +/- 5.0 (2)")
-    assert cells[4].startswith("450.0 +/- 0.0 (2)")  # seed 0 of the flexible row is not on the original's seeds
+    assert cells[4].startswith("450.0 +/- 0.0 (2)") and row.endswith(
+        "| 500.0 +/- 0.0 (2) / 500.0 +/- 0.0 (2) |"
+    )  # seed 0 of the flexible row is not on the original's seeds
     assert cells[5].startswith("+45.0 [+40.0, +50.0] (2)")
     assert any("flexible_batch_128 higher on 2; difference +45.0" in line for line in lines)
 
