@@ -332,13 +332,8 @@ def table1_shipped() -> list[str]:
             own = list(runs.values())
             return f"{np.mean(own):.1f} +/- {np.std(own):.1f}; seeds {_seed_span(sorted(runs))}"
 
-        first, second = by_seed[(env_id, original)], by_seed.get((env_id, flexible), {})
-        common = [seed for seed in seeds if seed in second]
-        difference = "-"
-        if common:
-            differences = [second[seed] - first[seed] for seed in common]
-            low, high = bootstrap_ci(differences, statistic=np.mean)
-            difference = f"{np.mean(differences):+.1f} [{low:+.1f}, {high:+.1f}] ({len(common)})"
+        paired = _paired_difference(by_seed[(env_id, original)], by_seed.get((env_id, flexible), {}))
+        difference = "-" if paired is None else f"{paired[0]:+.1f} [{paired[1]:+.1f}, {paired[2]:+.1f}] ({paired[3]})"
         paper_original, paper_flexible = PAPER_TABLE1[env_id]
         cells = [cell(original), cell(flexible), difference, cell(one_option), cell(ppo_entry), cell("ppo"), cell("a2c")]
         lines.append(
@@ -363,17 +358,35 @@ def _paired(env_id: str, by_seed: dict, base: str, other: str, only: Collection[
     :param only: The seeds to compare on, of those both have (None: all of them)
     """
     first, second = by_seed.get((env_id, base), {}), by_seed.get((env_id, other), {})
-    seeds = sorted(seed for seed in set(first) & set(second) if only is None or seed in only)
-    if not seeds:
+    paired = _paired_difference(first, second, only)
+    if paired is None:
         return None
+    mean, low, high, _ = paired
+    seeds = sorted(seed for seed in set(first) & set(second) if only is None or seed in only)
     wins = sum(second[seed] > first[seed] for seed in seeds)
-    differences = [second[seed] - first[seed] for seed in seeds]
-    low, high = bootstrap_ci(differences, statistic=np.mean)
     return (
         f"- {env_id}: {base} {np.mean([first[s] for s in seeds]):.1f}, {other} "
         f"{np.mean([second[s] for s in seeds]):.1f} over {len(seeds)} seeds; {other} higher on {wins}; "
-        f"difference {np.mean(differences):+.1f} [{low:+.1f}, {high:+.1f}]"
+        f"difference {mean:+.1f} [{low:+.1f}, {high:+.1f}]"
     )
+
+
+def _paired_difference(
+    first: dict, second: dict, only: Collection[int] | None = None
+) -> tuple[float, float, float, int] | None:
+    """
+    :param first: Seed -> value of the base row
+    :param second: Seed -> value of the other row
+    :param only: The seeds to compare on, of those both have (None: all of them)
+    :return: The mean difference (second minus first) on the common seeds, its 95% percentile-bootstrap interval and
+        the number of seeds; None without common seeds
+    """
+    seeds = sorted(seed for seed in set(first) & set(second) if only is None or seed in only)
+    if not seeds:
+        return None
+    differences = [second[seed] - first[seed] for seed in seeds]
+    low, high = bootstrap_ci(differences, statistic=np.mean)
+    return float(np.mean(differences)), low, high, len(seeds)
 
 
 TUNED_VARIANTS = {  # table1_tuned's variants, and the rows taken from table1, in the order shown

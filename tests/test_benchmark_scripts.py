@@ -216,8 +216,8 @@ def test_table1_shipped_rows_are_the_shipped_entries(tmp_path):
 
     zoo_suite, report = _module("zoo_suite"), _module("report")
     entries = yaml.safe_load((ROOT / "hyperparams" / "option_critic.yml").read_text())
-    for env_id, (original, flexible, one_option, ppo_entry) in report.SHIPPED_ROWS.items():
-        names = report.SHIPPED_ROWS[env_id]
+    for env_id, names in report.SHIPPED_ROWS.items():
+        original, flexible, one_option, ppo_entry = names
         runs = {name: zoo_suite.Run("table1_tuned", env_id, name, 0, 1000, tmp_path, tmp_path) for name in names}
         # the pinned key is the entry's value: a changed entry makes these rows stale, and this test says so
         pinned = runs[flexible].spec["params"]

@@ -224,8 +224,7 @@ def test_continuation_values_are_the_heads_value_of_arriving_with_the_option(env
     rows = np.arange(5)
     q, beta = heads.option_values.numpy(), heads.termination_probs.numpy()[rows, options]
     v = 0.8 * q.max(axis=1) + 0.2 * q.mean(axis=1)
-    # float32 both ways, in different orders (torch's lerp): rounding apart, relative to the values' scale near 0
-    np.testing.assert_allclose(values.numpy(), (1 - beta) * q[rows, options] + beta * v, rtol=1e-6, atol=1e-7)
+    np.testing.assert_allclose(values.numpy(), (1 - beta) * q[rows, options] + beta * v, rtol=1e-6)
 
 
 def test_gather_options_picks_each_rows_option():
