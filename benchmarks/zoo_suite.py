@@ -284,6 +284,17 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             table["flexible_n_epochs10_detached"] = dict(
                 algo="option_critic", flexible=ENTRY, params={"n_epochs": 10}, policy_kwargs={"detach_terminations": True}
             )
+            # against the hovering that makes the options' episodes 251-750 longer than one option's: the exploration
+            # over options decaying linearly to 0 over the 300k steps (the entry's 0.05 at the start), so that late in
+            # the budget a landing is not broken by a uniform option choice; and the terminations starting at 0.1
+            # instead of about 0.5, so that early on an option is not re-chosen (a max over noisy option values) every
+            # other step
+            table["flexible_n_epochs10_epsilon_lin"] = dict(
+                algo="option_critic", flexible=ENTRY, params={"n_epochs": 10, "epsilon": "lin_0.05"}
+            )
+            table["flexible_n_epochs10_termination_init_0.1"] = dict(
+                algo="option_critic", flexible=ENTRY, params={"n_epochs": 10}, policy_kwargs={"termination_init": 0.1}
+            )
         return table
     if suite == "defaults":
         return {
