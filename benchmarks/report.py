@@ -540,6 +540,9 @@ STEPS_VARIANTS = {  # suite steps: column label of each variant, in the order sh
     "one_option_n_epochs10": "option_critic, n_epochs 10, num_options=1",
     "ppo_entry_n_epochs10": "PPO, option_critic's hyperparameters with n_epochs 10",
     "flexible_n_epochs10_detached": "option_critic, n_epochs 10, detach_terminations=True",
+    "flexible_n_epochs10_epsilon_lin": "option_critic, n_epochs 10, epsilon lin_0.05",
+    "flexible_n_epochs10_own": "option_critic, n_epochs 10, intra_option_clip='own'",
+    "flexible_n_epochs10_termination_init_0.1": "option_critic, n_epochs 10, termination_init=0.1",
 }
 
 
@@ -599,7 +602,8 @@ def steps_table() -> list[str]:
         pairs += [("one_option_n_epochs10", "flexible_n_epochs10"), ("ppo_entry_n_epochs10", "one_option_n_epochs10")]
         pairs += [("ppo_entry_n_epochs10", "flexible_n_epochs10"), ("ppo", "flexible_n_epochs10")]
         pairs += [("flexible_n_epochs5", "flexible_n_epochs10")]
-        pairs += [(base, "flexible_n_epochs10_detached") for base in ("flexible_n_epochs10", "one_option_n_epochs10")]
+        for candidate in ("detached", "epsilon_lin", "own", "termination_init_0.1"):
+            pairs += [(base, f"flexible_n_epochs10_{candidate}") for base in ("flexible_n_epochs10", "one_option_n_epochs10")]
         pairs += [("flexible_intra_normalized", "flexible_batch_128"), ("ppo", "flexible_batch_128")]
         for base, other in pairs:
             line = _paired(env_id, by_seed, base, other)

@@ -292,6 +292,13 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             table["flexible_n_epochs10_epsilon_lin"] = dict(
                 algo="option_critic", flexible=ENTRY, params={"n_epochs": 10, "epsilon": "lin_0.05"}
             )
+            # PPO's clip on each option's own ratio (intra_option_clip "own"): level with the behaviour ratio at n_epochs 4
+            # (flexible_intra_normalized_own), but with 10 epochs the other options' heads go further from where the
+            # behaviour ratio's clip holds them, and the gap to one option grew with the epochs (4: -5.6, 5: -3.8,
+            # 10: -29.0 on seeds 0-4)
+            table["flexible_n_epochs10_own"] = dict(
+                algo="option_critic", flexible=ENTRY, params={"n_epochs": 10, "intra_option_clip": "own"}
+            )
             table["flexible_n_epochs10_termination_init_0.1"] = dict(
                 algo="option_critic", flexible=ENTRY, params={"n_epochs": 10}, policy_kwargs={"termination_init": 0.1}
             )
