@@ -251,6 +251,30 @@ def test_table1_shipped_pairs_flexible_with_original_on_the_original_seeds(tmp_p
     assert any("flexible_batch_128 higher on 2; difference +45.0" in line for line in lines)
 
 
+def test_lunarlander_step_blocks_put_each_episode_in_the_block_where_it_ended(tmp_path):
+    report = _module("report")
+    folder = tmp_path / "zoo" / "steps" / "LunarLander-v3"
+    folder.mkdir(parents=True)
+    # (timestep at the episode's end, return, length): one episode ending in each block of 50k steps; seed 0 has one more
+    # past the 300k budget (the last rollout overshoots it), which goes to the last block
+    episodes = {
+        0: [(10_000 + 50_000 * k, 10.0 * k, 100) for k in range(6)] + [(301_000, 110.0, 300)],
+        1: [(10_000 + 50_000 * k, 20.0 * k, 300) for k in range(6)],
+    }
+    for seed, rows in episodes.items():
+        result = folder / f"flexible_n_epochs10_seed{seed}.json"
+        result.write_text(json.dumps(dict(variant="flexible_n_epochs10", seed=seed)))
+        lines = ["timestep,return,length"] + [f"{t},{r},{n}" for t, r, n in rows]
+        (folder / f"flexible_n_epochs10_seed{seed}_episodes.csv").write_text("\n".join(lines) + "\n")
+    report.RESULTS = tmp_path
+    row = next(line for line in report.lunarlander_step_blocks_table() if line.startswith("| flexible_n_epochs10 |"))
+    _, seeds, returns, lengths, average = row.strip("| ").split(" | ")
+    assert seeds == "0-1 (2)"
+    assert returns == "0.0 / 15.0 / 30.0 / 45.0 / 60.0 / 90.0"  # the last block: seed 0 (50 + 110) / 2, seed 1 100
+    assert lengths == "200 / 200 / 200 / 200 / 200 / 250"
+    assert average == "43.6"  # seed 0: 260 / 7, seed 1: 300 / 6
+
+
 def test_candidates_suite_runs_each_candidate_file_on_its_env(tmp_path):
     import yaml
 
