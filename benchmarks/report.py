@@ -416,6 +416,7 @@ TUNED_VARIANTS = {  # table1_tuned's variants, and the rows taken from table1, i
     "flexible_lr_lin_850k": "LunarLander's n_epochs-10 entry, learning rate decaying linearly (lin_7e-4) over 850k steps",
     "one_option_lr_lin_850k": "the same, num_options=1",
     "ppo_entry_lr_lin_850k": "PPO, the same hyperparameters (lin_7e-4 over 850k steps)",
+    "flexible_n_epochs10_termination_init_0.1": "LunarLander's n_epochs-10 entry, terminations starting at 0.1",
     "ppo": "PPO (zoo entry)",
     "a2c": "A2C (zoo entry)",
 }
@@ -487,6 +488,7 @@ def table1_tuned() -> list[str]:
     pairs += [("ppo_entry_n_epochs10", "one_option_n_epochs10")]
     pairs += [(base, "flexible_lr_lin_850k") for base in ("flexible_n_epochs10", "ppo", "ppo_entry_n_epochs10")]
     pairs += [(base, "flexible_lr_lin_850k") for base in ("one_option_lr_lin_850k", "ppo_entry_lr_lin_850k")]
+    pairs += [(base, "flexible_n_epochs10_termination_init_0.1") for base in ("flexible_n_epochs10", "one_option_n_epochs10")]
     pairs += [("ppo_entry_lr_lin_850k", "one_option_lr_lin_850k")]
     pairs += [(base, "flexible_batch_128") for base in ("one_option_batch_128", "ppo_entry_batch_128")]
     pairs += [(base, "one_option_batch_128") for base in ("ppo_entry_batch_128", "ppo")]
@@ -815,6 +817,7 @@ def lunarlander_blocks_table(block: int = 250, target: float = 240.0) -> list[st
             "one_option_n_epochs10",
             "ppo_entry_n_epochs10",
             "flexible_lr_lin_850k",
+            "flexible_n_epochs10_termination_init_0.1",
             "one_option_lr_lin_850k",
             "ppo_entry_lr_lin_850k",
         ),

@@ -250,6 +250,11 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
                 algo="option_critic", flexible=ENTRY, params={**lr_lin, "num_options": 1}, steps=850_000
             )
             table["ppo_entry_lr_lin_850k"] = dict(algo="ppo", flexible=None, params=lr_lin, conf=PPO_ENTRY, steps=850_000)
+            # the n_epochs-10 entry with its terminations starting at 0.1 (suite steps' best candidate against the
+            # hovering at 300k steps) on the paper's protocol
+            table["flexible_n_epochs10_termination_init_0.1"] = dict(
+                algo="option_critic", flexible=ENTRY, params={"n_epochs": 10}, policy_kwargs={"termination_init": 0.1}
+            )
         return table
     if suite == "steps":
         table = {
