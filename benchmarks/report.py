@@ -817,9 +817,9 @@ def lunarlander_blocks_table(block: int = 250, target: float = 240.0) -> list[st
             "one_option_n_epochs10",
             "ppo_entry_n_epochs10",
             "flexible_lr_lin_850k",
-            "flexible_n_epochs10_termination_init_0.1",
             "one_option_lr_lin_850k",
             "ppo_entry_lr_lin_850k",
+            "flexible_n_epochs10_termination_init_0.1",
         ),
         "candidates": ("oc-lunarlander-v3-keys",),
     }

@@ -289,11 +289,10 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             table["flexible_n_epochs10_detached"] = dict(
                 algo="option_critic", flexible=ENTRY, params={"n_epochs": 10}, policy_kwargs={"detach_terminations": True}
             )
-            # against the hovering that makes the options' episodes 251-750 longer than one option's: the exploration
-            # over options decaying linearly to 0 over the 300k steps (the entry's 0.05 at the start), so that late in
-            # the budget a landing is not broken by a uniform option choice; and the terminations starting at 0.1
-            # instead of about 0.5, so that early on an option is not re-chosen (a max over noisy option values) every
-            # other step
+            # three candidates against the hovering that makes the options' episodes 251-750 longer than one option's,
+            # one change each on the n_epochs-10 entry. The exploration over options decaying linearly to 0 over the
+            # 300k steps (the entry's 0.05 at the start), so that late in the budget a landing is not broken by a
+            # uniform option choice
             table["flexible_n_epochs10_epsilon_lin"] = dict(
                 algo="option_critic", flexible=ENTRY, params={"n_epochs": 10, "epsilon": "lin_0.05"}
             )
@@ -304,6 +303,8 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             table["flexible_n_epochs10_own"] = dict(
                 algo="option_critic", flexible=ENTRY, params={"n_epochs": 10, "intra_option_clip": "own"}
             )
+            # the terminations starting at 0.1 instead of about 0.5, so that early on an option is not ended and
+            # re-chosen (a max over noisy option values) every other step (also in table1_tuned, on the protocol)
             table["flexible_n_epochs10_termination_init_0.1"] = dict(
                 algo="option_critic", flexible=ENTRY, params={"n_epochs": 10}, policy_kwargs={"termination_init": 0.1}
             )
