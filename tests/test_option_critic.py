@@ -649,6 +649,25 @@ def test_termination_init_sets_the_initial_termination_probability(tmp_path):
     np.testing.assert_array_equal(loaded.policy.termination_probabilities(observations), beta)
 
 
+def test_termination_init_changes_nothing_but_its_own_bias_with_one_option():
+    # One option re-chooses itself where it terminates and has no termination loss: the termination head's start
+    # cannot reach the run (so a num_options=1 row stays valid when an entry changes termination_init)
+    def trained(termination_init: float | None) -> OptionCritic:
+        model = OptionCritic(
+            "MlpPolicy", "CartPole-v1", num_options=1, n_steps=64, batch_size=32, n_epochs=2, seed=3,
+            policy_kwargs=dict(termination_init=termination_init, net_arch=[16]),
+        )  # fmt: skip
+        return model.learn(512, callback=DeliberationCostCallback())
+
+    default, low = trained(None), trained(0.1)
+    assert [info["r"] for info in low.ep_info_buffer] == [info["r"] for info in default.ep_info_buffer]
+    default_state, low_state = default.policy.state_dict(), low.policy.state_dict()
+    assert not th.equal(low_state["termination_net.bias"], default_state["termination_net.bias"])
+    for name, value in default_state.items():
+        if name != "termination_net.bias":
+            assert th.equal(low_state[name], value), name
+
+
 def test_option_diversity_is_the_jensen_shannon_divergence_and_its_bonus_separates_the_options():
     model = make_tabular_model(option_diversity_coef=1.0, ent_coef=0.0, termination_coef=0.0)
     alike = OptionHeads(th.zeros(2, 2), th.zeros(2, 2), th.tensor([[[1.0, 2.0, 0.0]] * 2] * 2))
