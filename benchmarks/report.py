@@ -417,6 +417,7 @@ TUNED_VARIANTS = {  # table1_tuned's variants, and the rows taken from table1, i
     "one_option_lr_lin_850k": "the same, num_options=1",
     "ppo_entry_lr_lin_850k": "PPO, the same hyperparameters (lin_7e-4 over 850k steps)",
     "flexible_n_epochs10_termination_init_0.1": "LunarLander's n_epochs-10 entry, terminations starting at 0.1",
+    "original_n_epochs10_termination_init_0.1": "the same, no deliberation cost",
     "ppo": "PPO (zoo entry)",
     "a2c": "A2C (zoo entry)",
 }
@@ -489,6 +490,8 @@ def table1_tuned() -> list[str]:
     pairs += [(base, "flexible_lr_lin_850k") for base in ("flexible_n_epochs10", "ppo", "ppo_entry_n_epochs10")]
     pairs += [(base, "flexible_lr_lin_850k") for base in ("one_option_lr_lin_850k", "ppo_entry_lr_lin_850k")]
     pairs += [(base, "flexible_n_epochs10_termination_init_0.1") for base in ("flexible_n_epochs10", "one_option_n_epochs10")]
+    pairs += [("original_n_epochs10_termination_init_0.1", "flexible_n_epochs10_termination_init_0.1")]
+    pairs += [("original_n_epochs10", "original_n_epochs10_termination_init_0.1")]
     pairs += [("ppo_entry_lr_lin_850k", "one_option_lr_lin_850k")]
     pairs += [(base, "flexible_batch_128") for base in ("one_option_batch_128", "ppo_entry_batch_128")]
     pairs += [(base, "one_option_batch_128") for base in ("ppo_entry_batch_128", "ppo")]
@@ -545,6 +548,8 @@ STEPS_VARIANTS = {  # suite steps: column label of each variant, in the order sh
     "flexible_n_epochs10_epsilon_lin": "option_critic, n_epochs 10, epsilon lin_0.05",
     "flexible_n_epochs10_own": "option_critic, n_epochs 10, intra_option_clip='own'",
     "flexible_n_epochs10_termination_init_0.1": "option_critic, n_epochs 10, termination_init=0.1",
+    "flexible_n_epochs10_termination_init_0.1_epsilon_lin": "option_critic, n_epochs 10, termination_init=0.1, epsilon "
+    "lin_0.05",
 }
 
 
@@ -606,6 +611,8 @@ def steps_table() -> list[str]:
         pairs += [("flexible_n_epochs5", "flexible_n_epochs10")]
         for candidate in ("detached", "epsilon_lin", "own", "termination_init_0.1"):
             pairs += [(base, f"flexible_n_epochs10_{candidate}") for base in ("flexible_n_epochs10", "one_option_n_epochs10")]
+        both = "flexible_n_epochs10_termination_init_0.1_epsilon_lin"
+        pairs += [(base, both) for base in ("flexible_n_epochs10_termination_init_0.1", "one_option_n_epochs10")]
         pairs += [("flexible_intra_normalized", "flexible_batch_128"), ("ppo", "flexible_batch_128")]
         for base, other in pairs:
             line = _paired(env_id, by_seed, base, other)

@@ -255,6 +255,10 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             table["flexible_n_epochs10_termination_init_0.1"] = dict(
                 algo="option_critic", flexible=ENTRY, params={"n_epochs": 10}, policy_kwargs={"termination_init": 0.1}
             )
+            # ... and the original option-critic on it, for Table 1's flexible-minus-original pair on that entry
+            table["original_n_epochs10_termination_init_0.1"] = dict(
+                algo="option_critic", flexible=None, params={"n_epochs": 10}, policy_kwargs={"termination_init": 0.1}
+            )
         return table
     if suite == "steps":
         table = {
@@ -307,6 +311,14 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             # re-chosen (a max over noisy option values) every other step (also in table1_tuned, on the protocol)
             table["flexible_n_epochs10_termination_init_0.1"] = dict(
                 algo="option_critic", flexible=ENTRY, params={"n_epochs": 10}, policy_kwargs={"termination_init": 0.1}
+            )
+            # ... with the exploration over options decaying as in flexible_n_epochs10_epsilon_lin (the second best
+            # candidate on its own): does it add to the terminations' start?
+            table["flexible_n_epochs10_termination_init_0.1_epsilon_lin"] = dict(
+                algo="option_critic",
+                flexible=ENTRY,
+                params={"n_epochs": 10, "epsilon": "lin_0.05"},
+                policy_kwargs={"termination_init": 0.1},
             )
         return table
     if suite == "defaults":
