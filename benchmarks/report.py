@@ -292,7 +292,13 @@ def table1() -> list[str]:
 #: shipped), one option, PPO on the same hyperparameters
 SHIPPED_ROWS = {
     "CartPole-v1": ("original_batch_128", "flexible_batch_128", "one_option_batch_128", "ppo_entry_batch_128"),
-    "LunarLander-v3": ("original_n_epochs10", "flexible_n_epochs10", "one_option_n_epochs10", "ppo_entry_n_epochs10"),
+    # one option reads no termination start: its row is the same run with and without termination_init
+    "LunarLander-v3": (
+        "original_n_epochs10_termination_init_0.1",
+        "flexible_n_epochs10_termination_init_0.1",
+        "one_option_n_epochs10",
+        "ppo_entry_n_epochs10",
+    ),
 }
 
 

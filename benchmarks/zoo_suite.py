@@ -173,6 +173,22 @@ CARTPOLE_BATCH_64 = {
 }
 
 
+#: LunarLander-v3's entry started its terminations at about 0.5 until the paper's protocol chose 0.1 (table1_tuned,
+#: flexible_n_epochs10_termination_init_0.1): the 4-option variants measured on it keep that start (the one-option rows
+#: need no pin: with one option the start changes nothing but the head's own bias, tests/test_option_critic.py)
+LUNARLANDER_TERMINATION_INIT_HALF = {
+    "table1_tuned": (
+        "original", "flexible", "flexible_constant_lr", "flexible_intra_normalized", "flexible_n_epochs10",
+        "original_n_epochs10", "flexible_lr_lin_850k",
+    ),
+    "steps": (
+        "flexible", "flexible_n_epochs5", "flexible_n_epochs10", "flexible_intra_policies", "flexible_intra",
+        "flexible_normalized", "flexible_intra_normalized", "flexible_intra_normalized_own", "flexible_n_epochs10_detached",
+        "flexible_n_epochs10_epsilon_lin", "flexible_n_epochs10_own",
+    ),
+}  # fmt: skip
+
+
 def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
     """Variant name -> algo and zoo ``-params`` (besides the callbacks); ``env_id`` narrows suite candidates to the
     files with an entry for it."""
@@ -180,6 +196,9 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
     if env_id == "CartPole-v1":
         for name in CARTPOLE_BATCH_64.get(suite, ()):
             table[name]["params"] = {"batch_size": 64, **table[name]["params"]}
+    if env_id == "LunarLander-v3":
+        for name in LUNARLANDER_TERMINATION_INIT_HALF.get(suite, ()):
+            table[name]["policy_kwargs"] = {"termination_init": None, **table[name].get("policy_kwargs", {})}
     return table
 
 
@@ -536,6 +555,8 @@ def ppo_entry(env_id: str) -> dict:
         entry["policy_kwargs"] = edit_policy_kwargs(
             separate_networks(entry["policy_kwargs"]), drop=own(OptionCriticPolicy, ActorCriticPolicy)
         )
+        if entry["policy_kwargs"] == "dict()":  # only option keywords (LunarLander's termination_init): PPO's defaults
+            del entry["policy_kwargs"]
     return entry
 
 

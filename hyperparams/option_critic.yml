@@ -96,6 +96,13 @@ CartPole-v1:
 # on 7 of 10), final evaluation 271.3 pooled against 267.1; about 1.6x the wall time here. The study's best trial since
 # (trial 19: this entry with lin_7e-4, 194.4) is level with it on the protocol (lin_ over 850k steps, variant
 # flexible_lr_lin_850k: 161.6, +0.8 [-15.4, +16.5], 10 seeds), so the rate stays constant.
+# termination_init 0.1 (the termination head's bias; was about 0.5, where early on an option is ended and re-chosen by a
+# max over noisy option values every other step, and the lander hovers): at 300k steps (suite steps, seeds 0-19) the 4
+# options average 46.3 against 29.8 without it and one option's 45.4 (+0.8 [-24.8, +26.9]: level, where without it
+# they trail one option by 15.6); on the paper's protocol, seeds 0-9 (suite table1_tuned,
+# flexible_n_epochs10_termination_init_0.1): 165.2 against 160.8 (+4.4 [-12.0, +19.1], higher on 6 of 10) and one
+# option's 142.4, final evaluation 272.3 against 271.3, 4 live options in training on every seed, 2.6 in evaluation
+# against 2.2. The suite's earlier LunarLander rows keep the old start (zoo_suite.LUNARLANDER_TERMINATION_INIT_HALF).
 LunarLander-v3:
   n_envs: 8
   n_timesteps: !!float 2e6
@@ -115,6 +122,7 @@ LunarLander-v3:
   intra_option_policies: true
   intra_option_values: true
   normalize_termination_advantage: true
+  policy_kwargs: "dict(termination_init=0.1)"
   callback: sb3_options.DeliberationCostCallback
 
 # Tuned (benchmarks/tuning/ant_v5_shared_trunk.yml: evaluation 4055 / 2744 / 4674 on seeds 0-2 at 1M steps, against

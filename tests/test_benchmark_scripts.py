@@ -224,9 +224,15 @@ def test_table1_shipped_rows_are_the_shipped_entries(tmp_path):
         assert pinned and all(entries[env_id][key] == value for key, value in pinned.items())
         assert runs[original].spec["params"] == pinned and runs[original].deliberation_kwargs is None
         assert runs[flexible].deliberation_kwargs is not None  # the entry's own callback arguments ({} for none)
-        assert runs[one_option].spec["params"] == {**pinned, "num_options": 1}
+        # neither one option nor PPO reads a termination start (one option: see
+        # test_termination_init_changes_nothing_but_its_own_bias_with_one_option): their rows need not pin it
+        unread = dict(pinned)
+        if "policy_kwargs" in unread:
+            kept = zoo_suite.edit_policy_kwargs(unread.pop("policy_kwargs"), drop={"termination_init"})
+            unread.update({} if kept == "dict()" else {"policy_kwargs": kept})
+        assert runs[one_option].spec["params"] == {**unread, "num_options": 1}
         assert runs[one_option].deliberation_kwargs == runs[flexible].deliberation_kwargs
-        assert runs[ppo_entry].spec["algo"] == "ppo" and runs[ppo_entry].spec["params"] == pinned
+        assert runs[ppo_entry].spec["algo"] == "ppo" and runs[ppo_entry].spec["params"] == unread
 
 
 def test_table1_shipped_pairs_flexible_with_original_on_the_original_seeds(tmp_path):
@@ -435,6 +441,21 @@ def test_variants_built_on_the_entry(tmp_path):
         tmp_path / "steps/LunarLander-v3/ppo_entry_seed0/ppo_entry.yml"
     )
     assert zoo_suite.zoo_n_envs("ppo", "LunarLander-v3", run.spec["conf"], {}) == 8  # the entry's, not the zoo's 16
+    # LunarLander's entry starts its terminations at 0.1: PPO gets none of it, and the 4-option rows run before keep
+    # the old start (one option reads none), so that they rerun to their committed numbers
+    assert "policy_kwargs" not in zoo_suite.ppo_entry("LunarLander-v3")
+    lunarlander = yaml.safe_load((ROOT / "hyperparams" / "option_critic.yml").read_text())["LunarLander-v3"]
+    assert lunarlander["policy_kwargs"] == "dict(termination_init=0.1)"
+    for suite, names in zoo_suite.LUNARLANDER_TERMINATION_INIT_HALF.items():
+        for name in names:
+            before = zoo_suite.Run(suite, "LunarLander-v3", name, 0, 1000, tmp_path, tmp_path).spec["params"]
+            assert "termination_init=None" in before["policy_kwargs"], (suite, name)
+    shipped = zoo_suite.Run(
+        "table1_tuned", "LunarLander-v3", "flexible_n_epochs10_termination_init_0.1", 0, 1, tmp_path, tmp_path
+    )
+    assert shipped.spec["params"]["policy_kwargs"] == "dict(termination_init=0.1)"
+    cartpole = zoo_suite.Run("steps", "CartPole-v1", "flexible_n_epochs10", 0, 1000, tmp_path, tmp_path)
+    assert "policy_kwargs" not in cartpole.spec["params"]
     # a variant's policy keys go on top of the entry's own
     init = zoo_suite.Run("options", "FourRooms-v0", "flexible_termination_init_0.1", 0, 1000, tmp_path, tmp_path)
     assert init.spec["params"] == {"policy_kwargs": "dict(net_arch=[], ortho_init=False, termination_init=0.1)"}
