@@ -414,15 +414,16 @@ TUNED_VARIANTS = {  # table1_tuned's variants, and the rows taken from table1, i
     "ppo_entry": "PPO, the tuned entry's hyperparameters",
     "one_option_n_epochs5": "tuned entry with n_epochs 5 (LunarLander's shipped value), num_options=1",
     "ppo_entry_n_epochs5": "PPO, the tuned entry's hyperparameters with n_epochs 5",
-    "flexible_n_epochs10": "tuned entry with n_epochs 10 (LunarLander's shipped entry since trial 9 of the study "
-    "oc-lunarlander-v3-long)",
+    "flexible_n_epochs10": "tuned entry with n_epochs 10 (LunarLander's entry from trial 9 of the study "
+    "oc-lunarlander-v3-long until termination_init 0.1)",
     "one_option_n_epochs10": "tuned entry with n_epochs 10, num_options=1",
     "ppo_entry_n_epochs10": "PPO, the tuned entry's hyperparameters with n_epochs 10",
     "original_n_epochs10": "tuned entry with n_epochs 10, no deliberation cost",
     "flexible_lr_lin_850k": "LunarLander's n_epochs-10 entry, learning rate decaying linearly (lin_7e-4) over 850k steps",
     "one_option_lr_lin_850k": "the same, num_options=1",
     "ppo_entry_lr_lin_850k": "PPO, the same hyperparameters (lin_7e-4 over 850k steps)",
-    "flexible_n_epochs10_termination_init_0.1": "LunarLander's n_epochs-10 entry, terminations starting at 0.1",
+    "flexible_n_epochs10_termination_init_0.1": "LunarLander's n_epochs-10 entry, terminations starting at 0.1 (its "
+    "shipped entry)",
     "original_n_epochs10_termination_init_0.1": "the same, no deliberation cost",
     "ppo": "PPO (zoo entry)",
     "a2c": "A2C (zoo entry)",
@@ -547,13 +548,14 @@ STEPS_VARIANTS = {  # suite steps: column label of each variant, in the order sh
     "flexible_n_epochs5": "option_critic, n_epochs 5 (LunarLander's entry until n_epochs 10)",
     "one_option_n_epochs5": "option_critic, n_epochs 5, num_options=1",
     "ppo_entry_n_epochs5": "PPO, option_critic's hyperparameters with n_epochs 5",
-    "flexible_n_epochs10": "option_critic, n_epochs 10 (LunarLander's shipped entry)",
+    "flexible_n_epochs10": "option_critic, n_epochs 10 (LunarLander's entry until termination_init 0.1)",
     "one_option_n_epochs10": "option_critic, n_epochs 10, num_options=1",
     "ppo_entry_n_epochs10": "PPO, option_critic's hyperparameters with n_epochs 10",
     "flexible_n_epochs10_detached": "option_critic, n_epochs 10, detach_terminations=True",
     "flexible_n_epochs10_epsilon_lin": "option_critic, n_epochs 10, epsilon lin_0.05",
     "flexible_n_epochs10_own": "option_critic, n_epochs 10, intra_option_clip='own'",
-    "flexible_n_epochs10_termination_init_0.1": "option_critic, n_epochs 10, termination_init=0.1",
+    "flexible_n_epochs10_termination_init_0.1": "option_critic, n_epochs 10, termination_init=0.1 (LunarLander's "
+    "shipped entry)",
     "flexible_n_epochs10_termination_init_0.1_epsilon_lin": "option_critic, n_epochs 10, termination_init=0.1, epsilon "
     "lin_0.05",
 }
