@@ -428,7 +428,8 @@ def test_variants_built_on_the_entry(tmp_path):
     zoo_suite = _module("zoo_suite")
     # PPO on the option_critic entry: what only OptionCritic and its policy take is dropped, the rest is the entry's
     ppo = zoo_suite.ppo_entry("CartPole-v1")
-    entry = yaml.safe_load((ROOT / "hyperparams" / "option_critic.yml").read_text())["CartPole-v1"]
+    entries = yaml.safe_load((ROOT / "hyperparams" / "option_critic.yml").read_text())
+    entry = entries["CartPole-v1"]
     assert {"num_options", "epsilon", "termination_coef", "deliberation_cost", "callback"} & set(ppo) == set()
     assert all(ppo[key] == entry[key] for key in ("n_envs", "n_steps", "batch_size", "learning_rate", "gae_lambda"))
     assert ppo["policy_kwargs"] == "dict(net_arch=dict(pi=[64, 64], vf=[64, 64]), activation_fn=nn.ReLU)"
@@ -444,8 +445,7 @@ def test_variants_built_on_the_entry(tmp_path):
     # LunarLander's entry starts its terminations at 0.1: PPO gets none of it, and the 4-option rows run before keep
     # the old start (one option reads none), so that they rerun to their committed numbers
     assert "policy_kwargs" not in zoo_suite.ppo_entry("LunarLander-v3")
-    lunarlander = yaml.safe_load((ROOT / "hyperparams" / "option_critic.yml").read_text())["LunarLander-v3"]
-    assert lunarlander["policy_kwargs"] == "dict(termination_init=0.1)"
+    assert entries["LunarLander-v3"]["policy_kwargs"] == "dict(termination_init=0.1)"
     for suite, names in zoo_suite.LUNARLANDER_TERMINATION_INIT_HALF.items():
         for name in names:
             before = zoo_suite.Run(suite, "LunarLander-v3", name, 0, 1000, tmp_path, tmp_path).spec["params"]
