@@ -117,6 +117,22 @@ def test_termination_is_masked_at_episode_starts():
     np.testing.assert_allclose(beta(model), before, atol=1e-7)
 
 
+def test_gradient_clipping_follows_a_replaced_policy():
+    """train() lists the parameters it clips once per call to learn: a policy object put in place afterwards is the
+    one whose gradient norm is clipped (the update of SGD at learning rate 0.5 stays within 0.5 * max_grad_norm)."""
+    import copy
+
+    model = make_tabular_model(max_grad_norm=1e-3)
+    set_option_values(model, [0.0, 1.0])
+    fill_buffer(model, previous_option=0, eta=0.0)
+    train_once(model)  # lists the first policy's parameters
+    model.policy = copy.deepcopy(model.policy)
+    before = th.cat([p.detach().flatten().clone() for p in model.policy.parameters()])
+    train_once(model)
+    after = th.cat([p.detach().flatten() for p in model.policy.parameters()])
+    assert 0 < th.linalg.vector_norm(after - before).item() <= 0.5 * 1e-3 * (1 + 1e-4)
+
+
 def test_termination_gradient_sign_with_respect_to_logits():
     # d loss / d termination bias = beta (1 - beta) (Q - V + eta): negative for a bad option.
     model = make_tabular_model(learning_rate=1.0)

@@ -150,3 +150,39 @@ def test_model_saved_past_its_budget_loads_and_continues_with_an_epsilon_schedul
         32, reset_num_timesteps=False, callback=lambda _locals, _globals: seen.append(float(loaded.policy.epsilon)) or True
     )
     assert seen[0] == pytest.approx(0.1)
+
+
+def test_model_saved_with_the_termination_head_in_its_own_group_loads_and_continues_alike(tmp_path):
+    """Before the termination head joined the others' parameter group at the same learning rate, the optimizer had
+    two groups (the head's two tensors in the second): such a file loads into one group and trains on as the file
+    saved with one group does."""
+    from stable_baselines3.common.save_util import load_from_zip_file, save_to_zip_file
+
+    env = make_vec_env("Pendulum-v1", n_envs=2, seed=0)
+    model = OptionCritic("MlpPolicy", env, seed=0, **KWARGS)
+    model.learn(64)
+    assert len(model.policy.optimizer.param_groups) == 1
+    model.save(tmp_path / "one_group.zip")
+    data, params, variables = load_from_zip_file(tmp_path / "one_group.zip")
+    (group,) = params["policy.optimizer"]["param_groups"]
+    two_groups = [{**group, "params": group["params"][:-2]}, {**group, "params": group["params"][-2:]}]
+    params["policy.optimizer"] = {**params["policy.optimizer"], "param_groups": two_groups}
+    # what the earlier layout was: the termination head's parameters alone in the second group
+    termination = list(model.policy.termination_net.parameters())
+    others = [p for p in model.policy.parameters() if all(p is not q for q in termination)]
+    earlier = th.optim.Adam([{"params": others, "lr_scale": 1.0}, {"params": termination, "lr_scale": 1.0}])
+    earlier.load_state_dict(params["policy.optimizer"])
+    save_to_zip_file(tmp_path / "two_groups.zip", data=data, params=params, pytorch_variables=variables)
+
+    continued = []
+    for name in ("one_group", "two_groups"):
+        loaded = OptionCritic.load(tmp_path / f"{name}.zip", env=env, seed=1)
+        assert len(loaded.policy.optimizer.param_groups) == 1
+        loaded.learn(64, reset_num_timesteps=False)
+        continued.append(loaded)
+    for key, value in continued[0].policy.state_dict().items():
+        th.testing.assert_close(continued[1].policy.state_dict()[key], value, rtol=0, atol=0)
+    state_a, state_b = (m.policy.optimizer.state_dict()["state"] for m in continued)
+    for index, entry in state_a.items():
+        for key, value in entry.items():
+            th.testing.assert_close(state_b[index][key], value, rtol=0, atol=0)

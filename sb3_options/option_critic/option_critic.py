@@ -14,6 +14,7 @@ from stable_baselines3.common.buffers import RolloutBuffer
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.save_util import load_from_zip_file
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.utils import FloatSchedule, explained_variance, obs_as_tensor
 from stable_baselines3.common.vec_env import VecEnv
@@ -55,6 +56,23 @@ def _check_schedule(name: str, value: Any, low: float, high: float | None = None
             check_finite_float(f"{name}({progress:g})", value(progress), low, high)
         return FloatSchedule(value)
     return FloatSchedule(check_finite_float(name, value, low, high))
+
+
+def _one_group_if_unscaled(saved: dict[str, Any], optimizer: th.optim.Optimizer) -> dict[str, Any]:
+    """
+    An optimizer state saved with the termination head in a second parameter group at the same learning rate (models
+    saved before such a head joined the others' group), as one group for ``optimizer``: the same parameters in the
+    same order (the termination head's last), so the same state. Any other state is returned as it is.
+
+    :param saved: The optimizer's state dict as saved
+    :param optimizer: The optimizer that will load it
+    :return: The state dict to load
+    """
+    groups = saved.get("param_groups", [])
+    if len(optimizer.param_groups) != 1 or len(groups) != 2 or any(group.get("lr_scale", 1.0) != 1.0 for group in groups):
+        return saved
+    merged = {**groups[0], "params": [*groups[0]["params"], *groups[1]["params"]]}
+    return {**saved, "param_groups": [merged]}
 
 
 class OptionCritic(OnPolicyAlgorithm):
@@ -286,6 +304,8 @@ class OptionCritic(OnPolicyAlgorithm):
         self._last_options: np.ndarray | None = None
         self._last_etas: np.ndarray | None = None
         self.option_stats: OptionStatistics | None = None
+        # the policy and its parameters as train() clips their gradients, listed once per call to learn (not saved)
+        self._clipped_parameters: tuple[BasePolicy, list[th.nn.Parameter]] | None = None
 
         if self.env is not None:
             self._check_spaces(self.observation_space, self.action_space)
@@ -392,6 +412,7 @@ class OptionCritic(OnPolicyAlgorithm):
     ) -> tuple[int, BaseCallback]:
         # A DeliberationCostCallback among the callbacks initialised below hands in its cost for this call to learn.
         self.deliberation_cost_source = None
+        self._clipped_parameters = None
         total_timesteps, callback = super()._setup_learn(
             total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar
         )
@@ -576,8 +597,7 @@ class OptionCritic(OnPolicyAlgorithm):
         clip_range_vf = None if self.clip_range_vf is None else self.clip_range_vf(self._current_progress_remaining)
         epsilon = float(self.policy.epsilon)
 
-        # policy.parameters() walks every module (~50 us): once per update, not once per minibatch
-        parameters = list(self.policy.parameters())
+        parameters = self._parameters_to_clip()
 
         entropy_losses, pg_losses, value_losses, clip_fractions = [], [], [], []
         termination_losses, termination_margins, option_diversities = [], [], []
@@ -715,6 +735,16 @@ class OptionCritic(OnPolicyAlgorithm):
             self.logger.record("train/clip_range", clip_range)
         if clip_range_vf is not None:
             self.logger.record("train/clip_range_vf", clip_range_vf)
+
+    def _parameters_to_clip(self) -> list[th.nn.Parameter]:
+        """
+        :return: The policy's parameters, whose gradient norm ``train`` clips: listed at the first update of each call to
+            ``learn`` and again if the policy object was replaced (``policy.parameters()`` walks every module: ~50 us,
+            2% of an update of the A2OC form)
+        """
+        if self._clipped_parameters is None or self._clipped_parameters[0] is not self.policy:
+            self._clipped_parameters = (self.policy, list(self.policy.parameters()))
+        return self._clipped_parameters[1]
 
     def _option_diversity(self, heads: OptionHeads) -> th.Tensor:
         """
@@ -915,7 +945,12 @@ class OptionCritic(OnPolicyAlgorithm):
         exact_match: bool = True,
         device: th.device | str = "auto",
     ) -> None:
-        super().set_parameters(load_path_or_dict, exact_match, device)
+        params = load_path_or_dict
+        if not isinstance(params, dict):
+            _, params, _ = load_from_zip_file(load_path_or_dict, device=device, load_data=False)
+        if isinstance(params.get("policy.optimizer"), dict):
+            params = {**params, "policy.optimizer": _one_group_if_unscaled(params["policy.optimizer"], self.policy.optimizer)}
+        super().set_parameters(params, exact_match, device)
         # A loaded optimizer state brings the saved groups' foreach (None in models saved before it defaulted to True):
         # keep the one this model was built with
         foreach = self.policy.optimizer.defaults.get("foreach")
@@ -924,4 +959,4 @@ class OptionCritic(OnPolicyAlgorithm):
                 group["foreach"] = foreach
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "option_stats", "deliberation_cost_source"]
+        return [*super()._excluded_save_params(), "option_stats", "deliberation_cost_source", "_clipped_parameters"]

@@ -167,7 +167,7 @@ class OptionCriticPolicy(BasePolicy):
         (``foreach=True`` is added unless they set ``foreach``, ``fused`` or ``differentiable``: see
         :func:`with_foreach_default`)
     :param termination_lr_scale: Learning rate of the termination head relative to the other parameters (its own
-        parameter group, so that it holds for Adam too, where a loss coefficient would be normalised away)
+        parameter group when not 1, so that it holds for Adam too, where a loss coefficient would be normalised away)
     :param termination_init: Initial termination probability in (0, 1): the termination head's bias starts at its
         logit (with ``ortho_init`` its weights start near 0, so ``beta(s) ~ termination_init`` everywhere). ``None``
         (default): the bias is initialised like the other layers' (``beta ~ 0.5`` with ``ortho_init``)
@@ -364,13 +364,19 @@ class OptionCriticPolicy(BasePolicy):
         if self.termination_init is not None:
             with th.no_grad():
                 self.termination_net.bias.fill_(float(np.log(self.termination_init / (1.0 - self.termination_init))))
-        # The termination head gets its own parameter group: with Adam, scaling its loss would not change its step size
+        # The termination head gets its own parameter group when its learning rate is scaled: with Adam, scaling its
+        # loss would not change its step size. At the same rate one group (the termination head's parameters last):
+        # the optimizer runs its kernels once per group, ~100 us of the ~2.5 ms update of the A2OC form
         termination_params = list(self.termination_net.parameters())
         termination_ids = {id(p) for p in termination_params}
-        groups = [
-            {"params": [p for p in self.parameters() if id(p) not in termination_ids], "lr_scale": 1.0},
-            {"params": termination_params, "lr_scale": self.termination_lr_scale},
-        ]
+        other_params = [p for p in self.parameters() if id(p) not in termination_ids]
+        if self.termination_lr_scale == 1.0:
+            groups = [{"params": other_params + termination_params, "lr_scale": 1.0}]
+        else:
+            groups = [
+                {"params": other_params, "lr_scale": 1.0},
+                {"params": termination_params, "lr_scale": self.termination_lr_scale},
+            ]
         self.optimizer = self.optimizer_class(  # type: ignore[call-arg]
             groups, lr=lr_schedule(1), **with_foreach_default(self.optimizer_class, self.optimizer_kwargs)
         )
