@@ -489,6 +489,12 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             # do the same thing in a cell cannot all be worth the same there (its entropy penalty on each option,
             # 0.05 / 4, about cancels ent_coef's 0.01 bonus on the option in force)
             "flexible_diversity_0.05": dict(algo="option_critic", flexible=ENTRY, params={"option_diversity_coef": 0.05}),
+            # optimistic option values (policy_kwargs option_value_init=1, the goal's reward, above every return): the
+            # values of options that seldom run stay where they started, below the option in force, so it stays
+            # greedy; started above, an option that has not run looks best until it has run and its value came down
+            "flexible_optimistic_1": dict(
+                algo="option_critic", flexible=ENTRY, params={}, policy_kwargs={"option_value_init": 1.0}
+            ),
             **four_rooms_figure1(),
         }
     table = {

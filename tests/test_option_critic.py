@@ -684,6 +684,24 @@ def test_termination_init_changes_nothing_but_its_own_bias_with_one_option():
             assert th.equal(low_state[name], value), name
 
 
+def test_option_value_init_starts_every_option_value_there_and_the_option_that_ran_comes_down(tmp_path):
+    model = make_tabular_model(vf_coef=1.0, policy_kwargs=dict(net_arch=[], ortho_init=False, option_value_init=1.0,
+                               optimizer_class=th.optim.SGD, optimizer_kwargs={}))  # fmt: skip
+    states = np.arange(3)
+    np.testing.assert_array_equal(model.policy.option_values(states), np.ones((3, 2), dtype=np.float32))
+    fill_buffer(model, previous_option=1, eta=0.0)  # option 1 ran in state 0, every return 0
+    train_once(model)
+    values = model.policy.option_values(states)
+    np.testing.assert_array_equal(values[:, 0], np.ones(3, dtype=np.float32))  # the option that did not run
+    assert values[0, 1] < values[1, 1] < 1.0  # state 0 its own weight and the shared bias, the others the bias
+    assert (values.argmax(axis=1) == 0).all()  # the greedy choice moves to the option that has not run
+    model.save(tmp_path / "model")
+    assert OptionCritic.load(tmp_path / "model").policy.option_value_init == 1.0
+    for bad in (float("nan"), "1"):
+        with pytest.raises((ValueError, TypeError), match="option_value_init"):
+            OptionCritic("MlpPolicy", "CartPole-v1", policy_kwargs=dict(option_value_init=bad))
+
+
 def test_option_diversity_is_the_jensen_shannon_divergence_and_its_bonus_separates_the_options():
     model = make_tabular_model(option_diversity_coef=1.0, ent_coef=0.0, termination_coef=0.0)
     alike = OptionHeads(th.zeros(2, 2), th.zeros(2, 2), th.tensor([[[1.0, 2.0, 0.0]] * 2] * 2))

@@ -171,6 +171,10 @@ class OptionCriticPolicy(BasePolicy):
     :param termination_init: Initial termination probability in (0, 1): the termination head's bias starts at its
         logit (with ``ortho_init`` its weights start near 0, so ``beta(s) ~ termination_init`` everywhere). ``None``
         (default): the bias is initialised like the other layers' (``beta ~ 0.5`` with ``ortho_init``)
+    :param option_value_init: Initial option value: the option-value head's weights start at 0 and its bias at this
+        value, so that ``Q_Omega(s, w)`` starts at it for every state and option (optimistic above the returns: an
+        option looks best until it has run and its value has come down). ``None`` (default): the head is initialised
+        like the other layers
     :param detach_terminations: If True, the termination head reads the policy latent detached, so that the
         termination loss trains that head alone and not the layers it shares with the intra-option policies (below it,
         the policy network and any shared trunk learn from the policy and value losses only). False (default): the
@@ -210,6 +214,7 @@ class OptionCriticPolicy(BasePolicy):
         optimizer_kwargs: dict[str, Any] | None = None,
         termination_lr_scale: float = 1.0,
         termination_init: float | None = None,
+        option_value_init: float | None = None,
         detach_terminations: bool = False,
         deterministic_terminations: str = "threshold",
         constant_actions: bool = False,
@@ -258,6 +263,9 @@ class OptionCriticPolicy(BasePolicy):
             if not 0.0 < termination_init < 1.0:
                 raise ValueError(f"termination_init must be in (0, 1) or None, got {termination_init:g}")
         self.termination_init = termination_init
+        if option_value_init is not None:
+            option_value_init = check_finite_float("option_value_init", option_value_init)
+        self.option_value_init = option_value_init
         if not isinstance(detach_terminations, (bool, np.bool_)):
             raise TypeError(f"detach_terminations must be True or False, got {detach_terminations!r}")
         self.detach_terminations = bool(detach_terminations)
@@ -305,6 +313,7 @@ class OptionCriticPolicy(BasePolicy):
                 optimizer_kwargs=self.optimizer_kwargs,
                 termination_lr_scale=self.termination_lr_scale,
                 termination_init=self.termination_init,
+                option_value_init=self.option_value_init,
                 detach_terminations=self.detach_terminations,
                 deterministic_terminations=self.deterministic_terminations,
                 constant_actions=self.constant_actions,
@@ -364,6 +373,10 @@ class OptionCriticPolicy(BasePolicy):
         if self.termination_init is not None:
             with th.no_grad():
                 self.termination_net.bias.fill_(float(np.log(self.termination_init / (1.0 - self.termination_init))))
+        if self.option_value_init is not None:
+            with th.no_grad():
+                self.option_value_net.weight.zero_()
+                self.option_value_net.bias.fill_(self.option_value_init)
         # The termination head gets its own parameter group when its learning rate is scaled: with Adam, scaling its
         # loss would not change its step size. At the same rate one group (the termination head's parameters last):
         # the optimizer runs its kernels once per group, ~100 us of the ~2.5 ms update of the A2OC form
