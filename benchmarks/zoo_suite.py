@@ -437,6 +437,10 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             # the goal change, so the entry's updates, not the options, may be what holds the steps above 20
             "one_option_lr_0.01": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1, "learning_rate": 0.01}),
             "flexible_intra_normalized_ent_0_lr_0.01": with_keys({"ent_coef": 0.0, "learning_rate": 0.01}),
+            # the keys at 1e-2 with the entropy bonus kept: without it they reach 18.8 steps but recover in 470 episodes
+            # (deterministic tabular policies adapt slowly), with it at 3e-3 they recover in 227 and the flexible entry
+            # at 1e-2 in 124: one change from the keys without the bonus, towards both targets
+            "flexible_intra_normalized_lr_0.01": with_keys({"learning_rate": 0.01}),
             # the original option-critic and the default entry at that learning rate: the recovery target is relative
             # to the original's, so a learning rate is weighed as a default only with both rows on it
             "original_lr_0.01": dict(algo="option_critic", flexible=None, params={"learning_rate": 0.01}),
