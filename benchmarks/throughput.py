@@ -16,6 +16,12 @@ beside it, and the steps per second are each model's over all its chunks, by the
     python benchmarks/throughput.py --quick --output /tmp/throughput.json  # shorter budgets, a probe
     python benchmarks/throughput.py --optimizer-loop --output benchmarks/results/throughput_optimizer_loop.json
     python benchmarks/throughput.py --breakdown     # where the time goes: benchmarks/results/throughput_breakdown.json
+    python benchmarks/throughput.py --groups-probe  # one optimizer group against two: throughput_groups_probe.json
+
+``--groups-probe`` times the A2C form's update (``train``) of two OptionCritic models in one process, alternating:
+one as built (the termination head in the others' parameter group at ``termination_lr_scale=1``, the parameters to
+clip listed once per ``learn``) and one in the layout before (the head in a second group at the same rate, the
+parameters listed at every update), both on their own first rollout.
 
 ``--breakdown`` splits each model's rollout and update into phases (the policy's step, the env's step, the values at
 the rollout's end, the update, and the rest of the rollout loop) in CPU time, and counts the torch operations each
@@ -37,9 +43,11 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.env_util import make_vec_env
 
 from sb3_options import OptionCritic
+from sb3_options.option_critic.policies import with_foreach_default
 
 RESULT = Path(__file__).parent / "results" / "throughput.json"
 BREAKDOWN = RESULT.with_name("throughput_breakdown.json")
+GROUPS_PROBE = RESULT.with_name("throughput_groups_probe.json")
 
 A2C_MATCH = dict(
     n_steps=5, learning_rate=7e-4, gamma=0.99, ent_coef=0.0, vf_coef=0.5, max_grad_norm=0.5, normalize_advantage=False
@@ -203,6 +211,51 @@ def write_breakdown(envs: list[str], forms: list[str], optimizer_loop: bool, rou
     output.write_text(json.dumps({"machine": platform.processor() or platform.machine(), "rows": rows}, indent=2) + "\n")
 
 
+def groups_probe(env_id: str, pairs: int = 40, updates: int = 50) -> dict:
+    """
+    :param pairs: Alternating pairs of timings
+    :param updates: Updates (``train()`` calls) per timing
+    :return: Microseconds of CPU time per update of each layout (per pair) and their medians
+    """
+    config = configs()["a2c"]
+    models = {}
+    for layout in ("one group", "two groups"):
+        model = build(config, "option_critic", env_id)
+        model.learn(model.n_steps * model.n_envs, log_interval=None)
+        models[layout] = model
+    policy = models["two groups"].policy
+    termination = list(policy.termination_net.parameters())
+    others = [p for p in policy.parameters() if all(p is not q for q in termination)]
+    groups = [{"params": others, "lr_scale": 1.0}, {"params": termination, "lr_scale": 1.0}]
+    kwargs = with_foreach_default(policy.optimizer_class, policy.optimizer_kwargs)
+    policy.optimizer = policy.optimizer_class(groups, lr=policy.optimizer.param_groups[0]["lr"], **kwargs)
+    listed_once = models["two groups"]._parameters_to_clip
+
+    def listed_every_update() -> list:
+        models["two groups"]._clipped_parameters = None
+        return listed_once()
+
+    models["two groups"]._parameters_to_clip = listed_every_update  # type: ignore[method-assign]
+    micros: dict[str, list[float]] = {layout: [] for layout in models}
+    for _ in range(pairs):
+        for layout, model in models.items():
+            start = time.process_time()
+            for _ in range(updates):
+                model.train()
+            micros[layout].append(round((time.process_time() - start) / updates * 1e6, 1))
+    saved = [two - one for one, two in zip(micros["one group"], micros["two groups"], strict=True)]
+    return {
+        "env": env_id,
+        "form": "A2C",
+        "pairs": pairs,
+        "updates_per_timing": updates,
+        "param_groups": {layout: len(model.policy.optimizer.param_groups) for layout, model in models.items()},
+        "us_per_update": micros,
+        "median_us_per_update": {layout: statistics.median(values) for layout, values in micros.items()},
+        "median_us_saved_per_update": round(statistics.median(saved), 1),
+    }
+
+
 def chunk_ratios(seconds: dict[str, dict[str, list[float]]], clock: str) -> list[float]:
     """:return: Baseline seconds over OptionCritic's, chunk pair by chunk pair, on ``clock`` (``wall`` or ``cpu``)"""
     pairs = zip(seconds["option_critic"][clock], seconds["baseline"][clock], strict=True)
@@ -220,6 +273,7 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--breakdown", action="store_true", help="time and count each phase instead (see above)")
     parser.add_argument("--output", type=Path, default=None, help="result file (default: the committed one)")
+    parser.add_argument("--groups-probe", action="store_true", help="one optimizer group against two (see above)")
     args = parser.parse_args()
     th.set_num_threads(1)
     warnings.filterwarnings("ignore", message=".*settotalmass.*")
@@ -228,6 +282,13 @@ def main() -> None:
     chunks = 4 if args.quick else args.chunks
     if args.breakdown:
         write_breakdown(args.envs, args.forms, args.optimizer_loop, rounds=chunks, output=args.output or BREAKDOWN)
+        return
+    if args.groups_probe:
+        rows = [groups_probe(env_id, pairs=10 if args.quick else 40) for env_id in args.envs]
+        for row in rows:
+            print(f"{row['env']}: {row['median_us_per_update']}, {row['median_us_saved_per_update']} us saved per update")
+        result = {"machine": platform.processor() or platform.machine(), "rows": rows}
+        (args.output or GROUPS_PROBE).write_text(json.dumps(result, indent=2) + "\n")
         return
     output = args.output or RESULT
     rows = []

@@ -561,3 +561,13 @@ def test_throughput_breakdown_times_every_phase_and_counts_torch_ops():
     # the termination loss is torch operations A2C's update does not run (on CartPole, OptionCritic's rollout runs
     # fewer than A2C's: its categorical sampling is a few tensor operations, torch's Categorical many more)
     assert phases["option_critic"]["torch_ops"]["update"] > phases["baseline"]["torch_ops"]["update"]
+
+
+def test_throughput_groups_probe_times_both_optimizer_layouts():
+    throughput = _module("throughput")
+    row = throughput.groups_probe("CartPole-v1", pairs=2, updates=2)
+    assert row["param_groups"] == {"one group": 1, "two groups": 2}
+    assert all(len(times) == 2 and min(times) > 0 for times in row["us_per_update"].values())
+    assert row["median_us_saved_per_update"] == pytest.approx(
+        np.median(np.subtract(row["us_per_update"]["two groups"], row["us_per_update"]["one group"])), abs=0.1
+    )
