@@ -379,7 +379,7 @@ class OptionCriticPolicy(BasePolicy):
                 self.option_value_net.bias.fill_(self.option_value_init)
         # The termination head gets its own parameter group when its learning rate is scaled: with Adam, scaling its
         # loss would not change its step size. At the same rate one group (the termination head's parameters last):
-        # the optimizer runs its kernels once per group, ~100 us of the ~2.5 ms update of the A2OC form
+        # the optimizer runs its kernels once per group, 4-5% of an A2OC-form update (throughput.py --groups-probe)
         termination_params = list(self.termination_net.parameters())
         termination_ids = {id(p) for p in termination_params}
         other_params = [p for p in self.parameters() if id(p) not in termination_ids]
