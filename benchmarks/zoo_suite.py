@@ -499,6 +499,14 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             "flexible_optimistic_1": dict(
                 algo="option_critic", flexible=ENTRY, params={}, policy_kwargs={"option_value_init": 1.0}
             ),
+            # a hidden layer of 16 units between the one-hot cells and the heads (policy_kwargs net_arch=[16] instead of
+            # []): every option's policy and termination then read the same 16 features of the 104 cells, so no
+            # option can represent a whole route on its own, as with the tabular heads; the original with it too (the
+            # recovery target is relative to the original's)
+            **{
+                f"{name}_hidden_16": dict(algo="option_critic", flexible=flexible, params={}, policy_kwargs={"net_arch": [16]})
+                for name, flexible in (("flexible", ENTRY), ("original", None))
+            },
             **four_rooms_figure1(),
         }
     table = {
