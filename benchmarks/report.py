@@ -49,7 +49,12 @@ def defaults_suite_table() -> list[str]:
 
 def throughput_table() -> list[str]:
     # OptionCritic's optimizer; the rerun: rows measured again on the same code, the same session
-    files = {"throughput.json": "foreach", "throughput_rerun.json": "foreach, rerun", "throughput_optimizer_loop.json": "loop"}
+    files = {
+        "throughput.json": "foreach",
+        "throughput_rerun.json": "foreach, rerun",
+        "throughput_rerun_48.json": "foreach, rerun (session 30)",
+        "throughput_optimizer_loop.json": "loop",
+    }
     runs = {
         optimizer: json.loads((RESULTS / name).read_text()) for name, optimizer in files.items() if (RESULTS / name).exists()
     }
