@@ -507,6 +507,13 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
                 f"{name}_hidden_16": dict(algo="option_critic", flexible=flexible, params={}, policy_kwargs={"net_arch": [16]})
                 for name, flexible in (("flexible", ENTRY), ("original", None))
             },
+            # and the bar with it (one option), and the keys with it: with the hidden layer the flexible entry reaches
+            # the goal in 19.9 steps but one option runs each greedy episode (1.4 live in evaluation), where the keys
+            # kept 3 live on the tabular heads
+            "one_option_hidden_16": dict(
+                algo="option_critic", flexible=ENTRY, params={"num_options": 1}, policy_kwargs={"net_arch": [16]}
+            ),
+            "flexible_intra_normalized_hidden_16": with_keys(policy_kwargs={"net_arch": [16]}),
             **four_rooms_figure1(),
         }
     table = {
