@@ -374,6 +374,10 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
                 algo="option_critic", flexible=ENTRY, params={}, policy_kwargs={"detach_terminations": True}
             ),
             **candidates("flexible_intra_normalized", "flexible_intra_normalized_own"),
+            # the keys with the terminations starting at 0.1 (LunarLander's entry has both): the keys keep 2-3 options
+            # live in evaluation but learn slower early than the collapsed entry (1570 against 2859 in the second tenth of
+            # the 1M steps on HalfCheetah), whose options switch every ~2 steps at first (beta about 0.5) as the keys' do
+            "flexible_intra_normalized_termination_init_0.1": with_keys(policy_kwargs={"termination_init": 0.1}),
         }
     if suite == "candidates":  # each candidate file's entry with its flexible cost, and without a cost (_original)
         import yaml
