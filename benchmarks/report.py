@@ -48,7 +48,7 @@ def defaults_suite_table() -> list[str]:
 
 
 def throughput_table() -> list[str]:
-    # OptionCritic's optimizer; the rerun: rows measured again on the same code, the same session
+    # OptionCritic's optimizer; the reruns: rows measured again on the same code (the same session, or session 30's)
     files = {
         "throughput.json": "foreach",
         "throughput_rerun.json": "foreach, rerun",
