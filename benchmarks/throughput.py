@@ -92,6 +92,11 @@ def configs(optimizer_loop: bool = False) -> dict[str, dict]:
     }
 
 
+def machine() -> str:
+    """:return: The processor (or machine type) a result file records"""
+    return platform.processor() or platform.machine()
+
+
 def build(config: dict, key: str, env_id: str) -> BaseAlgorithm:
     """:return: The model ``key`` (``option_critic`` or ``baseline``) of a configuration, on ``env_id``, seed 0, CPU"""
     algo, kwargs = config[key]
@@ -208,7 +213,7 @@ def write_breakdown(envs: list[str], forms: list[str], optimizer_loop: bool, rou
     kept = json.loads(output.read_text())["rows"] if output.exists() else []
     rows = [row for row in kept if (row["env"], row["form"]) not in measured] + rows
     output.parent.mkdir(parents=True, exist_ok=True)
-    output.write_text(json.dumps({"machine": platform.processor() or platform.machine(), "rows": rows}, indent=2) + "\n")
+    output.write_text(json.dumps({"machine": machine(), "rows": rows}, indent=2) + "\n")
 
 
 def groups_probe(env_id: str, pairs: int = 40, updates: int = 50) -> dict:
@@ -287,7 +292,7 @@ def main() -> None:
         rows = [groups_probe(env_id, pairs=10 if args.quick else 40) for env_id in args.envs]
         for row in rows:
             print(f"{row['env']}: {row['median_us_per_update']}, {row['median_us_saved_per_update']} us saved per update")
-        result = {"machine": platform.processor() or platform.machine(), "rows": rows}
+        result = {"machine": machine(), "rows": rows}
         (args.output or GROUPS_PROBE).write_text(json.dumps(result, indent=2) + "\n")
         return
     output = args.output or RESULT
@@ -328,7 +333,7 @@ def main() -> None:
     output.write_text(
         json.dumps(
             {
-                "machine": platform.processor() or platform.machine(),
+                "machine": machine(),
                 "torch_threads": 1,
                 "option_critic_optimizer": "loop (foreach=False)" if args.optimizer_loop else "foreach (the default)",
                 "rows": rows,

@@ -505,18 +505,19 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             ),
             # a hidden layer of 16 units between the one-hot cells and the heads (policy_kwargs net_arch=[16] instead of
             # []): every option's policy and termination then read the same 16 features of the 104 cells, so no
-            # option can represent a whole route on its own, as with the tabular heads; the original with it too (the
-            # recovery target is relative to the original's)
+            # option can represent a whole route on its own, as with the tabular heads. The original with it too (the
+            # recovery target is relative to the original's), the bar (one option), and the keys (3 live options on
+            # the tabular heads, where the flexible entry with the hidden layer keeps 1.4 in evaluation)
             **{
-                f"{name}_hidden_16": dict(algo="option_critic", flexible=flexible, params={}, policy_kwargs={"net_arch": [16]})
-                for name, flexible in (("flexible", ENTRY), ("original", None))
+                f"{name}_hidden_16": dict(
+                    algo="option_critic", flexible=flexible, params=params, policy_kwargs={"net_arch": [16]}
+                )
+                for name, flexible, params in (
+                    ("flexible", ENTRY, {}),
+                    ("original", None, {}),
+                    ("one_option", ENTRY, {"num_options": 1}),
+                )
             },
-            # and the bar with it (one option), and the keys with it: with the hidden layer the flexible entry reaches
-            # the goal in 19.9 steps but one option runs each greedy episode (1.4 live in evaluation), where the keys
-            # kept 3 live on the tabular heads
-            "one_option_hidden_16": dict(
-                algo="option_critic", flexible=ENTRY, params={"num_options": 1}, policy_kwargs={"net_arch": [16]}
-            ),
             "flexible_intra_normalized_hidden_16": with_keys(policy_kwargs={"net_arch": [16]}),
             **four_rooms_figure1(),
         }
