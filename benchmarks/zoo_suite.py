@@ -503,6 +503,15 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             "flexible_optimistic_1": dict(
                 algo="option_critic", flexible=ENTRY, params={}, policy_kwargs={"option_value_init": 1.0}
             ),
+            # the same optimism per cell (policy_kwargs option_value_init_per_input: the head's weights, one per cell, at 1
+            # and no bias): an option stays optimistic in a cell until it has run there, so each cell tries every
+            # option, where the bias's optimism was gone everywhere once an option had run anywhere
+            "flexible_optimistic_per_cell_1": dict(
+                algo="option_critic",
+                flexible=ENTRY,
+                params={},
+                policy_kwargs={"option_value_init": 1.0, "option_value_init_per_input": True},
+            ),
             # a hidden layer of 16 units between the one-hot cells and the heads (policy_kwargs net_arch=[16] instead of
             # []): every option's policy and termination then read the same 16 features of the 104 cells, so no
             # option can represent a whole route on its own, as with the tabular heads. The original with it too (the

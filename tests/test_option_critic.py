@@ -702,6 +702,33 @@ def test_option_value_init_starts_every_option_value_there_and_the_option_that_r
             OptionCritic("MlpPolicy", "CartPole-v1", policy_kwargs=dict(option_value_init=bad))
 
 
+def test_option_value_init_per_input_keeps_the_optimism_of_the_states_where_the_option_did_not_run(tmp_path):
+    optimism = dict(option_value_init=1.0, option_value_init_per_input=True)
+    model = make_tabular_model(
+        vf_coef=1.0,
+        policy_kwargs=dict(net_arch=[], ortho_init=False, optimizer_class=th.optim.SGD, optimizer_kwargs={}, **optimism),
+    )
+    states = np.arange(3)
+    np.testing.assert_array_equal(model.policy.option_values(states), np.ones((3, 2), dtype=np.float32))
+    fill_buffer(model, previous_option=1, eta=0.0)  # option 1 ran in state 0, every return 0
+    train_once(model)
+    values = model.policy.option_values(states)
+    assert values[0, 1] < 1.0  # where it ran
+    # elsewhere, and for the option that did not run, still the start (the bias of the per-bias form moves them all)
+    np.testing.assert_array_equal(values[1:, 1], np.ones(2, dtype=np.float32))
+    np.testing.assert_array_equal(values[:, 0], np.ones(3, dtype=np.float32))
+    model.save(tmp_path / "model")
+    loaded = OptionCritic.load(tmp_path / "model").policy
+    assert loaded.option_value_init_per_input is True and loaded.option_value_net.bias is None
+    np.testing.assert_array_equal(loaded.option_values(states), values)
+    with pytest.raises(ValueError, match="option_value_init_per_input"):
+        OptionCritic("MlpPolicy", "CartPole-v1", policy_kwargs=dict(option_value_init_per_input=True))  # no value
+    with pytest.raises(ValueError, match="vf layers"):  # the value head on a hidden layer
+        OptionCritic("MlpPolicy", "CartPole-v1", policy_kwargs=dict(option_value_init=1.0, option_value_init_per_input=True))
+    with pytest.raises(TypeError, match="option_value_init_per_input"):
+        OptionCritic("MlpPolicy", "CartPole-v1", policy_kwargs=dict(option_value_init=1.0, option_value_init_per_input="yes"))
+
+
 def test_option_diversity_is_the_jensen_shannon_divergence_and_its_bonus_separates_the_options():
     model = make_tabular_model(option_diversity_coef=1.0, ent_coef=0.0, termination_coef=0.0)
     alike = OptionHeads(th.zeros(2, 2), th.zeros(2, 2), th.tensor([[[1.0, 2.0, 0.0]] * 2] * 2))

@@ -175,6 +175,12 @@ class OptionCriticPolicy(BasePolicy):
         value, so that ``Q_Omega(s, w)`` starts at it for every state and option (optimistic above the returns: an
         option looks best until it has run and its value has come down). ``None`` (default): the head is initialised
         like the other layers
+    :param option_value_init_per_input: If True, ``option_value_init`` goes on every weight of the option-value head
+        and the head has no bias. With one-hot observations (one input per state, e.g. Four-Rooms) and no hidden layer
+        on the value side, ``Q_Omega(s, w)`` then starts at the value in each state on its own, so that an option stays
+        optimistic in a state until it has run there (with the bias, its optimism is gone everywhere once it has run
+        anywhere). Needs ``option_value_init`` and a value head on the observation (no ``vf`` layers, no
+        ``shared_net_arch``)
     :param detach_terminations: If True, the termination head reads the policy latent detached, so that the
         termination loss trains that head alone and not the layers it shares with the intra-option policies (below it,
         the policy network and any shared trunk learn from the policy and value losses only). False (default): the
@@ -215,6 +221,7 @@ class OptionCriticPolicy(BasePolicy):
         termination_lr_scale: float = 1.0,
         termination_init: float | None = None,
         option_value_init: float | None = None,
+        option_value_init_per_input: bool = False,
         detach_terminations: bool = False,
         deterministic_terminations: str = "threshold",
         constant_actions: bool = False,
@@ -266,6 +273,17 @@ class OptionCriticPolicy(BasePolicy):
         if option_value_init is not None:
             option_value_init = check_finite_float("option_value_init", option_value_init)
         self.option_value_init = option_value_init
+        if not isinstance(option_value_init_per_input, (bool, np.bool_)):
+            raise TypeError(f"option_value_init_per_input must be True or False, got {option_value_init_per_input!r}")
+        self.option_value_init_per_input = bool(option_value_init_per_input)
+        if self.option_value_init_per_input:
+            vf_layers = net_arch.get("vf", []) if isinstance(net_arch, dict) else net_arch
+            if option_value_init is None or vf_layers or shared_net_arch:
+                raise ValueError(
+                    "option_value_init_per_input=True puts option_value_init on the value head's weights, one per input: "
+                    f"it needs option_value_init (got {option_value_init!r}) and the head on the observation, with "
+                    f"net_arch without vf layers (got {net_arch!r}) and no shared_net_arch (got {shared_net_arch!r})"
+                )
         if not isinstance(detach_terminations, (bool, np.bool_)):
             raise TypeError(f"detach_terminations must be True or False, got {detach_terminations!r}")
         self.detach_terminations = bool(detach_terminations)
@@ -314,6 +332,7 @@ class OptionCriticPolicy(BasePolicy):
                 termination_lr_scale=self.termination_lr_scale,
                 termination_init=self.termination_init,
                 option_value_init=self.option_value_init,
+                option_value_init_per_input=self.option_value_init_per_input,
                 detach_terminations=self.detach_terminations,
                 deterministic_terminations=self.deterministic_terminations,
                 constant_actions=self.constant_actions,
@@ -349,7 +368,8 @@ class OptionCriticPolicy(BasePolicy):
         shared_dim = self.shared_net_arch[-1] if self.shared_net_arch else self.features_dim
         self.mlp_extractor = MlpExtractor(shared_dim, self.net_arch, self.activation_fn, device=self.device)
         latent_pi, latent_vf = self.mlp_extractor.latent_dim_pi, self.mlp_extractor.latent_dim_vf
-        self.option_value_net = nn.Linear(latent_vf, self.num_options)
+        # per input: no bias, which every state would share (with one input per state it adds nothing but that)
+        self.option_value_net = nn.Linear(latent_vf, self.num_options, bias=not self.option_value_init_per_input)
         self.termination_net = nn.Linear(latent_pi, self.num_options)
         action_params = self.num_options * self.action_dim
         self.action_net = ConstantHead(action_params) if self.constant_actions else nn.Linear(latent_pi, action_params)
@@ -375,8 +395,11 @@ class OptionCriticPolicy(BasePolicy):
                 self.termination_net.bias.fill_(float(np.log(self.termination_init / (1.0 - self.termination_init))))
         if self.option_value_init is not None:
             with th.no_grad():
-                self.option_value_net.weight.zero_()
-                self.option_value_net.bias.fill_(self.option_value_init)
+                if self.option_value_init_per_input:
+                    self.option_value_net.weight.fill_(self.option_value_init)
+                else:
+                    self.option_value_net.weight.zero_()
+                    self.option_value_net.bias.fill_(self.option_value_init)
         # The termination head gets its own parameter group when its learning rate is scaled: with Adam, scaling its
         # loss would not change its step size. At the same rate one group (the termination head's parameters last):
         # the optimizer runs its kernels once per group, 4-5% of an A2OC-form update (throughput.py --groups-probe)
