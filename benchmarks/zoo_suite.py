@@ -412,6 +412,13 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             # eta in units of the running mean option-value gap instead of reward units (the goal's reward is 1,
             # the gaps between options a few hundredths: in reward units eta = 1 / (1 + kappa) forbids terminating)
             "flexible_option_gap": dict(algo="option_critic", flexible=ENTRY, params={}, cost={"relative_to": "option_gap"}),
+            # and in between, in reward units at a tenth and a fiftieth of the scale (eta = scale / (1 + kappa)): at 1 the
+            # cost forbids terminating anywhere, in gap units it vanishes; near the gaps, an option would end only where
+            # another is clearly better (the fixed cost of 0.02 is one such point, without the flexible kappa)
+            **{
+                f"flexible_scale_{scale:g}": dict(algo="option_critic", flexible=ENTRY, params={}, cost={"scale": scale})
+                for scale in (0.1, 0.02)
+            },
             **candidates("flexible_intra_policies", "flexible_intra_normalized"),
             # terminations starting at 0.1 instead of about 0.5 (policy_kwargs termination_init)
             "flexible_termination_init_0.1": dict(
