@@ -48,11 +48,13 @@ def defaults_suite_table() -> list[str]:
 
 
 def throughput_table() -> list[str]:
-    # OptionCritic's optimizer; the reruns: rows measured again on the same code (the same session, or session 30's)
+    # OptionCritic's optimizer; the reruns: rows measured again (the same session, session 30's on the same code, session 31's
+    # on a code whose rollout and update are the same)
     files = {
         "throughput.json": "foreach",
         "throughput_rerun.json": "foreach, rerun",
         "throughput_rerun_48.json": "foreach, rerun (session 30)",
+        "throughput_rerun_48_session31.json": "foreach, rerun (session 31)",
         "throughput_optimizer_loop.json": "loop",
     }
     runs = {
