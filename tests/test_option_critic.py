@@ -714,7 +714,7 @@ def test_option_value_init_per_input_keeps_the_optimism_of_the_states_where_the_
     train_once(model)
     values = model.policy.option_values(states)
     assert values[0, 1] < 1.0  # where it ran
-    # elsewhere, and for the option that did not run, still the start (the bias of the per-bias form moves them all)
+    # elsewhere, and for the option that did not run, still the start (a bias, shared by every state, would move them all)
     np.testing.assert_array_equal(values[1:, 1], np.ones(2, dtype=np.float32))
     np.testing.assert_array_equal(values[:, 0], np.ones(3, dtype=np.float32))
     model.save(tmp_path / "model")

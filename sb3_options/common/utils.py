@@ -29,6 +29,17 @@ def check_finite_float(name: str, value: Any, low: float | None = None, high: fl
     return value
 
 
+def check_bool(name: str, value: Any) -> bool:
+    """
+    :param name: Name of the parameter, used in the error message
+    :param value: Value to check: a Python or numpy bool
+    :return: ``value`` as a bool
+    """
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
+
+
 @functools.lru_cache(maxsize=16)
 def _row_indices(batch: int, device: th.device) -> th.Tensor:
     # a normal tensor even when first made in a rollout's inference mode: the update indexes with it too

@@ -27,7 +27,14 @@ from sb3_options.common.distributions import (
     MultiCategoricalIntraOption,
 )
 from sb3_options.common.type_aliases import OptionEvaluation, OptionHeads, OptionStep
-from sb3_options.common.utils import check_finite_float, gather_options, numpy_to_device, random_options, row_numbers
+from sb3_options.common.utils import (
+    check_bool,
+    check_finite_float,
+    gather_options,
+    numpy_to_device,
+    random_options,
+    row_numbers,
+)
 
 SUPPORTED_ACTION_SPACES = (spaces.Discrete, spaces.Box, spaces.MultiDiscrete, spaces.MultiBinary)
 #: The ways deterministic predictions end options (``OptionCriticPolicy(deterministic_terminations=...)``)
@@ -273,9 +280,7 @@ class OptionCriticPolicy(BasePolicy):
         if option_value_init is not None:
             option_value_init = check_finite_float("option_value_init", option_value_init)
         self.option_value_init = option_value_init
-        if not isinstance(option_value_init_per_input, (bool, np.bool_)):
-            raise TypeError(f"option_value_init_per_input must be True or False, got {option_value_init_per_input!r}")
-        self.option_value_init_per_input = bool(option_value_init_per_input)
+        self.option_value_init_per_input = check_bool("option_value_init_per_input", option_value_init_per_input)
         if self.option_value_init_per_input:
             vf_layers = net_arch.get("vf", []) if isinstance(net_arch, dict) else net_arch
             if option_value_init is None or vf_layers or shared_net_arch:
@@ -284,12 +289,8 @@ class OptionCriticPolicy(BasePolicy):
                     f"it needs option_value_init (got {option_value_init!r}) and the head on the observation, with "
                     f"net_arch without vf layers (got {net_arch!r}) and no shared_net_arch (got {shared_net_arch!r})"
                 )
-        if not isinstance(detach_terminations, (bool, np.bool_)):
-            raise TypeError(f"detach_terminations must be True or False, got {detach_terminations!r}")
-        self.detach_terminations = bool(detach_terminations)
-        if not isinstance(constant_actions, (bool, np.bool_)):
-            raise TypeError(f"constant_actions must be True or False, got {constant_actions!r}")
-        self.constant_actions = bool(constant_actions)
+        self.detach_terminations = check_bool("detach_terminations", detach_terminations)
+        self.constant_actions = check_bool("constant_actions", constant_actions)
         if option_temperature is not None:
             option_temperature = check_finite_float("option_temperature", option_temperature)
             if not option_temperature > 0.0:
