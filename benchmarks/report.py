@@ -9,6 +9,7 @@ import sys
 from collections import defaultdict
 from collections.abc import Collection
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -1051,6 +1052,211 @@ def reruns_table() -> list[str]:
     return [*lines, ""]
 
 
+# -- The results table of README.md and the algorithm page (also RESULTS.md's first table) -----------------------------
+
+ROOT = Path(__file__).parents[1]
+#: The pages that carry the results table between the markers; report.py rewrites the block, a test checks it
+BLOCK_PAGES = [ROOT / "README.md", ROOT / "docs" / "modules" / "option_critic.md"]
+BLOCK_START, BLOCK_END = "<!-- results-table:start -->", "<!-- results-table:end -->"
+
+
+class Headline(NamedTuple):
+    """One environment of the results table: where its shipped entry's runs are, and the rows beside it."""
+
+    suite: str
+    budget: str
+    shipped: str
+    reference: str  # the variant whose seeds every cell is taken on (where the other row has them)
+    original: str | None  # the shipped entry without its DeliberationCostCallback; None: not run on this entry
+    one_option: str
+    ppo_entry: str  # PPO on the entry's hyperparameters
+    ppo_zoo: str | None  # PPO's zoo entry, suite table1 (the same protocol); None: the zoo has no entry for the env
+    digits: int
+
+
+HEADLINE = {
+    "CartPole-v1": Headline("table1_tuned", "1700 episodes", SHIPPED_ROWS["CartPole-v1"][1], SHIPPED_ROWS["CartPole-v1"][0],
+                            SHIPPED_ROWS["CartPole-v1"][0], SHIPPED_ROWS["CartPole-v1"][2], SHIPPED_ROWS["CartPole-v1"][3],
+                            "ppo", 1),
+    "LunarLander-v3": Headline("table1_tuned", "2000 episodes", SHIPPED_ROWS["LunarLander-v3"][1],
+                               SHIPPED_ROWS["LunarLander-v3"][0], SHIPPED_ROWS["LunarLander-v3"][0],
+                               SHIPPED_ROWS["LunarLander-v3"][2], SHIPPED_ROWS["LunarLander-v3"][3], "ppo", 1),
+    # the zoo's PPO entries are for the -v4 MuJoCo envs only; PPO on the same hyperparameters is the comparison there
+    "HalfCheetah-v5": Headline("mujoco", "1M steps", "flexible", "flexible", "original", "one_option", "ppo_entry", None, 0),
+    # the original option-critic ran on Ant's entry before its intra-option keys, not on the shipped one
+    "Ant-v5": Headline("mujoco", "1M steps", "flexible_intra_normalized_own", "flexible_intra_normalized_own", None,
+                       "one_option", "ppo_entry", None, 0),
+}  # fmt: skip
+FOUR_ROOMS = ("options", "FourRooms-v0", "flexible", "original", "one_option")  # suite, env, shipped, original, one option
+#: Held-out environments ("your own environment"): OptionCritic through the fallback built from PPO's zoo entry,
+#: against PPO's zoo entry; a row appears once result files exist
+OWN_ENV_SUITE, OWN_ENVS = "own_env", ("Acrobot-v1", "Pendulum-v1", "Hopper-v5")
+METRICS = (("train_average_return", "average training return"), ("eval_mean", "final evaluation"))
+
+
+def _spread(values: list[float], digits: int) -> str:
+    """One cell: mean +/- std over seeds (their number)."""
+    return f"{np.mean(values):.{digits}f} ± {np.std(values):.{digits}f} ({len(values)})"
+
+
+def _budget(rows: list[dict]) -> str:
+    steps = max(row["timesteps"] for row in rows)
+    return f"{steps / 1e6:.2g}M steps" if steps >= 1e6 else f"{steps / 1e3:.3g}k steps"
+
+
+def _seed_values(rows: list[dict], variant: str | None, key: str, seeds: Collection[int]) -> list[float]:
+    """``variant``'s ``key`` on the reference ``seeds`` it has (all its seeds where it has none of them)."""
+    own = {row["seed"]: row[key] for row in rows if row["variant"] == variant}
+    common = [own[seed] for seed in sorted(own) if seed in seeds]
+    return common or [own[seed] for seed in sorted(own)]
+
+
+def _cell(rows: list[dict], variant: str | None, key: str, seeds: Collection[int], digits: int, missing: str) -> str:
+    values = _seed_values(rows, variant, key, seeds) if variant else []
+    return _spread(values, digits) if values else missing
+
+
+def _paired_cell(base: dict, other: dict, digits: int) -> str:
+    """``other`` minus ``base`` on their common seeds: mean difference [95% bootstrap interval], higher on k of n."""
+    paired = _paired_difference(base, other)
+    if paired is None:
+        return "-"
+    mean, low, high, count = paired
+    wins = sum(other[seed] > base[seed] for seed in set(base) & set(other))
+    return f"{mean:+.{digits}f} [{low:+.{digits}f}, {high:+.{digits}f}] (higher on {wins} of {count})"
+
+
+def results_table() -> list[str]:
+    """The shipped entries on the paper's environments beside their baselines, then the held-out environments."""
+    lines = [
+        "| environment | budget | metric | OptionCritic, shipped entry | original option-critic, same entry "
+        "| num_options=1 | PPO, same hyperparameters | PPO, zoo entry | paper (flexible cost) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    summary = []
+    for env_id, entry in HEADLINE.items():
+        rows = suite_results(RESULTS / "zoo", entry.suite, env_id)
+        zoo = [row for row in suite_results(RESULTS / "zoo", "table1", env_id) if row["variant"] == entry.ppo_zoo]
+        seeds = {row["seed"] for row in rows if row["variant"] == entry.reference}
+        if not seeds:
+            continue
+        for key, metric in METRICS:
+            first = key == METRICS[0][0]
+            paper = f"{PAPER_TABLE1[env_id][1]:.1f}" if first else "not reported"
+            cells = [env_id if first else "", entry.budget if first else "", metric]
+            for variant, missing in ((entry.shipped, "-"), (entry.original, "not run on this entry")):
+                cells.append(_cell(rows, variant, key, seeds, entry.digits, missing))
+            for variant in (entry.one_option, entry.ppo_entry):
+                cells.append(_cell(rows, variant, key, seeds, entry.digits, "not run"))
+            cells += [_cell(zoo, entry.ppo_zoo, key, seeds, entry.digits, "no zoo entry"), paper]
+            lines.append("| " + " | ".join(cells) + " |")
+        train = _returns_by_seed(rows + zoo)
+        shipped = {seed: value for seed, value in train[(env_id, entry.shipped)].items() if seed in seeds}
+        same = _paired_cell(train.get((env_id, entry.ppo_entry), {}), shipped, entry.digits)
+        versus = [f"against PPO on the same hyperparameters {same}"]
+        if entry.ppo_zoo:
+            versus.append(
+                f"against PPO's zoo entry {_paired_cell(train.get((env_id, entry.ppo_zoo), {}), shipped, entry.digits)}"
+            )
+        summary.append(f"- {env_id}: " + "; ".join(versus))
+    four_rooms = four_rooms_row()
+    lines += four_rooms
+    own = own_env_rows()
+    lines += own["rows"]
+    summary += own["summary"]
+    notes = [
+        "",
+        "Cells: mean ± standard deviation over seeds (number of seeds), on the seeds of the shipped entry's row where a "
+        "row has them. Average training return: the mean return of all training episodes of a run, the paper's Table 1 "
+        "quantity; final evaluation: the final policy, deterministic, 10 episodes a seed"
+        + (" (20 on the held-out environments)" if own["rows"] else "")
+        + ". CartPole-v1 and LunarLander-v3 run the paper's episode budgets; the paper's column is its Table 1 "
+        "(flexible cost). PPO, same hyperparameters: SB3's PPO on the option-critic entry's hyperparameters and network.",
+    ]
+    if four_rooms:
+        notes[-1] += (
+            " FourRooms-v0: the paper's Figure 1 protocol (2000 episodes, the goal moved after 1000), mean steps to the "
+            "goal over the last 100 episodes before it moves (fewer is better)."
+        )
+    if own["rows"]:
+        notes[-1] += (
+            " Held-out environments (no option_critic entry): OptionCritic through the fallback built from PPO's zoo "
+            "entry, against PPO's zoo entry."
+        )
+    notes += [
+        "",
+        "Shipped entry minus PPO, average training return, paired on common seeds (mean difference [95% bootstrap "
+        "interval], seeds where the shipped entry is higher):",
+        "",
+        *summary,
+    ]
+    return lines + notes
+
+
+def four_rooms_row() -> list[str]:
+    suite, env_id, shipped, original, one_option = FOUR_ROOMS
+    rows = suite_results(RESULTS / "zoo", suite, env_id)
+    values = {
+        variant: [
+            row["train_steps_before_change"] for row in sorted(rows, key=lambda r: r["seed"]) if row["variant"] == variant
+        ]
+        for variant in (shipped, original, one_option)
+    }
+    if not values[shipped]:
+        return []
+    cells = [
+        env_id,
+        "2000 episodes",
+        "steps to the goal",
+        *(_spread(values[v], 1) if values[v] else "not run" for v in values),
+    ]
+    cells += ["PPO not run", "no zoo entry", "figure only"]
+    return ["| " + " | ".join(cells) + " |"]
+
+
+def own_env_rows() -> dict[str, list[str]]:
+    """The held-out environments' rows and paired lines (nothing for an env without result files)."""
+    rows, summary = [], []
+    for env_id in OWN_ENVS:
+        runs = suite_results(RESULTS / "zoo", OWN_ENV_SUITE, env_id)
+        if not runs:
+            continue
+        for key, metric in METRICS:
+            cells = [f"{env_id} (held out)" if key == METRICS[0][0] else "", _budget(runs) if key == METRICS[0][0] else ""]
+            cells.append(metric)
+            for variant in ("fallback", "ppo"):
+                values = [row[key] for row in sorted(runs, key=lambda r: r["seed"]) if row["variant"] == variant]
+                cells.append(_spread(values, 1) if values else "not run")
+            cells[4:4] = ["no entry", "no entry", "no entry"]
+            cells.append("not in the paper")
+            rows.append("| " + " | ".join(cells) + " |")
+        train = _returns_by_seed(runs)
+        line = _paired_cell(train.get((env_id, "ppo"), {}), train.get((env_id, "fallback"), {}), 1)
+        summary.append(f"- {env_id} (held out, through the fallback): against PPO's zoo entry {line}")
+    return {"rows": rows, "summary": summary}
+
+
+def results_block() -> str:
+    """What README.md and the algorithm page hold between the markers."""
+    header = "Generated by `python benchmarks/report.py` from the committed results (`benchmarks/results/`)."
+    return "\n".join([BLOCK_START, header, "", *results_table(), BLOCK_END])
+
+
+def block_of(text: str) -> str | None:
+    """The results block of a page's text (markers included), None without markers."""
+    start, end = text.find(BLOCK_START), text.find(BLOCK_END)
+    return None if start < 0 or end < 0 else text[start : end + len(BLOCK_END)]
+
+
+def write_block(path: Path, block: str) -> None:
+    text = path.read_text()
+    old = block_of(text)
+    if old is None:
+        raise ValueError(f"{path} has no {BLOCK_START} ... {BLOCK_END} markers")
+    if old != block:
+        path.write_text(text.replace(old, block))
+
+
 def main(argv: list[str] | None = None) -> None:
     import argparse
 
@@ -1058,6 +1264,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--no-figures", action="store_true", help="tables only")
     args = parser.parse_args(argv)
     lines = ["# Benchmark results", "", "Generated by `python benchmarks/report.py` from `benchmarks/results/`.", ""]
+    lines += ["## The shipped entries against PPO", "", *results_table(), ""]
     lines += table1() + table1_shipped() + table1_tuned() + cartpole_phases_table() + lunarlander_blocks_table()
     lines += steps_table() + lunarlander_step_blocks_table() + options_table()
     lines += runs_table("mujoco") + termination_rules_table() + training_by_tenth_table() + excursions_table()
@@ -1067,6 +1274,9 @@ def main(argv: list[str] | None = None) -> None:
     lines += throughput_table() + throughput_breakdown_table()
     lines += reruns_table()
     OUT.write_text("\n".join(lines))
+    block = results_block()
+    for page in BLOCK_PAGES:
+        write_block(page, block)
     print(OUT.read_text())
     if not args.no_figures:
         import figures

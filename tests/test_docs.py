@@ -83,26 +83,51 @@ def test_result_tables_quote_their_files():
     assert rows_checked > 0
 
 
-def test_benchmark_tables_are_generated_from_the_committed_results(tmp_path):
-    """docs/benchmark.md includes benchmarks/RESULTS.md: it must be what benchmarks/report.py makes of the results."""
-    assert "```{include} ../benchmarks/RESULTS.md" in (DOCS / "benchmark.md").read_text()
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    """benchmarks/report.py reading only the committed (or staged) results: runs still in progress are not tables."""
     spec = importlib.util.spec_from_file_location("benchmark_report", ROOT / "benchmarks" / "report.py")
-    report = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(report)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
     tracked = tracked_files("benchmarks/results")
     if tracked is not None:
-        # Only committed (or staged) results count: runs still in progress leave files that are not part of the tables
-        results = tmp_path / "results"
+        results = tmp_path_factory.mktemp("results")
         for name in tracked:
             target = results / Path(name).relative_to("benchmarks/results")
             target.parent.mkdir(parents=True, exist_ok=True)
             shutil.copy(ROOT / name, target)
-        report.RESULTS = results
+        module.RESULTS = results
+    return module
+
+
+def test_benchmark_tables_are_generated_from_the_committed_results(report, tmp_path):
+    """docs/benchmark.md includes benchmarks/RESULTS.md: it must be what benchmarks/report.py makes of the results."""
+    assert "```{include} ../benchmarks/RESULTS.md" in (DOCS / "benchmark.md").read_text()
     report.OUT = tmp_path / "RESULTS.md"
-    report.main(["--no-figures"])
+    pages = []
+    for page in report.BLOCK_PAGES:  # report.py rewrites the results table of these pages: let it rewrite copies
+        copy = tmp_path / page.name
+        shutil.copy(page, copy)
+        pages.append(copy)
+    original_pages, report.BLOCK_PAGES = report.BLOCK_PAGES, pages
+    try:
+        report.main(["--no-figures"])
+    finally:
+        report.BLOCK_PAGES = original_pages
     assert report.OUT.read_text() == (ROOT / "benchmarks" / "RESULTS.md").read_text(), (
         "benchmarks/RESULTS.md is stale: run `python benchmarks/report.py` and commit it with the results"
     )
+    for copy, page in zip(pages, original_pages, strict=True):
+        assert copy.read_text() == page.read_text(), f"the results table of {page.name} is stale: run benchmarks/report.py"
+
+
+@pytest.mark.parametrize("page", ["README.md", "docs/modules/option_critic.md"])
+def test_results_table_is_the_generated_one(report, page):
+    """README.md and the algorithm page show the table report.py makes of the committed results, unedited."""
+    assert ROOT / page in report.BLOCK_PAGES
+    block = report.block_of((ROOT / page).read_text())
+    assert block is not None, f"{page} lacks the {report.BLOCK_START} ... {report.BLOCK_END} markers"
+    assert block == report.results_block(), f"the results table of {page} is stale: run `python benchmarks/report.py`"
 
 
 def test_kappa_trace_is_the_output_of_its_example():
