@@ -1,5 +1,5 @@
 """
-Where the gradient on the policy layers comes from (issue #16: four live options learn slower than one): the norm of
+Where the gradient on the policy layers comes from (why four live options learned slower than one): the norm of
 the gradient of each loss term of OptionCritic's update (policy surrogate, value loss, termination loss) on the
 parameters of the policy network that the termination head shares (``mlp_extractor.policy_net``) and on all
 parameters, measured on one 512-sample mini-batch after a few rollouts on LunarLander-v3, with the default 4-option

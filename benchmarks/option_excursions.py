@@ -1,5 +1,5 @@
 """
-Where the non-dominant options run, for how long, and what the return does with and without them (issue #16).
+Where the non-dominant options run, for how long, and what the return does with and without them.
 
 On HalfCheetah-v5 the flexible entry's options collapse onto one (one option takes about 95% of the training steps and
 all of the evaluation's), yet the 4-option entry trains well above one option. This looks at a finished run's final

@@ -49,13 +49,12 @@ def defaults_suite_table() -> list[str]:
 
 
 def throughput_table() -> list[str]:
-    # OptionCritic's optimizer; the reruns: rows measured again (the same session, session 30's on the same code, session 31's
-    # on a code whose rollout and update are the same)
+    # OptionCritic's optimizer; the reruns measure rows of the first file again on code with the same rollout and update
     files = {
         "throughput.json": "foreach",
         "throughput_rerun.json": "foreach, rerun",
-        "throughput_rerun_48.json": "foreach, rerun (session 30)",
-        "throughput_rerun_48_session31.json": "foreach, rerun (session 31)",
+        "throughput_rerun_48.json": "foreach, rerun, 48 pairs",
+        "throughput_rerun_48_repeat.json": "foreach, rerun, 48 pairs, repeated",
         "throughput_optimizer_loop.json": "loop",
     }
     runs = {
@@ -230,7 +229,7 @@ def runs_table(suite: str) -> list[str]:
         # gradient stops at their head, against one option and against the entry
         pairs += [("one_option", "termination_fixed_0.01"), ("one_option", "flexible_detached_terminations")]
         pairs += [("flexible_detached_terminations", "flexible")]
-        # the keys that keep the options alive (issue #16's MuJoCo target: live options, above PPO on the same entry)
+        # the keys that keep the options alive: are they above one option and PPO on the same entry?
         pairs += [("one_option", "flexible_intra_normalized"), ("ppo_entry", "flexible_intra_normalized")]
         paired = [line for env_id in MUJOCO_STEPS for base, other in pairs if (line := _paired(env_id, by_seed, base, other))]
         if paired:
@@ -720,7 +719,7 @@ def options_table() -> list[str]:
     if not rows:
         return []
     lines = [
-        "## Option structure (suite options, issue #16)",
+        "## Option structure (suite options)",
         "",
         "`python benchmarks/zoo_suite.py --suite options --env FourRooms-v0 --seeds 0 ... 9` (default entry, 2000 "
         "episodes, the goal moves after 1000). Live options: options with at least 10% of the steps (training over all "
@@ -766,7 +765,7 @@ def termination_rules_table() -> list[str]:
         return []
     rules = list(rows[0]["eval_termination_rules"])
     lines = [
-        "## Deterministic evaluation under each termination rule (issue #16)",
+        "## Deterministic evaluation under each termination rule",
         "",
         "The final policy of each run evaluated (10 episodes, the same evaluation env) with greedy options and the mode "
         "of the action, its options ended by each rule of the policy keyword `deterministic_terminations`: "
@@ -848,7 +847,7 @@ def lunarlander_blocks_table(block: int = 250, target: float = 240.0) -> list[st
         "candidates": ("oc-lunarlander-v3-keys",),
     }
     lines = [
-        f"## LunarLander-v3 on the paper's protocol in blocks of {block} episodes (issue #15)",
+        f"## LunarLander-v3 on the paper's protocol in blocks of {block} episodes",
         "",
         f"From each run's `*_episodes.csv` (its first {budget} episodes): the mean training return of each block of "
         f"{block} episodes, mean over seeds; the best block of any seed; and, per seed, the average the episodes after "
@@ -890,7 +889,7 @@ def lunarlander_step_blocks_table(block: int = 50_000) -> list[str]:
     budget = STEP_BUDGETS["LunarLander-v3"]
     variants = [v for v in STEPS_VARIANTS if v.endswith("n_epochs10") or v.startswith("flexible_n_epochs10_")]
     lines = [
-        f"## LunarLander-v3 at {budget} steps in blocks of {block} steps (issue #16)",
+        f"## LunarLander-v3 at {budget} steps in blocks of {block} steps",
         "",
         f"Suite `steps`, from each run's `*_episodes.csv`: the mean return and length of the training episodes ending in "
         f"each block of {block} steps (the last block takes the episodes past the budget's last rollout), mean over "
@@ -933,7 +932,7 @@ def training_by_tenth_table() -> list[str]:
 
     shown = (0, 1, 2, 4, 9)
     lines = [
-        "## MuJoCo training by tenths (issue #16)",
+        "## MuJoCo training by tenths",
         "",
         "Suite `mujoco`, from each run's `*_episodes.csv`: the mean return of the training episodes ending in the 1st, "
         "2nd, 3rd, 5th and 10th tenth of the 1M steps, and the share of the steps in those tenths outside the option "
@@ -984,7 +983,7 @@ def excursions_table() -> list[str]:
     if not paths:
         return []
     lines = [
-        "## Excursions out of the dominant option (issue #16)",
+        "## Excursions out of the dominant option",
         "",
         "`python benchmarks/option_excursions.py --suite S --env E --variants V --seeds ...`: the final policy acting as "
         "at the end of training (actions sampled, options epsilon-greedy, terminations drawn), episodes of the "
