@@ -148,6 +148,12 @@ def _by(rows: list[dict], *keys: str) -> dict[tuple, list[dict]]:
     return {key: sorted(value, key=lambda r: r["seed"]) for key, value in sorted(groups.items())}
 
 
+def _shown(rows: list[dict]) -> list[dict]:
+    """The rows of the shipped entries, their baselines and the claims (``shown_runs``)."""
+    shown = shown_runs()
+    return [row for row in rows if (row["suite"], row["env"], row["variant"]) in shown]
+
+
 def zoo_rows(suite: str) -> list[dict]:
     envs = SENSITIVITY_ENVS if suite == "sensitivity" else sorted(p.name for p in (RESULTS / "zoo" / suite).glob("*"))
     return [row for env_id in envs for row in suite_results(RESULTS / "zoo", suite, env_id)]
@@ -174,18 +180,12 @@ RUN_TABLES = {  # suite -> heading and what its runs train (one row per env and 
         "`python benchmarks/zoo_suite.py --suite mujoco --env ENV --variants VARIANT --seeds SEED`: the shipped entry "
         "(`ppo_entry`: PPO on the same hyperparameters and network, the shared trunk as the first layers of both heads)",
     ),
-    "candidates": (
-        "Candidate entries (suite candidates: Ant-v5 at 1M steps, CartPole-v1 and LunarLander-v3 on Table 1's protocol)",
-        "`python benchmarks/zoo_suite.py --suite candidates --env ENV --variants CANDIDATE --seeds SEED`: the "
-        "entry of `benchmarks/tuning/CANDIDATE.yml` (the reason for each candidate is in its header) with the flexible "
-        "cost, `CANDIDATE_original` without a cost",
-    ),
 }
 
 
 def runs_table(suite: str) -> list[str]:
     """Suite mujoco or candidates: return and option structure of each variant, seed by seed."""
-    rows = zoo_rows(suite)
+    rows = _shown(zoo_rows(suite))
     if not rows:
         return []
     heading, trains = RUN_TABLES[suite]
@@ -403,144 +403,6 @@ def _paired_difference(
     return float(np.mean(differences)), low, high, len(seeds)
 
 
-TUNED_VARIANTS = {  # table1_tuned's variants, and the rows taken from table1, in the order shown
-    "flexible": "tuned entry, flexible cost (the entry when the run was made: CartPole before its three keys, "
-    "LunarLander with n_epochs 4)",
-    "flexible_constant_lr": "tuned entry, learning rate constant (the trial as selected)",
-    "flexible_intra_normalized": "tuned entry + intra-option policies and values, normalised termination advantage "
-    "(LunarLander's entry with n_epochs 4; CartPole's until batch_size 128, these rows with its batch_size 64)",
-    "flexible_clip_lin": "CartPole's batch-64 entry, clip range decaying linearly (lin_0.1)",
-    "flexible_gamma_0.98_gae_0.8": "CartPole's batch-64 entry with PPO zoo's gamma 0.98 and gae_lambda 0.8",
-    "flexible_batch_256": "CartPole's batch-64 entry with batch_size 256 (a quarter of the gradient steps)",
-    "flexible_batch_128": "CartPole's batch-64 entry with batch_size 128 (half the gradient steps): its shipped entry "
-    "since the fresh seeds 10-19",
-    "one_option_batch_128": "CartPole's shipped entry (batch_size 128), num_options=1",
-    "ppo_entry_batch_128": "PPO, CartPole's shipped entry's hyperparameters (batch_size 128)",
-    "original_batch_128": "CartPole's shipped entry (batch_size 128), no deliberation cost",
-    "original": "tuned entry, no deliberation cost",
-    "one_option": "tuned entry, num_options=1",
-    "ppo_entry": "PPO, the tuned entry's hyperparameters",
-    "one_option_n_epochs5": "tuned entry with n_epochs 5 (LunarLander's shipped value), num_options=1",
-    "ppo_entry_n_epochs5": "PPO, the tuned entry's hyperparameters with n_epochs 5",
-    "flexible_n_epochs10": "tuned entry with n_epochs 10 (LunarLander's entry from trial 9 of the study "
-    "oc-lunarlander-v3-long until termination_init 0.1)",
-    "one_option_n_epochs10": "tuned entry with n_epochs 10, num_options=1",
-    "ppo_entry_n_epochs10": "PPO, the tuned entry's hyperparameters with n_epochs 10",
-    "original_n_epochs10": "tuned entry with n_epochs 10, no deliberation cost",
-    "flexible_lr_lin_850k": "LunarLander's n_epochs-10 entry, learning rate decaying linearly (lin_7e-4) over 850k steps",
-    "one_option_lr_lin_850k": "the same, num_options=1",
-    "ppo_entry_lr_lin_850k": "PPO, the same hyperparameters (lin_7e-4 over 850k steps)",
-    "flexible_n_epochs10_termination_init_0.1": "LunarLander's n_epochs-10 entry, terminations starting at 0.1 (its "
-    "shipped entry)",
-    "original_n_epochs10_termination_init_0.1": "the same, no deliberation cost",
-    "ppo": "PPO (zoo entry)",
-    "a2c": "A2C (zoo entry)",
-}
-
-
-WHERE = ("train", "eval")
-
-
-def table1_tuned() -> list[str]:
-    """Table 1's protocol with the tuned entries, beside the same PPO and A2C runs as the paper-protocol block."""
-    rows = zoo_rows("table1_tuned") + [row for row in zoo_rows("table1") if row["variant"] in ("ppo", "a2c")]
-    candidates = [row for row in zoo_rows("candidates") if row["env"] in PAPER_EPISODES]  # the same protocol
-    labels = dict(TUNED_VARIANTS)
-    labels.update({row["variant"]: f"candidate `benchmarks/tuning/{row['variant']}.yml`" for row in candidates})
-    rows += candidates
-    groups = _by(rows, "env", "variant")
-    if not any(variant != "ppo" and variant != "a2c" for _, variant in groups):
-        return []
-    lines = [
-        "## Table 1 with the tuned entries: average training return",
-        "",
-        "The paper's protocol (its episode budgets) with the default `option_critic.yml`, whose CartPole-v1 entry comes "
-        "from the Optuna study in `benchmarks/tuning/studies/` (the entry's comment names the trial); its CartPole-v1 "
-        "and LunarLander-v3 entries have the intra-option and normalisation keys measured in suite steps: "
-        "`python benchmarks/zoo_suite.py --suite table1_tuned --env ENV`; candidate entries (a study's selected trial, "
-        "`benchmarks/tune.py`): `--suite candidates`. PPO and A2C: the runs of the block above; "
-        "`ppo_entry`: PPO on the option_critic entry's hyperparameters. "
-        "Average training return and final deterministic evaluation (10 episodes a seed, pooled): mean +/- std over "
-        "seeds (number of seeds). Options: live options (at least 10% of the steps) and the entropy of the options' "
-        "shares (normalised: 1 uniform, 0 one option), in training and in the greedy evaluation, mean over seeds.",
-        "",
-        "| environment | variant | average training return | final evaluation | live options train / eval "
-        "| option entropy train / eval |",
-        "| --- | --- | --- | --- | --- | --- |",
-    ]
-    for env_id in PAPER_EPISODES:
-        paper_original, paper_flexible = PAPER_TABLE1[env_id]
-        if not any((env_id, variant) in groups for variant in TUNED_VARIANTS if variant not in ("ppo", "a2c")):
-            continue
-        lines.append(f"| {env_id} | paper: original / flexible | {paper_original:.1f} / {paper_flexible:.1f} | | | |")
-        for variant, label in labels.items():
-            group = groups.get((env_id, variant))
-            if not group:
-                continue
-            returns = [value for row in group for value in row["eval_returns"]]
-            structure = ["-", "-"]
-            if all("train_live_options" in row for row in group):
-                structure = [
-                    " / ".join(f"{np.mean([row[f'{where}_{key}'] for row in group]) + 0.0:.{digits}f}" for where in WHERE)
-                    for key, digits in (("live_options", 1), ("option_entropy", 2))
-                ]
-            lines.append(
-                f"| {env_id} | {label} | {_mean_std([row['train_average_return'] for row in group])} "
-                f"| {np.mean(returns):.1f} (min {np.min(returns):.1f}) | " + " | ".join(structure) + " |"
-            )
-    by_seed = _returns_by_seed(rows)
-    lines += ["", "Paired on common seeds (mean difference, 95% percentile-bootstrap interval over seeds):", ""]
-    pairs = [("original", "flexible"), ("ppo", "flexible"), ("ppo_entry", "flexible"), ("flexible_constant_lr", "flexible")]
-    pairs += [("ppo", "one_option"), ("ppo_entry", "one_option"), ("one_option", "flexible")]
-    pairs += [("flexible", "flexible_intra_normalized"), ("ppo", "flexible_intra_normalized")]
-    for variant in ("flexible_clip_lin", "flexible_gamma_0.98_gae_0.8", "flexible_batch_256", "flexible_batch_128"):
-        pairs += [("flexible_intra_normalized", variant), ("ppo", variant)]
-    pairs += [(base, row["variant"]) for row in candidates for base in ("flexible", "ppo", "ppo_entry")]
-    pairs += [("ppo_entry_n_epochs5", "one_option_n_epochs5"), ("ppo", "one_option_n_epochs5")]
-    pairs += [(base, row["variant"]) for row in candidates for base in ("one_option_n_epochs5", "ppo_entry_n_epochs5")]
-    # LunarLander's shipped entry since n_epochs 10: against the n_epochs-5 entry (its candidate rows) and the baselines
-    pairs += [(base, "flexible_n_epochs10") for base in ("oc-lunarlander-v3-keys", "ppo", "one_option_n_epochs10")]
-    pairs += [(base, "flexible_n_epochs10") for base in ("ppo_entry_n_epochs10", "one_option_n_epochs5")]
-    pairs += [("ppo_entry_n_epochs10", "one_option_n_epochs10")]
-    pairs += [(base, "flexible_lr_lin_850k") for base in ("flexible_n_epochs10", "ppo", "ppo_entry_n_epochs10")]
-    pairs += [(base, "flexible_lr_lin_850k") for base in ("one_option_lr_lin_850k", "ppo_entry_lr_lin_850k")]
-    pairs += [(base, "flexible_n_epochs10_termination_init_0.1") for base in ("flexible_n_epochs10", "one_option_n_epochs10")]
-    pairs += [("original_n_epochs10_termination_init_0.1", "flexible_n_epochs10_termination_init_0.1")]
-    pairs += [("original_n_epochs10", "original_n_epochs10_termination_init_0.1")]
-    pairs += [("ppo_entry_lr_lin_850k", "one_option_lr_lin_850k")]
-    pairs += [(base, "flexible_batch_128") for base in ("one_option_batch_128", "ppo_entry_batch_128")]
-    pairs += [(base, "one_option_batch_128") for base in ("ppo_entry_batch_128", "ppo")]
-    pairs += [("original_batch_128", "flexible_batch_128"), ("original_n_epochs10", "flexible_n_epochs10")]
-    pairs = list(dict.fromkeys(pairs))
-    for env_id in PAPER_EPISODES:
-        for base, other in pairs:
-            line = _paired(env_id, by_seed, base, other)
-            lines += [line] if line else []
-    fresh = [
-        line
-        for base, other in CARTPOLE_FRESH_PAIRS
-        if (line := _paired("CartPole-v1", by_seed, base, other, only=CARTPOLE_FRESH_SEEDS))
-    ]
-    if fresh:
-        lines += [
-            "",
-            f"CartPole-v1 on fresh seeds ({CARTPOLE_FRESH_SEEDS.start}-{CARTPOLE_FRESH_SEEDS.stop - 1}): batch_size 128 was "
-            f"chosen among the four one-key changes on seeds 0-9, so only seeds it was not chosen on compare it:",
-            "",
-            *fresh,
-        ]
-    return [*lines, ""]
-
-
-#: Seeds that played no part in choosing among CartPole's one-key changes (seeds 0-9 did), and the pairs shown on them
-CARTPOLE_FRESH_SEEDS = range(10, 20)
-CARTPOLE_FRESH_PAIRS = [
-    ("ppo", "flexible_intra_normalized"),
-    ("ppo", "flexible_batch_128"),
-    ("flexible_intra_normalized", "flexible_batch_128"),
-]
-
-
 STEPS_VARIANTS = {  # suite steps: column label of each variant, in the order shown
     "flexible": "option_critic (the entry when the run was made, flexible cost)",
     "flexible_intra_policies": "option_critic, intra_option_policies=True",
@@ -572,7 +434,7 @@ STEPS_VARIANTS = {  # suite steps: column label of each variant, in the order sh
 def steps_table() -> list[str]:
     """The shipped entry, its one-option version and PPO (on the same hyperparameters and on its zoo entry) at a fixed
     step budget, seed for seed."""
-    rows = zoo_rows("steps")
+    rows = _shown(zoo_rows("steps"))
     if not rows:
         return []
     lines = [
@@ -637,37 +499,6 @@ def steps_table() -> list[str]:
     return lines
 
 
-def zoo_style_table() -> list[str]:
-    rows = zoo_rows("table1") + zoo_rows("mujoco")
-    if not rows:
-        return []
-    lines = [
-        "## Zoo-style table: deterministic evaluation of the final policies",
-        "",
-        "One line per (algo, env): mean and std pooled over all evaluation episodes of all seeds (10 episodes a seed), "
-        "mean training timesteps, training episodes and wall time of a run (one core; '-' where the result file predates "
-        "the wall-time field).",
-        "",
-        "| algo | env_id | mean_reward | std_reward | n_timesteps | train_episodes | eval_episodes | seeds | train minutes |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
-    ]
-    for (env_id, variant), group in _by(rows, "env", "variant").items():
-        algo = (
-            "option_critic" + ("" if variant == "flexible" else f" ({variant})")
-            if variant in ("original", "flexible")
-            else variant
-        )
-        returns = [value for row in group for value in row["eval_returns"]]
-        steps = np.mean([row["timesteps"] for row in group])
-        train_episodes = np.mean([row["train_episodes"] for row in group])
-        seconds = [row.get("wall_seconds", row.get("train_wall_seconds")) for row in group]
-        minutes = "-" if None in seconds else f"{np.mean(seconds) / 60:.0f}"
-        cells = [algo, env_id, f"{np.mean(returns):.1f}", f"{np.std(returns):.1f}", f"{steps:.0f}", f"{train_episodes:.0f}"]
-        cells += [len(returns), len(group), minutes]
-        lines.append("| " + " | ".join(map(str, cells)) + " |")
-    return [*lines, ""]
-
-
 def sensitivity_tables() -> list[str]:
     rows = zoo_rows("sensitivity")
     if not rows:
@@ -715,7 +546,7 @@ def _fmt(value: float | None, digits: int = 1) -> str:
 
 def options_table() -> list[str]:
     """Suite options: how the options are used, per env and variant over seeds, next to the return."""
-    rows = zoo_rows("options")
+    rows = _shown(zoo_rows("options"))
     if not rows:
         return []
     lines = [
@@ -761,6 +592,7 @@ def termination_rules_table() -> list[str]:
         for row in zoo_rows(suite)
         if "eval_termination_rules" in row
     ]
+    rows = _shown(rows)
     if not rows:
         return []
     rules = list(rows[0]["eval_termination_rules"])
@@ -797,97 +629,11 @@ def _csv_rows(path: Path) -> list[dict]:
         return list(csv.DictReader(file))
 
 
-def cartpole_phases_table(start: int = 300, window: int = 100, dip: float = 480.0) -> list[str]:
-    """CartPole's paper-protocol runs split into the start and the rest, and the later windows that dip below 500."""
-    budget = PAPER_EPISODES["CartPole-v1"]
-    results = {"table1": ("ppo",), "table1_tuned": tuple(TUNED_VARIANTS)}
-    lines = [
-        f"## CartPole-v1 on the paper's protocol: the first {start} episodes, the rest, and the dips",
-        "",
-        f"From each run's `*_episodes.csv` (its first {budget} episodes): the mean training return over the first "
-        f"{start} episodes and over the rest, mean over seeds, and the {window}-episode windows after the first {start} "
-        f"whose mean return is below {dip:g}, over all seeds.",
-        "",
-        f"| suite | variant | seeds | first {start} | episodes {start + 1}-{budget} | windows below {dip:g} |",
-        "| --- | --- | --- | --- | --- | --- |",
-    ]
-    for suite, variants in results.items():
-        # one row per variant and block of ten seeds (0-9, 10-19, ...): the fresh seeds apart from those that chose
-        by_block: dict[tuple[str, int], dict[int, list[float]]] = defaultdict(dict)
-        for result in sorted((RESULTS / "zoo" / suite / "CartPole-v1").glob("*.json")):
-            run = json.loads(result.read_text())
-            if run["variant"] in variants:
-                episodes = _csv_rows(result.with_name(result.stem + "_episodes.csv"))[:budget]
-                by_block[run["variant"], run["seed"] // 10][run["seed"]] = [float(e["return"]) for e in episodes]
-        for variant, block in sorted(by_block, key=lambda key: (variants.index(key[0]), key[1])):
-            seeds = sorted(by_block[variant, block])
-            runs = [by_block[variant, block][seed] for seed in seeds]
-            later = [[float(np.mean(r[k : k + window])) for k in range(start, budget, window)] for r in runs]
-            dips = sum(value < dip for windows in later for value in windows)
-            lines.append(
-                f"| {suite} | {variant} | {_seed_span(seeds)} | {np.mean([np.mean(r[:start]) for r in runs]):.1f} "
-                f"| {np.mean([np.mean(r[start:]) for r in runs]):.1f} | {dips} of {sum(map(len, later))} |"
-            )
-    return [*lines, ""]
-
-
-def lunarlander_blocks_table(block: int = 250, target: float = 240.0) -> list[str]:
-    """LunarLander's paper-protocol runs in blocks of episodes, and what the rest would need for the target average."""
-    budget = PAPER_EPISODES["LunarLander-v3"]
-    shown = {
-        "table1_tuned": (
-            "flexible_n_epochs10",
-            "one_option_n_epochs10",
-            "ppo_entry_n_epochs10",
-            "flexible_lr_lin_850k",
-            "one_option_lr_lin_850k",
-            "ppo_entry_lr_lin_850k",
-            "flexible_n_epochs10_termination_init_0.1",
-        ),
-        "candidates": ("oc-lunarlander-v3-keys",),
-    }
-    lines = [
-        f"## LunarLander-v3 on the paper's protocol in blocks of {block} episodes",
-        "",
-        f"From each run's `*_episodes.csv` (its first {budget} episodes): the mean training return of each block of "
-        f"{block} episodes, mean over seeds; the best block of any seed; and, per seed, the average the episodes after "
-        f"the first block would need for an average of {target:g} over all {budget} (min-max over seeds); the mean "
-        f"episode length of each block (longer: more hovering or slower landings), and the training steps the first "
-        f"{budget // 2} episodes took (mean over seeds), which sets how many episodes a fixed step budget holds, and "
-        f"all {budget} (min-max over seeds).",
-        "",
-        "| suite | variant | seeds | return by block | best block | needed after the first | length by block "
-        f"| steps to episode {budget // 2} | steps to episode {budget} |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
-    ]  # fmt: skip
-    for suite, variants in shown.items():
-        for variant in variants:
-            runs, lengths, half_steps, all_steps = [], [], [], []
-            for result in sorted((RESULTS / "zoo" / suite / "LunarLander-v3").glob(f"{variant}_seed*.json")):
-                episodes = _csv_rows(result.with_name(result.stem + "_episodes.csv"))[:budget]
-                returns = [float(e["return"]) for e in episodes]
-                runs.append([float(np.mean(returns[k : k + block])) for k in range(0, budget, block)])
-                episode_lengths = [float(e["length"]) for e in episodes]
-                lengths.append([float(np.mean(episode_lengths[k : k + block])) for k in range(0, budget, block)])
-                half_steps.append(float(episodes[budget // 2 - 1]["timestep"]))
-                all_steps.append(float(episodes[-1]["timestep"]))
-            if not runs:
-                continue
-            blocks = np.array(runs)
-            needed = (target * budget - blocks[:, 0] * block) / (budget - block)
-            lines.append(
-                f"| {suite} | {variant} | {len(runs)} | " + " / ".join(f"{value:.1f}" for value in blocks.mean(axis=0))
-                + f" | {blocks.max():.1f} | {needed.min():.1f}-{needed.max():.1f} | "
-                + " / ".join(f"{value:.0f}" for value in np.mean(lengths, axis=0)) + f" | {np.mean(half_steps):.0f} "
-                + f"| {min(all_steps):.0f}-{max(all_steps):.0f} |"
-            )  # fmt: skip
-    return [*lines, ""]
-
-
 def lunarlander_step_blocks_table(block: int = 50_000) -> list[str]:
     """LunarLander's 300k-step runs (suite steps) in blocks of training steps: where the 4 options fall behind one."""
     budget = STEP_BUDGETS["LunarLander-v3"]
-    variants = [v for v in STEPS_VARIANTS if v.endswith("n_epochs10") or v.startswith("flexible_n_epochs10_")]
+    shown = {variant for suite, env_id, variant in shown_runs() if (suite, env_id) == ("steps", "LunarLander-v3")}
+    variants = [v for v in STEPS_VARIANTS if v in shown]
     lines = [
         f"## LunarLander-v3 at {budget} steps in blocks of {block} steps",
         "",
@@ -924,98 +670,6 @@ def _seed_span(seeds: list[int]) -> str:
     if seeds == list(range(seeds[0], seeds[-1] + 1)) and len(seeds) > 1:
         return f"{seeds[0]}-{seeds[-1]} ({len(seeds)})"
     return f"{', '.join(map(str, seeds))} ({len(seeds)})"
-
-
-def training_by_tenth_table() -> list[str]:
-    """MuJoCo runs over the tenths of their training: the episodes' return and the steps outside the dominant option."""
-    from option_excursions import tenths, training_shares
-
-    shown = (0, 1, 2, 4, 9)
-    lines = [
-        "## MuJoCo training by tenths",
-        "",
-        "Suite `mujoco`, from each run's `*_episodes.csv`: the mean return of the training episodes ending in the 1st, "
-        "2nd, 3rd, 5th and 10th tenth of the 1M steps, and the share of the steps in those tenths outside the option "
-        "with the most steps over the run (from the episodes' option columns, or the `*_rollouts.csv` of the runs that "
-        "have one; '-' where neither exists). Mean over seeds.",
-        "",
-        "| env | variant | seeds | return by tenth: " + " / ".join(str(k + 1) for k in shown)
-        + " | share outside the dominant option: " + " / ".join(str(k + 1) for k in shown) + " |",
-        "| --- | --- | --- | --- | --- |",
-    ]  # fmt: skip
-    for env_dir in sorted((RESULTS / "zoo" / "mujoco").glob("*")):
-        by_variant: dict[str, list[tuple[list[float], list[float] | None]]] = defaultdict(list)
-        for result in sorted(env_dir.glob("*.json")):
-            row = json.loads(result.read_text())
-            episodes = _csv_rows(result.with_name(result.stem + "_episodes.csv"))
-            total = row["timesteps"]
-            part = tenths([int(e["timestep"]) for e in episodes], total)
-            returns = np.array([float(e["return"]) for e in episodes])
-            by_tenth = [float(returns[part == k].mean()) if np.any(part == k) else float("nan") for k in range(10)]
-            shares = None
-            option_columns = sorted(key for key in episodes[0] if key.startswith("option_")) if episodes else []
-            rollouts = result.with_name(result.stem + "_rollouts.csv")
-            if row["algo"] == "option_critic" and option_columns:
-                steps = [[int(e[key]) for key in option_columns] for e in episodes]
-                shares = training_shares(steps, [int(e["timestep"]) for e in episodes], total)
-            elif row["algo"] == "option_critic" and rollouts.exists():
-                rollout_rows = _csv_rows(rollouts)
-                columns = sorted(key for key in rollout_rows[0] if key.startswith("steps_option_"))
-                steps = [[int(r[key]) for key in columns] for r in rollout_rows]
-                shares = training_shares(steps, [int(r["timestep"]) for r in rollout_rows], total)
-            by_variant[row["variant"]].append((by_tenth, shares))
-        for variant, runs in by_variant.items():
-            returns = np.nanmean([r for r, _ in runs], axis=0)
-            known = [s for _, s in runs if s is not None]
-            share_cells = (
-                " / ".join(f"{np.mean([s[k] for s in known]):.2f}" for k in shown) + f" ({len(known)} seeds)" if known else "-"
-            )
-            lines.append(
-                f"| {env_dir.name} | {variant} | {len(runs)} | " + " / ".join(f"{returns[k]:.0f}" for k in shown)
-                + f" | {share_cells} |"
-            )  # fmt: skip
-    return [*lines, ""]
-
-
-def excursions_table() -> list[str]:
-    """The final policies' excursions out of their dominant option (``option_excursions.py``), one row per run."""
-    paths = sorted((RESULTS / "zoo").glob("*/*/excursions/*.json"))
-    if not paths:
-        return []
-    lines = [
-        "## Excursions out of the dominant option",
-        "",
-        "`python benchmarks/option_excursions.py --suite S --env E --variants V --seeds ...`: the final policy acting as "
-        "at the end of training (actions sampled, options epsilon-greedy, terminations drawn), episodes of the "
-        "evaluation env. Excursion: a run of steps outside the option with the most steps. Greedy start: the share of "
-        "excursions begun where another option had the highest value (the rest began by the epsilon draw). Value gap: "
-        "median over steps of Q(dominant) minus the best other option's. Pinned: the same episodes (seeds) with the "
-        "dominant option throughout, the difference episode for episode with its 95% bootstrap interval. Training: the "
-        "share of steps outside the training's dominant option in the first, "
-        "fifth and last tenth of the training.",
-        "",
-        "| suite | env | variant | seed | episodes | excursion share | per episode | length mean / median / max "
-        "| greedy start | dominant not greedy | value gap | reward per step: excursions / dominant "
-        "| return / pinned (difference) | training share: 1st / 5th / 10th tenth |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
-    ]
-    for path in paths:
-        row = json.loads(path.read_text())
-        tenths = row.get("training_excursion_share_by_tenth") or [None] * 10
-        low, high = row["return_difference_ci"]
-        lengths = " / ".join(_fmt(row[key], digits) for key, digits in (
-            ("excursion_mean_length", 1), ("excursion_median_length", 0), ("excursion_max_length", 0)))  # fmt: skip
-        lines.append(
-            f"| {row['suite']} | {row['env']} | {row['variant']} | {row['seed']} | {row['episodes']} "
-            f"| {row['excursion_share']:.3f} | {row['excursions_per_episode']:.1f} | {lengths} "
-            f"| {_fmt(row['excursion_greedy_start_share'], 2)} | {row['dominant_not_greedy_share']:.3f} "
-            f"| {row['value_gap_median']:.3f} "
-            f"| {_fmt(row['reward_per_step_excursions'], 3)} / {row['reward_per_step_dominant']:.3f} "
-            f"| {row['return_mean']:.0f} / {row['pinned_return_mean']:.0f} "
-            f"({row['return_mean'] - row['pinned_return_mean']:+.0f} [{low:+.0f}, {high:+.0f}]) "
-            f"| {' / '.join(_fmt(tenths[k], 3) for k in (0, 4, 9))} |"
-        )
-    return [*lines, ""]
 
 
 def reruns_table() -> list[str]:
@@ -1256,6 +910,363 @@ def write_block(path: Path, block: str) -> None:
         path.write_text(text.replace(old, block))
 
 
+# -- The paper's claims, and what was tried ------------------------------------------------------------------------
+
+
+def _rows(suite: str, env_id: str) -> dict[str, dict[int, dict]]:
+    """variant -> seed -> result of one suite and env."""
+    by: dict[str, dict[int, dict]] = defaultdict(dict)
+    for row in suite_results(RESULTS / "zoo", suite, env_id):
+        by[row["variant"]][row["seed"]] = row
+    return by
+
+
+def _difference(base: dict[int, dict], other: dict[int, dict], key: str, digits: int, only=None) -> str | None:
+    """``other`` minus ``base`` in ``key`` on the seeds both have: ``+x [low, high] (seeds)``; None without any."""
+    first = {seed: row[key] for seed, row in base.items() if row.get(key) is not None}
+    second = {seed: row[key] for seed, row in other.items() if row.get(key) is not None}
+    paired = _paired_difference(first, second, only)
+    if paired is None:
+        return None
+    mean, low, high, count = paired
+    return f"{mean:+.{digits}f} [{low:+.{digits}f}, {high:+.{digits}f}] ({count})"
+
+
+def _median_recovery(runs: dict[int, dict], seeds: Collection[int] | None = None) -> str:
+    """Median episodes to recover after the goal moved, over the runs that recovered (and the number of runs)."""
+    chosen = [row for seed, row in runs.items() if seeds is None or seed in seeds]
+    finite = [row["train_recovery_episodes"] for row in chosen if row.get("train_recovery_episodes") is not None]
+    return f"{np.median(finite):g} ({len(chosen)})" if finite else f"never ({len(chosen)})"
+
+
+def _mean_of(runs: dict[int, dict], key: str, digits: int = 1, seeds: Collection[int] | None = None) -> str:
+    values = [row[key] for seed, row in runs.items() if (seeds is None or seed in seeds) and row.get(key) is not None]
+    return f"{np.mean(values):.{digits}f}" if values else "-"
+
+
+def _claim_table1() -> list[tuple[str, str]]:
+    """Flexible minus original, average training return: the paper's protocol and entries, and the shipped entries."""
+    paper, shipped = [], []
+    for env_id in PAPER_EPISODES:
+        runs = _rows("table1", env_id)
+        if (line := _difference(runs["original"], runs["flexible"], "train_average_return", 1)) is not None:
+            paper.append(f"{env_id} {line}")
+        original, flexible = SHIPPED_ROWS[env_id][:2]
+        tuned = _rows("table1_tuned", env_id)
+        if (line := _difference(tuned[original], tuned[flexible], "train_average_return", 1)) is not None:
+            shipped.append(f"{env_id} {line}")
+    for env_id in MUJOCO_STEPS:  # the entry the original ran on (Ant's before its intra-option keys)
+        runs = _rows("mujoco", env_id)
+        if (line := _difference(runs["original"], runs["flexible"], "train_average_return", 0)) is not None:
+            paper.append(f"{env_id} {line}")
+    return [("; ".join(paper), "; ".join(shipped))]
+
+
+def _claim_sensitivity() -> str:
+    cells = []
+    for env_id, env_rows in _by(zoo_rows("sensitivity"), "env").items():
+        scores = {
+            variant[0]: iqm([sensitivity_score(row) for row in group]) for variant, group in _by(env_rows, "variant").items()
+        }
+        fixed = [score for variant, score in scores.items() if variant.startswith("fixed_")]
+        if "flexible_duration" in scores and fixed:
+            what = "steps to goal" if env_id[0] == "FourRooms-v0" else "training return"
+            cells.append(
+                f"{env_id[0]} ({what}, IQM): flexible {scores['flexible_duration']:.1f}, fixed costs "
+                f"{min(fixed):.1f} to {max(fixed):.1f}"
+            )
+    return "; ".join(cells)
+
+
+def _claim_recovery() -> str:
+    runs = _rows("options", "FourRooms-v0")
+    cells = []
+    for label, flexible, original in (
+        ("entry", "flexible", "original"),
+        ("terminations at 0.25x the rate", "flexible_tls0.25", "original_tls0.25"),
+        ("learning rate 1e-2", "flexible_lr_0.01", "original_lr_0.01"),
+    ):
+        if runs[flexible] and runs[original]:
+            cells.append(f"{label}: {_median_recovery(runs[flexible])} against {_median_recovery(runs[original])}")
+    return "median episodes to recover, flexible against original (runs): " + "; ".join(cells)
+
+
+def _claim_doorways() -> str:
+    runs = _rows("options", "FourRooms-v0")
+    cells = []
+    for variant in ("flexible", "original"):
+        ratios = [row["doorway_termination_ratio"] for row in runs[variant].values() if several_options(row)]
+        ratios = [ratio for ratio in ratios if np.isfinite(ratio)]
+        if ratios:
+            cells.append(
+                f"{variant}: doorway ratio median {np.median(ratios):.2f} ({len(ratios)} runs), "
+                f"{_mean_of(runs[variant], 'eval_live_options')} live options and "
+                f"{_mean_of(runs[variant], 'eval_options_per_episode', 2)} per greedy episode"
+            )
+    return "; ".join(cells)
+
+
+def _claim_durations() -> str:
+    cells = []
+    for suite, env_id in (("table1", "LunarLander-v3"), ("mujoco", "HalfCheetah-v5"), ("options", "FourRooms-v0")):
+        runs = _rows(suite, env_id)
+        if runs["flexible"] and runs["original"]:
+            cells.append(
+                f"{env_id} {_mean_of(runs['flexible'], 'train_mean_option_duration')} against "
+                f"{_mean_of(runs['original'], 'train_mean_option_duration')}"
+            )
+    return "mean option duration in training, flexible against original (steps): " + "; ".join(cells)
+
+
+def _claim_one_option() -> str:
+    cells = []
+    for env_id, entry in HEADLINE.items():
+        runs = _rows(entry.suite, env_id)
+        seeds = set(runs[entry.reference])
+        line = _difference(runs[entry.one_option], runs[entry.shipped], "train_average_return", entry.digits, seeds)
+        if line is not None:
+            cells.append(f"{env_id} {line}")
+    return "shipped entry minus num_options=1, average training return: " + "; ".join(cells)
+
+
+def claims_table() -> list[str]:
+    """The paper's claims one by one: the claim, what the committed runs give, and whether that supports it."""
+    (paper, shipped) = _claim_table1()[0]
+    rows = [
+        ("Table 1: the flexible cost trains above the original option-critic (the paper's protocol and entries)",
+         f"flexible minus original, average training return [95% CI] (seeds): {paper}",
+         "Supported on HalfCheetah-v5 and Ant-v5; not on CartPole-v1 (level) or LunarLander-v3 (behind on the mean, "
+         "the interval includes zero)"),
+        ("Table 1 on the shipped entries", f"flexible minus original: {shipped}",
+         "Not supported: level on CartPole-v1, behind on the mean on LunarLander-v3 with an interval that includes zero"),
+        ("The flexible cost removes a sensitive hyperparameter, the fixed cost", _claim_sensitivity(),
+         "Partly: on Four-Rooms the flexible cost lands among the best fixed costs without tuning; on CartPole-v1 "
+         "and LunarLander-v3 the fixed costs' intervals overlap, so there is no sensitivity to remove"),
+        ("Figure 1: after the goal moves, the flexible cost adapts faster than the original", _claim_recovery(),
+         "Not supported with the entry or with the slower terminations of the paper's runs (slower on the median); at "
+         "learning rate 1e-2 faster on the median, inside the seeds' spread"),
+        ("Figure 2: the options terminate at the bottlenecks (the doorways)", _claim_doorways(),
+         "Not supported: no doorway structure, and with the flexible cost one option runs each greedy episode"),
+        ("Figure 5: the flexible cost keeps options from degenerating into one-step actions", _claim_durations(),
+         "Supported where the original's options degenerate (HalfCheetah-v5, Four-Rooms: under two steps); on "
+         "LunarLander-v3 they do not, and the two are close"),
+        ("(ours) options that stay alive cost nothing against one option", _claim_one_option(),
+         "Supported: the shipped entries are level with or above their one-option version on every environment"),
+    ]  # fmt: skip
+    lines = [
+        "| claim | our result | supported? |",
+        "| --- | --- | --- |",
+    ]
+    lines += [f"| {claim} | {result} | {verdict} |" for claim, result, verdict in rows if result]
+    return lines
+
+
+class Tried(NamedTuple):
+    """A candidate measured against the configuration it changes, on the seeds both have."""
+
+    suite: str
+    env: str
+    variant: str
+    base: str
+    changes: str
+    commit: str
+    base_suite: str | None = None  # where the base's runs are, when not in the candidate's suite
+    seeds: Collection[int] | None = None  # the seeds to compare on (None: all common seeds)
+
+
+#: Every candidate tried, against what it was tried on; the commit is the one that committed its first result.
+#: A dagger marks a keyword whose only results are these negative ones (not documented on the algorithm page).
+TRIED = [
+    # CartPole-v1, the paper's 1700 episodes
+    Tried("table1_tuned", "CartPole-v1", "flexible_constant_lr", "flexible",
+          "the Optuna trial's constant learning rate instead of its linear decay", "61876d5"),
+    Tried("table1_tuned", "CartPole-v1", "flexible_intra_normalized", "flexible",
+          "`intra_option_policies`, `intra_option_values`, `normalize_termination_advantage`", "1c40fd9"),
+    Tried("table1_tuned", "CartPole-v1", "flexible_clip_lin", "flexible_intra_normalized",
+          "clip range decaying linearly (`lin_0.1`)", "3f26a03"),
+    Tried("table1_tuned", "CartPole-v1", "flexible_gamma_0.98_gae_0.8", "flexible_intra_normalized",
+          "PPO zoo's `gamma` 0.98 and `gae_lambda` 0.8", "ff01ade"),
+    Tried("table1_tuned", "CartPole-v1", "flexible_batch_256", "flexible_intra_normalized", "`batch_size` 256", "526b9a3"),
+    Tried("table1_tuned", "CartPole-v1", "flexible_batch_128", "flexible_intra_normalized",
+          "`batch_size` 128 (shipped; compared on the seeds 10-19 it was not chosen on)", "0e93e6d", seeds=range(10, 20)),
+    Tried("steps", "CartPole-v1", "flexible_intra_normalized", "flexible", "the three intra-option keys, 150k steps",
+          "66b0b08"),
+    # LunarLander-v3, 300k steps
+    Tried("steps", "LunarLander-v3", "flexible_intra_policies", "flexible", "`intra_option_policies`", "10f39ae"),
+    Tried("steps", "LunarLander-v3", "flexible_intra", "flexible", "`intra_option_policies` and `intra_option_values`",
+          "24b53bd"),
+    Tried("steps", "LunarLander-v3", "flexible_normalized", "flexible", "`normalize_termination_advantage`", "7634e13"),
+    Tried("steps", "LunarLander-v3", "flexible_intra_normalized", "flexible", "the three intra-option keys", "7634e13"),
+    Tried("steps", "LunarLander-v3", "flexible_intra_normalized_own", "flexible_intra_normalized",
+          "`intra_option_clip='own'`", "12df885"),
+    Tried("steps", "LunarLander-v3", "flexible_n_epochs5", "flexible_intra_normalized", "`n_epochs` 5", "2ed1a1a"),
+    Tried("steps", "LunarLander-v3", "flexible_n_epochs10", "flexible_n_epochs5", "`n_epochs` 10", "b92965a"),
+    Tried("steps", "LunarLander-v3", "flexible_n_epochs10_detached", "flexible_n_epochs10",
+          "`detach_terminations=True`", "d06fcf6"),
+    Tried("steps", "LunarLander-v3", "flexible_n_epochs10_epsilon_lin", "flexible_n_epochs10", "`epsilon` `lin_0.05`",
+          "014d293"),
+    Tried("steps", "LunarLander-v3", "flexible_n_epochs10_own", "flexible_n_epochs10", "`intra_option_clip='own'`",
+          "014d293"),
+    Tried("steps", "LunarLander-v3", "flexible_n_epochs10_termination_init_0.1", "flexible_n_epochs10",
+          "`termination_init=0.1` (shipped)", "014d293"),
+    Tried("steps", "LunarLander-v3", "flexible_n_epochs10_termination_init_0.1_epsilon_lin",
+          "flexible_n_epochs10_termination_init_0.1", "`epsilon` `lin_0.05` on top", "5996b3a"),
+    # LunarLander-v3, the paper's 2000 episodes
+    Tried("candidates", "LunarLander-v3", "oc-lunarlander-v3-base", "flexible",
+          "the selected trial of the Optuna study `oc-lunarlander-v3-base`", "f7bee55", base_suite="table1_tuned"),
+    Tried("candidates", "LunarLander-v3", "oc-lunarlander-v3-train-return", "flexible",
+          "the selected trial of the study `oc-lunarlander-v3-train-return`", "1702085", base_suite="table1_tuned"),
+    Tried("candidates", "LunarLander-v3", "oc-lunarlander-v3-keys", "flexible",
+          "the selected trial of the study `oc-lunarlander-v3-keys` (`n_epochs` 5)", "f6f835c", base_suite="table1_tuned"),
+    Tried("table1_tuned", "LunarLander-v3", "flexible_n_epochs10", "oc-lunarlander-v3-keys",
+          "`n_epochs` 10 (trial 9 of the study `oc-lunarlander-v3-long`)", "c6bd3d2", base_suite="candidates"),
+    Tried("table1_tuned", "LunarLander-v3", "flexible_lr_lin_850k", "flexible_n_epochs10",
+          "learning rate decaying linearly (`lin_7e-4` over 850k steps)", "69ed34f"),
+    Tried("table1_tuned", "LunarLander-v3", "flexible_n_epochs10_termination_init_0.1", "flexible_n_epochs10",
+          "`termination_init=0.1` (shipped)", "2656cb0"),
+    # HalfCheetah-v5 and Ant-v5, 1M steps
+    Tried("mujoco", "HalfCheetah-v5", "flexible_intra_normalized", "flexible", "the three intra-option keys", "fa19d80"),
+    Tried("mujoco", "HalfCheetah-v5", "flexible_intra_normalized_own", "flexible",
+          "the three keys and `intra_option_clip='own'`", "a2a0d8b"),
+    Tried("mujoco", "HalfCheetah-v5", "flexible_intra_normalized_termination_init_0.1", "flexible_intra_normalized",
+          "`termination_init=0.1` on the keys", "d307077"),
+    Tried("mujoco", "HalfCheetah-v5", "flexible_detached_terminations", "flexible", "`detach_terminations=True`",
+          "31df766"),
+    Tried("mujoco", "HalfCheetah-v5", "termination_fixed_0.01", "flexible",
+          "terminations that do not learn (`termination_coef` 0, `termination_init=0.01`)", "f2e6a25"),
+    Tried("candidates", "Ant-v5", "ant_v5_parallel_lowstd", "ant_v5_parallel",
+          "8 envs, linear learning-rate decay, 64x64 networks, `log_std_init` -1 (against unit std)", "bd780e8"),
+    Tried("candidates", "Ant-v5", "ant_v5_parallel_lowstd_256", "ant_v5_parallel_lowstd", "256x256 networks", "bd780e8"),
+    Tried("candidates", "Ant-v5", "ant_v5_constant_lr", "ant_v5_parallel_lowstd", "a constant learning rate", "bd780e8"),
+    Tried("candidates", "Ant-v5", "ant_v5_no_contact_obs", "ant_v5_parallel_lowstd",
+          "no contact forces in the observation", "bd780e8"),
+    Tried("candidates", "Ant-v5", "ant_v5_shared_trunk", "ant_v5_no_contact_obs",
+          "one 64x64 trunk under every head (`shared_net_arch`)", "bd780e8"),
+    Tried("mujoco", "Ant-v5", "flexible_intra_normalized", "flexible", "the three intra-option keys", "b214d09"),
+    Tried("mujoco", "Ant-v5", "flexible_intra_normalized_own", "flexible",
+          "the three keys and `intra_option_clip='own'` (shipped)", "b214d09"),
+    Tried("mujoco", "Ant-v5", "one_option_separate_networks", "one_option",
+          "one option on separate value and policy networks", "08d3ff6"),
+    # Four-Rooms, the Figure 1 protocol
+    Tried("options", "FourRooms-v0", "flexible_intra_values", "flexible", "`intra_option_values`", "05153c2"),
+    Tried("options", "FourRooms-v0", "flexible_intra_normalized", "flexible", "the three intra-option keys", "7a3af61"),
+    Tried("options", "FourRooms-v0", "flexible_intra_normalized_ent_0", "flexible_intra_normalized",
+          "no entropy bonus", "4feadf1"),
+    Tried("options", "FourRooms-v0", "flexible_intra_normalized_lr_0.01", "flexible_intra_normalized",
+          "learning rate 1e-2", "f699e54"),
+    Tried("options", "FourRooms-v0", "flexible_intra_normalized_ent_0_lr_0.01", "flexible_intra_normalized_lr_0.01",
+          "no entropy bonus, at 1e-2", "56a8ef2"),
+    Tried("options", "FourRooms-v0", "flexible_intra_normalized_termination_init_0.1", "flexible_intra_normalized",
+          "`termination_init=0.1` on the keys", "58963c7"),
+    Tried("options", "FourRooms-v0", "flexible_intra_normalized_hidden_16", "flexible_intra_normalized",
+          "a hidden layer of 16 units", "d307077"),
+    Tried("options", "FourRooms-v0", "flexible_epsilon_0.2", "flexible", "`epsilon` 0.2", "a2f04ce"),
+    Tried("options", "FourRooms-v0", "flexible_termination_init_0.1", "flexible", "`termination_init=0.1`", "07b2e50"),
+    Tried("options", "FourRooms-v0", "flexible_termination_init_0.05", "flexible", "`termination_init=0.05`", "cd01ef8"),
+    Tried("options", "FourRooms-v0", "flexible_termination_init_0.1_tls4", "flexible_termination_init_0.1",
+          "`termination_lr_scale` 4 on top", "8f40c40"),
+    Tried("options", "FourRooms-v0", "flexible_tls0.25", "flexible", "`termination_lr_scale` 0.25", "66b0b08"),
+    Tried("options", "FourRooms-v0", "original_tls0.25", "original",
+          "`termination_lr_scale` 0.25, original option-critic", "66b0b08"),
+    Tried("options", "FourRooms-v0", "fixed_0.02", "flexible", "a fixed cost of 0.02 instead of the flexible cost",
+          "adee8be"),
+    Tried("options", "FourRooms-v0", "fixed_0.02_tls0.25", "fixed_0.02", "`termination_lr_scale` 0.25, fixed cost",
+          "66b0b08"),
+    Tried("options", "FourRooms-v0", "flexible_lr_0.01", "flexible", "learning rate 1e-2", "f2e6a25"),
+    Tried("options", "FourRooms-v0", "original_lr_0.01", "original", "learning rate 1e-2, original option-critic",
+          "f2e6a25"),
+    Tried("options", "FourRooms-v0", "one_option_lr_0.01", "one_option", "learning rate 1e-2, one option", "56a8ef2"),
+    Tried("options", "FourRooms-v0", "flexible_lr_0.01_termination_init_0.1", "flexible_lr_0.01",
+          "`termination_init=0.1` at 1e-2", "f920355"),
+    Tried("options", "FourRooms-v0", "flexible_hidden_16", "flexible", "a hidden layer of 16 units", "d307077"),
+    Tried("options", "FourRooms-v0", "original_hidden_16", "original", "a hidden layer of 16 units, original",
+          "d307077"),
+    Tried("options", "FourRooms-v0", "one_option_hidden_16", "one_option", "a hidden layer of 16 units, one option",
+          "d307077"),
+    Tried("options", "FourRooms-v0", "flexible_scale_0.1", "flexible", "`DeliberationCostCallback(scale=0.1)`", "9d7d9c3"),
+    Tried("options", "FourRooms-v0", "flexible_scale_0.02", "flexible", "`DeliberationCostCallback(scale=0.02)`",
+          "9d7d9c3"),
+    Tried("options", "FourRooms-v0", "flexible_option_gap", "flexible",
+          "the cost in units of the option-value gap (`DeliberationCostCallback(relative_to='option_gap')` †)", "b20f751"),
+    Tried("options", "FourRooms-v0", "flexible_boltzmann_0.05", "flexible",
+          "a Boltzmann policy over options (`option_temperature=0.05` †)", "07b2e50"),
+    Tried("options", "FourRooms-v0", "flexible_diversity_0.05", "flexible",
+          "an option-diversity bonus (`option_diversity_coef=0.05` †)", "07b2e50"),
+    Tried("options", "FourRooms-v0", "flexible_optimistic_1", "flexible", "optimistic option values (`option_value_init=1` †)",
+          "42ebbd5"),
+    Tried("options", "FourRooms-v0", "flexible_optimistic_per_cell_1", "flexible",
+          "optimistic option values per input (`option_value_init_per_input=True` †)", "a2d2fc3"),
+    Tried("options", "FourRooms-v0", "flexible_constant_actions", "flexible",
+          "options that repeat one action (`constant_actions=True` †)", "78d5d9e"),
+    Tried("options", "FourRooms-v0", "original_constant_actions", "original",
+          "options that repeat one action, original option-critic (`constant_actions=True` †)", "78d5d9e"),
+]  # fmt: skip
+
+
+def tried_table() -> list[str]:
+    """One row per candidate: what it changes, where, and its effect on the score and on the live options."""
+    lines = [
+        "| candidate | what it changes | env, seeds | effect on the score [95% CI] (seeds) | live options in evaluation "
+        "| commit |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for tried in TRIED:
+        runs = _rows(tried.suite, tried.env)
+        base = _rows(tried.base_suite or tried.suite, tried.env)[tried.base]
+        candidate = runs.get(tried.variant, {})
+        if not candidate or not base:
+            continue
+        seeds = sorted(set(candidate) & set(base) & (set(tried.seeds) if tried.seeds is not None else set(candidate)))
+        if not seeds:
+            continue
+        if tried.suite == "options":
+            steps = _difference(base, candidate, "train_steps_before_change", 1, seeds)
+            effect = (
+                f"steps to goal {steps}; recovery median {_median_recovery(base, seeds).split(' (')[0]} "
+                f"→ {_median_recovery(candidate, seeds).split(' (')[0]}"
+            )
+        else:
+            digits = 0 if tried.env in MUJOCO_STEPS else 1
+            effect = f"training return {_difference(base, candidate, 'train_average_return', digits, seeds)}"
+        live = f"{_mean_of(base, 'eval_live_options', 1, seeds)} → {_mean_of(candidate, 'eval_live_options', 1, seeds)}"
+        lines.append(
+            f"| `{tried.variant}` | {tried.changes} | {tried.env}, {_seed_span(seeds)} | {effect} | {live} | {tried.commit} |"
+        )
+    return lines
+
+
+#: The runs the detailed tables show: the shipped entries and their baselines, and the rows the paper's claims read;
+#: the candidates are in "What was tried" (their result files stay under benchmarks/results/)
+def shown_runs() -> set[tuple[str, str, str]]:
+    runs = {
+        (entry.suite, env_id, variant)
+        for env_id, entry in HEADLINE.items()
+        for variant in (entry.shipped, entry.original, entry.one_option, entry.ppo_entry)
+        if variant
+    }
+    runs |= {("mujoco", env_id, variant) for env_id in MUJOCO_STEPS for variant in ("flexible", "original")}
+    four_rooms = ("flexible", "original", "one_option", "fixed_0.02")
+    four_rooms += ("flexible_tls0.25", "original_tls0.25", "fixed_0.02_tls0.25", "flexible_lr_0.01", "original_lr_0.01")
+    runs |= {("options", "FourRooms-v0", variant) for variant in four_rooms}
+    runs |= {("steps", "CartPole-v1", variant) for variant in ("flexible_batch_128", "ppo")}
+    steps = ("flexible_n_epochs10_termination_init_0.1", "one_option_n_epochs10", "ppo_entry_n_epochs10", "ppo")
+    return runs | {("steps", "LunarLander-v3", variant) for variant in steps}
+
+
+CLAIMS_INTRO = (
+    "Each claim of the paper, what the committed runs give (the rows of the tables below, or of the suites they name), "
+    "and whether that supports it. Differences are paired on the seeds both rows have: mean [95% percentile-bootstrap "
+    "interval] (number of seeds)."
+)
+TRIED_INTRO = (
+    "Every candidate measured against the configuration it changes, on the seeds both have. The score: the average "
+    "training return (higher is better), on Four-Rooms the steps to the goal before it moves (fewer is better) and the "
+    "median episodes to recover after it moves; live options in evaluation: the base's mean, then the candidate's. "
+    "Commit: the one that committed the candidate's first result (`git show COMMIT`). † marks a keyword whose only "
+    "results are the negative ones here: it is not documented on the algorithm page."
+)
+
+
 def main(argv: list[str] | None = None) -> None:
     import argparse
 
@@ -1264,14 +1275,11 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     lines = ["# Benchmark results", "", "Generated by `python benchmarks/report.py` from `benchmarks/results/`.", ""]
     lines += ["## The shipped entries against PPO", "", *results_table(), ""]
-    lines += table1() + table1_shipped() + table1_tuned() + cartpole_phases_table() + lunarlander_blocks_table()
-    lines += steps_table() + lunarlander_step_blocks_table() + options_table()
-    lines += runs_table("mujoco") + termination_rules_table() + training_by_tenth_table() + excursions_table()
-    lines += runs_table("candidates") + zoo_style_table()
-    lines += sensitivity_tables()
-    lines += defaults_suite_table()
-    lines += throughput_table() + throughput_breakdown_table()
-    lines += reruns_table()
+    lines += ["## The paper's claims", "", CLAIMS_INTRO, "", *claims_table(), ""]
+    lines += ["## What was tried", "", TRIED_INTRO, "", *tried_table(), ""]
+    lines += table1() + table1_shipped() + steps_table() + lunarlander_step_blocks_table() + options_table()
+    lines += runs_table("mujoco") + termination_rules_table() + sensitivity_tables() + defaults_suite_table()
+    lines += throughput_table() + throughput_breakdown_table() + reruns_table()
     OUT.write_text("\n".join(lines))
     block = results_block()
     for page in BLOCK_PAGES:
