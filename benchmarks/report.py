@@ -629,11 +629,11 @@ def _csv_rows(path: Path) -> list[dict]:
         return list(csv.DictReader(file))
 
 
-def lunarlander_step_blocks_table(block: int = 50_000) -> list[str]:
+def lunarlander_step_blocks_table(block: int = 50_000, variants: Collection[str] | None = None) -> list[str]:
     """LunarLander's 300k-step runs (suite steps) in blocks of training steps: where the 4 options fall behind one."""
     budget = STEP_BUDGETS["LunarLander-v3"]
-    shown = {variant for suite, env_id, variant in shown_runs() if (suite, env_id) == ("steps", "LunarLander-v3")}
-    variants = [v for v in STEPS_VARIANTS if v in shown]
+    if variants is None:  # the n_epochs-10 entry and its candidates
+        variants = [v for v in STEPS_VARIANTS if v.endswith("n_epochs10") or v.startswith("flexible_n_epochs10_")]
     lines = [
         f"## LunarLander-v3 at {budget} steps in blocks of {block} steps",
         "",
@@ -1277,7 +1277,8 @@ def main(argv: list[str] | None = None) -> None:
     lines += ["## The shipped entries against PPO", "", *results_table(), ""]
     lines += ["## The paper's claims", "", CLAIMS_INTRO, "", *claims_table(), ""]
     lines += ["## What was tried", "", TRIED_INTRO, "", *tried_table(), ""]
-    lines += table1() + table1_shipped() + steps_table() + lunarlander_step_blocks_table() + options_table()
+    shown = [variant for suite, env_id, variant in sorted(shown_runs()) if (suite, env_id) == ("steps", "LunarLander-v3")]
+    lines += table1() + table1_shipped() + steps_table() + lunarlander_step_blocks_table(variants=shown) + options_table()
     lines += runs_table("mujoco") + termination_rules_table() + sensitivity_tables() + defaults_suite_table()
     lines += throughput_table() + throughput_breakdown_table() + reruns_table()
     OUT.write_text("\n".join(lines))
