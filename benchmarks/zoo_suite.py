@@ -83,7 +83,12 @@ TUNING = Path(__file__).parent / "tuning"
 # suite "defaults": OptionCritic and PPO with their constructor defaults (benchmarks/defaults.yml), and a random policy
 DEFAULTS_CONF = str(Path(__file__).parent / "defaults.yml")
 DEFAULTS_ENVS = ("CartPole-v1", "HalfCheetah-v5", "Pendulum-v1")
-SUITES = ("table1", "table1_tuned", "steps", "sensitivity", "options", "mujoco", "candidates", "defaults")
+SUITES = ("table1", "table1_tuned", "steps", "sensitivity", "options", "mujoco", "candidates", "defaults", "own_env")
+# suite "own_env": environments that option_critic.yml has no entry for (nothing tuned on them), on PPO's zoo budget:
+# OptionCritic through the zoo plugin's fallback entry (PPO's entry with the option defaults) against PPO's zoo entry
+OWN_ENVS = ("Acrobot-v1", "Pendulum-v1", "Hopper-v5")
+PPO_ZOO = "ppo_zoo"  # variants(): PPO's own zoo entry for the env id (or for its latest other version, as the fallback)
+EVAL_EPISODES = {"own_env": 20}  # the final evaluation's episodes where a suite asks for more than --eval-episodes' 10
 OPTIONS_ENVS = ("FourRooms-v0",)  # suite "options": the option structure of the default entry, variant by variant
 RECOVERY_WINDOW, RECOVERY_SLACK = 50, 1.25  # Four-Rooms recovery after the goal moves (Run.four_rooms_structure)
 FIXED_COSTS = (0.0, 0.001, 0.01, 0.1, 1.0)
@@ -96,6 +101,7 @@ SUITE_ENVS = {
     "mujoco": tuple(MUJOCO_STEPS),
     "candidates": (*MUJOCO_STEPS, *PAPER_EPISODES),
     "defaults": DEFAULTS_ENVS,
+    "own_env": OWN_ENVS,
 }
 # Figure 1 on Four-Rooms (suite options): the fixed cost it compares with and the slower termination learning rate
 FOUR_ROOMS_FIXED_COST, FOUR_ROOMS_SLOW_TERMINATIONS = 0.02, 0.25
@@ -203,6 +209,11 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
 
 
 def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
+    if suite == "own_env":
+        return {
+            "fallback": dict(algo="option_critic", flexible=ENTRY, params={}),
+            "ppo": dict(algo="ppo", flexible=None, params={}, conf=PPO_ZOO),
+        }
     if suite == "table1":
         return {
             "original": dict(algo="option_critic", flexible=None, params={}, conf=PAPER_CONF),
@@ -553,6 +564,8 @@ def budget(suite: str, env_id: str) -> tuple[int, int | None]:
         return MUJOCO_STEPS[env_id], None
     if suite == "defaults":
         return int(entry_of(env_id, DEFAULTS_CONF)["n_timesteps"]), None
+    if suite == "own_env":
+        return int(float(entry_of(env_id, None)["n_timesteps"])), None
     paper_protocol = suite.startswith("table1") or suite == "candidates"
     episodes = PAPER_EPISODES.get(env_id) if paper_protocol else SENSITIVITY_EPISODES.get(env_id)  # options too
     if episodes is not None:
@@ -561,10 +574,31 @@ def budget(suite: str, env_id: str) -> tuple[int, int | None]:
 
 
 def entry_of(env_id: str, conf: str | None) -> dict:
-    """The option_critic entry of ``env_id`` in ``conf`` (the default file when None)."""
+    """
+    The option_critic entry of ``env_id`` in ``conf`` (the default file when None; for an env it has no entry for,
+    the entry the zoo plugin builds from PPO's, as the zoo trains it).
+    """
     import yaml
 
-    return yaml.safe_load((ROOT / "hyperparams" / (conf or "option_critic.yml")).read_text())[env_id]
+    entries = yaml.safe_load((ROOT / "hyperparams" / (conf or "option_critic.yml")).read_text())
+    if conf is None and env_id not in entries:
+        from zoo_plugin.fallback import fallback_entry
+
+        entry, _ = fallback_entry(env_id, entries["default"])
+        if entry is not None:
+            return entry
+    return entries[env_id]
+
+
+def ppo_zoo_entry(env_id: str) -> tuple[str, dict]:
+    """PPO's zoo entry for ``env_id`` and the env id it is written for (another version where the zoo has no entry)."""
+    from zoo_plugin.fallback import ppo_hyperparams, ppo_source
+
+    entries = ppo_hyperparams()
+    source = ppo_source(env_id, entries)
+    if source is None:
+        raise ValueError(f"the zoo's PPO file has no entry for {env_id} (nor for another version of it)")
+    return source, entries[source]
 
 
 def entry_deliberation_kwargs(env_id: str, conf: str | None) -> dict:
@@ -750,8 +784,12 @@ def zoo_entry(algo: str, env_id: str, conf: str | None) -> dict:
     import yaml
 
     if conf is not None and Path(conf).is_absolute():  # a benchmark's file, or one written for the run (ppo_entry)
+        if Path(conf).name == f"{PPO_ZOO}.yml":
+            return ppo_zoo_entry(env_id)[1]
         return ppo_entry(env_id) if Path(conf).name == "ppo_entry.yml" else yaml.safe_load(Path(conf).read_text())[env_id]
-    folder = ROOT / "hyperparams" if algo in ("option_critic", "random") else Path(rl_zoo3.__file__).parent / "hyperparams"
+    if algo in ("option_critic", "random"):
+        return entry_of(env_id, conf)  # the fallback entry for an env without one, as the zoo plugin builds it
+    folder = Path(rl_zoo3.__file__).parent / "hyperparams"
     return yaml.safe_load((folder / (conf or f"{algo}.yml")).read_text())[env_id]
 
 
@@ -836,6 +874,9 @@ class Run:
         self.on_ppo_entry = self.spec.get("conf") == PPO_ENTRY  # PPO on the option_critic entry's hyperparameters
         if self.on_ppo_entry:
             self.spec["conf"] = str(self.run_dir / "ppo_entry.yml")
+        self.on_ppo_zoo = self.spec.get("conf") == PPO_ZOO  # PPO's zoo entry: the zoo's file, or its other version's
+        if self.on_ppo_zoo:
+            self.spec["conf"] = None if ppo_zoo_entry(env_id)[0] == env_id else str(self.run_dir / f"{PPO_ZOO}.yml")
         self.deliberation_kwargs = None  # the flexible cost's arguments, recorded in the result file
         if self.spec["flexible"] == ENTRY:  # with the variant's own changes (cost) on top
             self.deliberation_kwargs = {
@@ -954,6 +995,10 @@ class Run:
             import yaml
 
             Path(self.spec["conf"]).write_text(yaml.safe_dump({self.env_id: ppo_entry(self.env_id)}, sort_keys=False))
+        if self.on_ppo_zoo and self.spec["conf"] is not None:
+            import yaml
+
+            Path(self.spec["conf"]).write_text(yaml.safe_dump({self.env_id: ppo_zoo_entry(self.env_id)[1]}, sort_keys=False))
         params = dict(self.spec["params"])
         if self.spec["algo"] == "option_critic" or remaining_episodes is not None or self.normalize:
             params["callback"] = self.callbacks(attempt, remaining_episodes)
@@ -1023,6 +1068,17 @@ class Run:
             model, env, n_eval_episodes=n_episodes, deterministic=True, return_episode_rewards=True, callback=count_options
         )
         return dict(returns=returns, lengths=lengths, option_steps=option_steps, options_per_episode=options_per_episode)
+
+    @staticmethod
+    def stochastic_episodes(model, env, n_episodes: int) -> dict:
+        """``n_episodes`` episodes of the stochastic policy (``deterministic=False``), as training acts."""
+        from stable_baselines3.common.evaluation import evaluate_policy
+
+        model.set_random_seed(10_000)  # the policy's own draws (torch), as numpy's are seeded by the caller
+        returns, lengths = evaluate_policy(
+            model, env, n_eval_episodes=n_episodes, deterministic=False, return_episode_rewards=True
+        )
+        return dict(returns=returns, lengths=lengths)
 
     def termination_rules(
         self, model, checkpoint: Path, episodes: list[dict], n_episodes: int, evaluated: dict | None = None
@@ -1104,7 +1160,7 @@ class Run:
             "attempts": len(self.attempt_dirs()),
             "train_wall_seconds": round(self.train_seconds(), 1),
             "zoo_params": {key: repr(value) for key, value in self.spec["params"].items()},
-            "zoo_conf": PPO_ENTRY if self.on_ppo_entry else conf_name(self.spec.get("conf")),
+            "zoo_conf": PPO_ENTRY if self.on_ppo_entry else PPO_ZOO if self.on_ppo_zoo else conf_name(self.spec.get("conf")),
             "normalize": self.normalize,
             # training ends with finite weights (OptionCritic stops at the first non-finite reward or observation, so
             # a non-finite weight shows up there or here)
@@ -1120,10 +1176,17 @@ class Run:
                 result[f"{where}_option_shares"] = [round(share, 4) for share in structure["shares"]]
                 result[f"{where}_option_entropy"] = round(structure["entropy"], 4)
                 result[f"{where}_live_options"] = structure["live_options"]
-        if self.suite in ("table1_tuned", "steps", "options", "candidates", "mujoco"):  # entries change: keep this run's
+        if self.suite in ("table1_tuned", "steps", "options", "candidates", "mujoco", "own_env"):  # entries change
             result["deliberation_kwargs"] = self.deliberation_kwargs
-            if self.spec["algo"] == "option_critic" or self.on_ppo_entry:
+            if self.spec["algo"] == "option_critic" or self.on_ppo_entry or self.on_ppo_zoo:
                 result["entry"] = {key: repr(value) for key, value in self.entry.items()}
+        if self.suite == "own_env":  # what a user's evaluation gets in either mode, and the training speed
+            result["train_steps_per_second"] = round(steps / result["train_wall_seconds"], 1) if steps else None
+            np.random.seed(10_000 + self.seed)
+            stochastic = self.stochastic_episodes(model, self.eval_env(checkpoint, episodes), n_episodes)
+            result["eval_stochastic_mean"] = float(np.mean(stochastic["returns"]))
+            result["eval_stochastic_std"] = float(np.std(stochastic["returns"]))
+            result["eval_stochastic_returns"] = [float(r) for r in stochastic["returns"]]
         if episodes and episodes[0]["switches"] != "":
             switches = np.array([row["switches"] for row in episodes], dtype=float)
             lengths_train = np.array([row["length"] for row in episodes], dtype=float)
@@ -1333,7 +1396,9 @@ def main() -> None:
     parser.add_argument("--variants", nargs="+", help="default: every variant of the suite")
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     parser.add_argument("--save-freq", type=int, default=50_000, help="steps between the zoo's checkpoints")
-    parser.add_argument("--eval-episodes", type=int, default=10)
+    parser.add_argument(
+        "--eval-episodes", type=int, help="episodes of the final evaluation (default: 10; suite own_env 20, EVAL_EPISODES)"
+    )
     parser.add_argument("--results", type=Path, default=RESULTS, help="folder of the result files")
     parser.add_argument("--runs", type=Path, default=RUNS, help="folder of the zoo's logs and checkpoints")
     parser.add_argument("--steps", type=int, help="override the step budget (smoke tests)")
@@ -1369,6 +1434,8 @@ def main() -> None:
     if (args.steps or args.episodes) and (args.results == RESULTS or args.runs == RUNS):
         parser.error("--steps/--episodes (smoke runs) need --results and --runs outside the benchmark's folders")
     args.results, args.runs = args.results.resolve(), args.runs.resolve()  # the zoo runs in the attempt's folder
+    if args.eval_episodes is None:
+        args.eval_episodes = EVAL_EPISODES.get(args.suite, 10)
     known = list(variants(args.suite, args.env))
     names = args.variants or known
     unknown = sorted(set(names) - set(known))

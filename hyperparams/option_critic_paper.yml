@@ -1,15 +1,10 @@
-# RL Zoo hyperparameters of sb3-options' OptionCritic under the protocol of the paper ("A Flexible Approach to
-# Deliberation Cost in the Option-Critic Architecture", Section 5.1): its learning rates and its episode budgets.
+# RL Zoo hyperparameters of OptionCritic under the paper's protocol (Section 5.1): its learning rates and budgets.
 #
 #   python -m rl_zoo3.train --algo option_critic --env Ant-v5 -conf option_critic_paper.yml
 #
-# (-conf with this bare name reads the copy shipped with sb3-options.) The paper counts episodes; n_timesteps is its
-# episode budget times the maximum episode length (CartPole 1700 x 500, LunarLander 2000 x 1000, Ant 4000 x 1000,
-# HalfCheetah 1000 x 1000), an upper bound; benchmarks/zoo_suite.py --suite table1 stops after the episodes. The
-# paper gives nothing else: the rest is ours (PPO-style updates, normalisation and networks for MuJoCo).
-# The default file, option_critic.yml, holds the entries tuned by measurement (benchmarks/tuning/, docs/benchmark.md);
-# where the paper's settings were the best we measured, the two files agree (tests/test_zoo.py checks which).
-# Every entry is the flexible deliberation cost; the original option-critic is -params callback:None.
+# n_timesteps is the paper's episode budget times the maximum episode length (an upper bound; benchmarks/zoo_suite.py
+# --suite table1 stops after the episodes). The paper gives nothing else: the PPO-style updates, normalisation and
+# networks are ours. Where the paper's settings measured best, option_critic.yml agrees (tests/test_zoo.py checks).
 
 CartPole-v1:
   n_envs: 1
@@ -23,11 +18,22 @@ CartPole-v1:
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
+  # options
   num_options: 4
   epsilon: 0.05
   termination_coef: 1.0
   deliberation_cost: 0.0
-  callback: sb3_options.DeliberationCostCallback
+  intra_option_policies: false
+  intra_option_values: false
+  normalize_termination_advantage: false
+  intra_option_clip: behaviour
+  policy_kwargs: "dict(termination_init=None, termination_lr_scale=1.0, deterministic_terminations='threshold')"
+  callback:
+    - sb3_options.DeliberationCostCallback:
+        kappa_rule: duration
+        schedule: inverse
+        scale: 1.0
+        smoothing: 0.0
 
 # 8 x 256 steps a rollout: the paper's budget is 2000 episodes (~170k steps while the lander still crashes), and
 # 16 x 1024 steps a rollout gave only 10 updates in it (average training return -171.9, seed 0).
@@ -43,11 +49,22 @@ LunarLander-v3:
   gae_lambda: 0.98
   clip_range: 0.2
   ent_coef: 0.01
+  # options
   num_options: 4
   epsilon: 0.05
   termination_coef: 1.0
   deliberation_cost: 0.0
-  callback: sb3_options.DeliberationCostCallback
+  intra_option_policies: false
+  intra_option_values: false
+  normalize_termination_advantage: false
+  intra_option_clip: behaviour
+  policy_kwargs: "dict(termination_init=None, termination_lr_scale=1.0, deterministic_terminations='threshold')"
+  callback:
+    - sb3_options.DeliberationCostCallback:
+        kappa_rule: duration
+        schedule: inverse
+        scale: 1.0
+        smoothing: 0.0
 
 Ant-v5:
   normalize: true
@@ -63,12 +80,22 @@ Ant-v5:
   clip_range: 0.2
   ent_coef: 0.0
   max_grad_norm: 0.5
+  # options
   num_options: 4
   epsilon: 0.05
   termination_coef: 1.0
   deliberation_cost: 0.0
-  policy_kwargs: "dict(log_std_init=-1, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
-  callback: sb3_options.DeliberationCostCallback
+  intra_option_policies: false
+  intra_option_values: false
+  normalize_termination_advantage: false
+  intra_option_clip: behaviour
+  policy_kwargs: "dict(log_std_init=-1, net_arch=dict(pi=[256, 256], vf=[256, 256]), termination_init=None, termination_lr_scale=1.0, deterministic_terminations='threshold')"
+  callback:
+    - sb3_options.DeliberationCostCallback:
+        kappa_rule: duration
+        schedule: inverse
+        scale: 1.0
+        smoothing: 0.0
 
 HalfCheetah-v5:
   normalize: true
@@ -84,9 +111,19 @@ HalfCheetah-v5:
   clip_range: 0.2
   ent_coef: 0.0
   max_grad_norm: 0.5
+  # options
   num_options: 4
   epsilon: 0.05
   termination_coef: 1.0
   deliberation_cost: 0.0
-  policy_kwargs: "dict(log_std_init=-1, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
-  callback: sb3_options.DeliberationCostCallback
+  intra_option_policies: false
+  intra_option_values: false
+  normalize_termination_advantage: false
+  intra_option_clip: behaviour
+  policy_kwargs: "dict(log_std_init=-1, net_arch=dict(pi=[256, 256], vf=[256, 256]), termination_init=None, termination_lr_scale=1.0, deterministic_terminations='threshold')"
+  callback:
+    - sb3_options.DeliberationCostCallback:
+        kappa_rule: duration
+        schedule: inverse
+        scale: 1.0
+        smoothing: 0.0

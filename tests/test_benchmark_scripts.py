@@ -208,7 +208,9 @@ def test_tuned_suites_use_the_entry_as_shipped(tmp_path):
         zoo_suite.Run("sensitivity", "CartPole-v1", "fixed_1", 0, 1, tmp_path, tmp_path).spec["conf"]
         == "option_critic_paper.yml"
     )
-    assert zoo_suite.entry_deliberation_kwargs("LunarLander-v3", "option_critic_paper.yml") == {}
+    assert zoo_suite.entry_deliberation_kwargs("LunarLander-v3", "option_critic_paper.yml") == dict(
+        kappa_rule="duration", schedule="inverse", scale=1.0, smoothing=0.0
+    )
 
 
 def test_table1_shipped_rows_are_the_shipped_entries(tmp_path):
@@ -226,9 +228,11 @@ def test_table1_shipped_rows_are_the_shipped_entries(tmp_path):
         assert runs[flexible].deliberation_kwargs is not None  # the entry's own callback arguments ({} for none)
         # neither one option nor PPO reads a termination start (one option: see
         # test_termination_init_changes_nothing_but_its_own_bias_with_one_option): their rows need not pin it
+        # (the entry's other option keywords, at the policy's defaults, are not pinned either)
         unread = dict(pinned)
         if "policy_kwargs" in unread:
-            kept = zoo_suite.edit_policy_kwargs(unread.pop("policy_kwargs"), drop={"termination_init"})
+            at_defaults = {"termination_init", "termination_lr_scale", "deterministic_terminations"}
+            kept = zoo_suite.edit_policy_kwargs(unread.pop("policy_kwargs"), drop=at_defaults)
             unread.update({} if kept == "dict()" else {"policy_kwargs": kept})
         assert runs[one_option].spec["params"] == {**unread, "num_options": 1}
         assert runs[one_option].deliberation_kwargs == runs[flexible].deliberation_kwargs
@@ -445,7 +449,7 @@ def test_variants_built_on_the_entry(tmp_path):
     # LunarLander's entry starts its terminations at 0.1: PPO gets none of it, and the 4-option rows run before keep
     # the old start (one option reads none), so that they rerun to their committed numbers
     assert "policy_kwargs" not in zoo_suite.ppo_entry("LunarLander-v3")
-    assert entries["LunarLander-v3"]["policy_kwargs"] == "dict(termination_init=0.1)"
+    assert entries["LunarLander-v3"]["policy_kwargs"].startswith("dict(termination_init=0.1,")
     for suite, names in zoo_suite.LUNARLANDER_TERMINATION_INIT_HALF.items():
         for name in names:
             before = zoo_suite.Run(suite, "LunarLander-v3", name, 0, 1000, tmp_path, tmp_path).spec["params"]
@@ -453,23 +457,27 @@ def test_variants_built_on_the_entry(tmp_path):
     shipped = zoo_suite.Run(
         "table1_tuned", "LunarLander-v3", "flexible_n_epochs10_termination_init_0.1", 0, 1, tmp_path, tmp_path
     )
-    assert shipped.spec["params"]["policy_kwargs"] == "dict(termination_init=0.1)"
+    assert shipped.spec["params"]["policy_kwargs"] == entries["LunarLander-v3"]["policy_kwargs"]
     cartpole = zoo_suite.Run("steps", "CartPole-v1", "flexible_n_epochs10", 0, 1000, tmp_path, tmp_path)
     assert "policy_kwargs" not in cartpole.spec["params"]
     # a variant's policy keys go on top of the entry's own
     init = zoo_suite.Run("options", "FourRooms-v0", "flexible_termination_init_0.1", 0, 1000, tmp_path, tmp_path)
-    assert init.spec["params"] == {"policy_kwargs": "dict(net_arch=[], ortho_init=False, termination_init=0.1)"}
+    # (the entry writes the policy's option keywords in full: net_arch=[], ortho_init=False, then those)
+    rooms = (
+        "net_arch=[], ortho_init=False, termination_init={}, termination_lr_scale={}, deterministic_terminations='threshold'"
+    )
+    assert init.spec["params"] == {"policy_kwargs": f"dict({rooms.format(0.1, 1.0)})"}
     boltzmann = zoo_suite.Run("options", "FourRooms-v0", "flexible_boltzmann_0.05", 0, 1000, tmp_path, tmp_path)
     assert boltzmann.spec["params"] == {
         "epsilon": 0.0,
-        "policy_kwargs": "dict(net_arch=[], ortho_init=False, option_temperature=0.05)",
+        "policy_kwargs": f"dict({rooms.format(None, 1.0)}, option_temperature=0.05)",
     }
     both = zoo_suite.Run("options", "FourRooms-v0", "flexible_intra_normalized_termination_init_0.1", 0, 1, tmp_path, tmp_path)
     assert both.spec["params"] == {
         "intra_option_policies": True,
         "intra_option_values": True,
         "normalize_termination_advantage": True,
-        "policy_kwargs": "dict(net_arch=[], ortho_init=False, termination_init=0.1)",
+        "policy_kwargs": f"dict({rooms.format(0.1, 1.0)})",
     }
     diversity = zoo_suite.Run("options", "FourRooms-v0", "flexible_diversity_0.05", 0, 1000, tmp_path, tmp_path)
     assert diversity.spec["params"] == {"option_diversity_coef": 0.05}
@@ -477,16 +485,19 @@ def test_variants_built_on_the_entry(tmp_path):
     slow_fixed = zoo_suite.Run("options", "FourRooms-v0", "fixed_0.02_tls0.25", 0, 1000, tmp_path, tmp_path)
     assert slow_fixed.deliberation_kwargs is None and slow_fixed.spec["params"] == {
         "deliberation_cost": 0.02,
-        "policy_kwargs": "dict(net_arch=[], ortho_init=False, termination_lr_scale=0.25)",
+        "policy_kwargs": f"dict({rooms.format(None, 0.25)})",
     }
-    assert zoo_suite.Run("options", "FourRooms-v0", "flexible_tls0.25", 0, 1, tmp_path, tmp_path).deliberation_kwargs == {}
+    written = dict(kappa_rule="duration", schedule="inverse", scale=1.0, smoothing=0.0)  # the entry's cost arguments
+    assert (
+        zoo_suite.Run("options", "FourRooms-v0", "flexible_tls0.25", 0, 1, tmp_path, tmp_path).deliberation_kwargs == written
+    )
     # suite defaults: both algorithms from one file of bare entries, so each gets its constructor defaults
     defaults = zoo_suite.Run("defaults", "HalfCheetah-v5", "ppo", 0, 1000, tmp_path, tmp_path)
     assert (defaults.steps, defaults.episodes, defaults.normalize) == (200704, None, False)
     assert zoo_suite.conf_name(defaults.spec["conf"]) == "benchmarks/defaults.yml"
     assert zoo_suite.zoo_n_envs("option_critic", "Pendulum-v1", zoo_suite.DEFAULTS_CONF, {}) == 4
     gap = zoo_suite.Run("options", "FourRooms-v0", "flexible_option_gap", 0, 1000, tmp_path, tmp_path)
-    assert gap.deliberation_kwargs == {"relative_to": "option_gap"}
+    assert gap.deliberation_kwargs == {**written, "relative_to": "option_gap"}
     with pytest.raises(ValueError, match="policy_kwargs must be written dict"):
         zoo_suite.edit_policy_kwargs("{'net_arch': []}", termination_init=0.1)
 

@@ -23,6 +23,7 @@ import yaml
 
 import zoo_plugin
 from sb3_options import DeliberationCostCallback, OptionCritic
+from zoo_plugin.fallback import OPTION_KEYS
 
 # Box2D's SWIG bindings warn on import (LunarLander-v3)
 pytestmark = pytest.mark.filterwarnings("ignore:builtin type .* has no __module__ attribute:DeprecationWarning")
@@ -220,10 +221,8 @@ def test_yaml_entry_builds(zoo, tmp_path, conf, env_id):
     entry = entries[env_id]
     if env_id in PAPER and (conf == "option_critic_paper.yml" or env_id not in TUNED):
         assert (entry["learning_rate"], entry["n_timesteps"]) == PAPER[env_id]
-    # the flexible cost: the callback by name, or (tuned entries) with the arguments its study chose
-    assert entry["callback"] == "sb3_options.DeliberationCostCallback" or (
-        env_id in TUNED and list(entry["callback"][0]) == ["sb3_options.DeliberationCostCallback"]
-    )
+    # the flexible cost, its arguments written out
+    assert [list(item) for item in entry["callback"]] == [["sb3_options.DeliberationCostCallback"]]
     learning_rate = entry["learning_rate"]
     if isinstance(learning_rate, str):  # lin_<initial value>
         learning_rate = float(learning_rate.split("_")[1])
@@ -249,19 +248,107 @@ def test_yaml_entry_builds(zoo, tmp_path, conf, env_id):
         env.close()
 
 
-def test_env_without_an_entry_uses_the_default_entry(zoo, tmp_path):
-    # as the zoo's own files: an env with no entry of its own trains OptionCritic's defaults, with the flexible cost
+def test_env_without_an_entry_trains_on_ppos_entry_with_the_option_defaults(zoo, tmp_path, capsys):
+    # Pendulum-v1 has no option_critic entry: PPO's zoo entry (its rollout, rate, discount) without gSDE, plus the
+    # option settings of our default entry
+    import rl_zoo3
+
+    ppo = yaml.safe_load((Path(rl_zoo3.__file__).parent / "hyperparams" / "ppo.yml").read_text())["Pendulum-v1"]
+    default = yaml.safe_load(Path(zoo_plugin.hyperparams_path()).read_text())["default"]
     exp = experiment(tmp_path, "Pendulum-v1")
-    hyperparams, _ = exp.read_hyperparameters()
+    hyperparams, saved = exp.read_hyperparameters()
+    printed = capsys.readouterr().out
+    assert "Using PPO's hyperparameters for Pendulum-v1 with the option defaults" in printed
+    assert "Left out of PPO's entry (OptionCritic does not take them): use_sde, sde_sample_freq" in printed
+    assert "use_sde" not in saved and "sde_sample_freq" not in saved  # config.yml shows what ran
+    for key in ("n_envs", "n_timesteps", "n_steps", "learning_rate", "gamma", "gae_lambda", "n_epochs", "ent_coef"):
+        assert hyperparams[key] == ppo[key], key
+    for key in OPTION_KEYS:
+        assert hyperparams[key] == default[key], key
     hyperparams, _, callbacks, _ = exp._preprocess_hyperparams(hyperparams)
     assert [type(callback) for callback in callbacks] == [DeliberationCostCallback]
     env = exp.create_envs(exp.n_envs, no_log=True)
     try:
         model = OptionCritic(env=env, **hyperparams)
-        defaults = OptionCritic("MlpPolicy", env)
-        assert (model.n_steps, model.batch_size, model.num_options) == (defaults.n_steps, defaults.batch_size, 4)
+        assert (model.n_envs, model.n_steps, model.gamma) == (4, 1024, 0.9)
+        assert model.intra_option_policies and model.intra_option_values and model.normalize_termination_advantage
+        assert model.policy.deterministic_terminations == "threshold"
     finally:
         env.close()
+
+
+def test_fallback_reads_another_version_of_ppos_entry_and_params_override_it(zoo, tmp_path, capsys):
+    exp = experiment(tmp_path, "Walker2d-v5", hyperparams={"n_steps": 64, "num_options": 2})
+    hyperparams, _ = exp.read_hyperparameters()
+    assert (
+        "Using PPO's hyperparameters for Walker2d-v4 (the zoo's PPO file has no Walker2d-v5 entry)" in capsys.readouterr().out
+    )
+    assert (hyperparams["n_steps"], hyperparams["num_options"], hyperparams["normalize"]) == (64, 2, True)
+    assert hyperparams["learning_rate"] == pytest.approx(5.05041e-05)  # Walker2d-v4's
+
+
+def test_fallback_policy_kwargs_keep_ppos_network_and_add_the_option_keywords():
+    from zoo_plugin.fallback import fallback_entry
+
+    ppo = {"Hopper-v4": {"policy": "MlpPolicy", "n_timesteps": 1e6, "use_sde": True, "callback": "x.Y",
+                         "policy_kwargs": "dict(log_std_init=-2, full_std=False, activation_fn=nn.ReLU)"}}  # fmt: skip
+    default = {"num_options": 3, "policy_kwargs": "dict(termination_init=0.1, net_arch=[8])", "callback": "cb"}
+    entry, lines = fallback_entry("Hopper-v5", default, ppo)
+    # the default entry's network is not an option setting: PPO's network stays
+    assert entry["policy_kwargs"] == "dict(log_std_init=-2, activation_fn=nn.ReLU, termination_init=0.1)"
+    assert (entry["num_options"], entry["callback"]) == (3, "cb") and "use_sde" not in entry
+    assert lines[1] == "Left out of PPO's entry (OptionCritic does not take them): use_sde, callback, policy_kwargs full_std"
+    assert fallback_entry("Pusher-v5", default, ppo) == (None, [])
+
+
+@pytest.mark.parametrize(
+    "env_id, source",
+    [("Acrobot-v1", "Acrobot-v1"), ("Hopper-v5", "Hopper-v4"), ("Hopper-v1", "Hopper-v4"), ("Pusher-v5", None),
+     ("default", None), ("atari", None), ("Hopper", None)],
+)  # fmt: skip
+def test_ppo_source(env_id, source):
+    from zoo_plugin.fallback import ppo_source
+
+    entries = {"default": {}, "atari": {}, "Acrobot-v1": {}, "Hopper-v2": {}, "Hopper-v4": {}, "HopperBullet-v0": {}}
+    assert ppo_source(env_id, entries) == source
+
+
+def test_env_without_any_entry_uses_the_default_entry(zoo, tmp_path, capsys):
+    # FrozenLake-v1: neither option_critic.yml nor PPO's file has an entry: our default entry, as in the zoo's files
+    default = yaml.safe_load(Path(zoo_plugin.hyperparams_path()).read_text())["default"]
+    hyperparams, _ = experiment(tmp_path, "FrozenLake-v1").read_hyperparameters()
+    assert "Using 'default' hyperparameters" in capsys.readouterr().out
+    assert hyperparams == default
+
+
+def test_own_conf_file_is_read_as_the_zoo_reads_it(zoo, tmp_path):
+    conf = tmp_path / "mine.yml"
+    conf.write_text(yaml.safe_dump({"default": {"policy": "MlpPolicy", "n_timesteps": 10, "num_options": 3}}))
+    hyperparams, _ = experiment(tmp_path, "Pendulum-v1", config=str(conf)).read_hyperparameters()
+    assert hyperparams == {"policy": "MlpPolicy", "n_timesteps": 10, "num_options": 3}
+
+
+def test_atari_env_without_an_entry_gets_a_clear_error(zoo, tmp_path, monkeypatch):
+    exp = experiment(tmp_path, "Pendulum-v1")
+    monkeypatch.setattr(exp, "_is_atari", True)  # as the zoo finds an ALE env (ale-py is not a dependency)
+    with pytest.raises(ValueError, match="no hyperparameters for the Atari env Pendulum-v1.*-conf"):
+        exp.read_hyperparameters()
+
+
+@pytest.mark.parametrize("conf", ["option_critic.yml", "option_critic_paper.yml"])
+def test_every_shipped_entry_writes_its_option_settings(conf):
+    # so that a changed constructor default changes no shipped entry
+    import ast
+
+    from zoo_plugin.fallback import DELIBERATION_CALLBACK, DELIBERATION_KEYS, POLICY_OPTION_KEYS
+
+    for env_id, entry in yaml.safe_load(Path(zoo_plugin.hyperparams_path(conf)).read_text()).items():
+        missing = [key for key in OPTION_KEYS if key not in entry]
+        call = ast.parse(entry.get("policy_kwargs", "dict()"), mode="eval").body
+        missing += [f"policy_kwargs {key}" for key in POLICY_OPTION_KEYS if key not in {k.arg for k in call.keywords}]
+        [callback] = entry["callback"]
+        missing += [f"callback {key}" for key in DELIBERATION_KEYS if key not in callback[DELIBERATION_CALLBACK]]
+        assert not missing, f"{conf} {env_id}: {missing}"
 
 
 @pytest.mark.parametrize(

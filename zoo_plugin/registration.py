@@ -6,6 +6,7 @@ What registering ``option_critic`` with rl_zoo3 means, module by module. Importe
 - ``rl_zoo3.hyperparams_opt``: the Optuna sampler and converter of :mod:`zoo_plugin.sampler`;
 - ``rl_zoo3.exp_manager``: ``ExperimentManager`` reads the hyperparameter file shipped with sb3-options when no
   ``-conf`` is given (and a shipped file when ``-conf`` is its bare name, e.g. ``-conf option_critic_paper.yml``),
+  for an env that file has no entry for, reads the entry :mod:`zoo_plugin.fallback` builds from PPO's zoo entry,
   turns ``epsilon`` into a schedule like the zoo does for ``learning_rate`` (so ``lin_0.1`` works and ``-i`` can
   reload a model), and names the sb3-options extra to install when an environment's
   dependency (MuJoCo, Box2D) is missing; under ``-optimize``, when the entry's callback is the flexible deliberation
@@ -124,6 +125,7 @@ def patch_exp_manager(module: ModuleType) -> None:
     original_preprocess = cls._preprocess_hyperparams
     original_create_envs = cls.create_envs
     original_objective = cls.objective
+    original_read = cls.read_hyperparameters
     init_signature = inspect.signature(original_init)
 
     @functools.wraps(original_init)
@@ -137,6 +139,15 @@ def patch_exp_manager(module: ModuleType) -> None:
             elif shipped_name(config):
                 bound.arguments["config"] = hyperparams_path(config)
         original_init(*bound.args, **bound.kwargs)
+
+    @functools.wraps(original_read)
+    def read_hyperparameters(self) -> Any:
+        if self.algo != ALGO:
+            return original_read(self)
+        from zoo_plugin.fallback import with_fallback_entry
+
+        with with_fallback_entry(self, module):
+            return original_read(self)
 
     @functools.wraps(original_preprocess)
     def _preprocess_hyperparams(self, hyperparams: dict[str, Any]) -> Any:
@@ -193,6 +204,7 @@ def patch_exp_manager(module: ModuleType) -> None:
     cls.__init__ = __init__
     cls.objective = objective
     cls._preprocess_hyperparams = _preprocess_hyperparams
+    cls.read_hyperparameters = read_hyperparameters
     cls.create_envs = create_envs
     setattr(cls, _PATCHED, True)
 
