@@ -156,8 +156,9 @@ def test_python_snippets_of_the_pages_run(tmp_path):
     snippets = []
     for page in PAGES:
         for code in re.findall(r"^```python\n(.*?)^```", page.read_text(), flags=re.S | re.M):
-            # Shorten training budgets only: learn(100_000, ...) -> learn(256, ...)
-            snippets.append((page.relative_to(DOCS), re.sub(r"\.learn\((?:total_timesteps=)?[\d_]+", ".learn(256", code)))
+            # Shorten training budgets only: learn(100_000, ...) -> learn(256, ...), a zoo run's "-n", "20000" -> 1024 steps
+            code = re.sub(r"\.learn\((?:total_timesteps=)?[\d_]+", ".learn(256", code)
+            snippets.append((page.relative_to(DOCS), re.sub(r'"-n", "\d+"', '"-n", "1024"', code)))
     assert snippets
     for page, code in snippets:
         script = tmp_path / "snippet.py"
