@@ -1,0 +1,144 @@
+"""
+Which part of a greedy evaluation loses return against the stochastic policy: each finished option-critic run of a
+suite evaluated again, from its final model, under the ways ``predict`` can act, on the harness's evaluation env.
+
+    python benchmarks/eval_modes.py --suite own_env --env Acrobot-v1 --seeds 0 1 2 3 4
+
+Modes (one change from the stochastic policy each, then the deterministic forms):
+
+- ``stochastic``: ``predict(deterministic=False)``, as training acts (epsilon-greedy options, sampled terminations,
+  sampled actions);
+- ``stochastic_options_mode_actions``: the options as training runs them, the mode of each option's action;
+- ``greedy_options_sampled_actions``: greedy options ended by the policy's ``deterministic_terminations`` rule, sampled
+  actions;
+- ``threshold`` / ``median``: ``predict(deterministic=True)`` under that ``deterministic_terminations`` rule (greedy
+  option choice, the mode of the action);
+- ``interrupt``: the greedy option at every step (the option with the highest value is chosen again at each state, so
+  an option runs while no other is worth more: Sutton, Precup & Singh 1999's interruption), the mode of the action.
+
+Writes benchmarks/results/eval_modes/{suite}/{env}/{variant}_seed{seed}.json: returns per mode (20 episodes by default,
+the evaluation env and seeds of benchmarks/zoo_suite.py).
+"""
+
+import argparse
+import json
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parent))
+from zoo_suite import RESULTS, RUNS, Run, code_version  # noqa: E402
+
+OUT = Path(__file__).parent / "results" / "eval_modes"
+MODES = (
+    "stochastic",
+    "stochastic_options_mode_actions",
+    "greedy_options_sampled_actions",
+    "threshold",
+    "median",
+    "interrupt",
+)
+
+
+class ModePolicy:
+    """``predict`` of an OptionCritic policy acting in one of :data:`MODES` (one env), for ``evaluate_policy``."""
+
+    def __init__(self, model, mode: str):
+        self.policy, self.mode = model.policy, mode
+        self.options: np.ndarray | None = None
+        self.survival: np.ndarray | None = None
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=False):
+        import torch as th
+        from gymnasium import spaces
+
+        policy = self.policy
+        obs, _ = policy.obs_to_tensor(observation)
+        batch = len(episode_start)
+        previous = np.zeros(batch, dtype=np.int64) if self.options is None else self.options
+        starts = np.asarray(episode_start, dtype=bool)
+        with th.no_grad():
+            heads = policy.forward_heads(obs)
+            values = heads.option_values.numpy(force=True)
+            betas = heads.termination_probs.numpy(force=True)
+            greedy_options = self.mode in ("greedy_options_sampled_actions", "threshold", "median", "interrupt")
+            if self.mode == "interrupt":
+                betas = np.ones_like(betas)  # every step ends the option: the greedy one is chosen again
+            rule = policy.deterministic_terminations
+            if self.mode in ("threshold", "median"):
+                policy.deterministic_terminations = self.mode
+            survival = None if self.survival is None else np.where(starts, 1.0, self.survival)
+            options, terminations, beta = policy.select_options(
+                values, betas, previous, starts, float(policy.epsilon), greedy_options, survival
+            )
+            policy.deterministic_terminations = rule
+            # the median rule's survival: the probability that the option would still run since it was chosen
+            kept = ~(starts | terminations)
+            self.survival = np.where(kept, (1.0 if survival is None else survival) * (1.0 - beta), 1.0)
+            self.options = options
+            distribution = policy.action_distribution(heads, th.as_tensor(options, device=heads.option_values.device))
+            sampled = self.mode in ("stochastic", "greedy_options_sampled_actions")
+            actions = (distribution.sample() if sampled else distribution.mode()).cpu().numpy()
+        if isinstance(policy.action_space, spaces.Box):
+            actions = np.clip(
+                actions.reshape((-1, *policy.action_space.shape)), policy.action_space.low, policy.action_space.high
+            )
+        return actions, options
+
+
+def evaluate_modes(run: Run, n_episodes: int) -> dict:
+    """The returns of every mode from ``run``'s final model, on its evaluation env, each seeded as the harness seeds."""
+    import torch as th
+    from stable_baselines3.common.evaluation import evaluate_policy
+
+    from sb3_options import OptionCritic
+
+    th.set_num_threads(1)
+    episodes, _, checkpoint, complete = run.history()
+    if checkpoint is None or not complete:
+        raise FileNotFoundError(f"{run.run_dir}: no finished run to evaluate")
+    model = OptionCritic.load(checkpoint, device="cpu")
+    modes = {}
+    for mode in MODES:
+        np.random.seed(10_000 + run.seed)
+        th.manual_seed(10_000 + run.seed)
+        returns, lengths = evaluate_policy(
+            ModePolicy(model, mode),
+            run.eval_env(checkpoint, episodes),
+            n_eval_episodes=n_episodes,
+            return_episode_rewards=True,
+        )
+        modes[mode] = {"mean": float(np.mean(returns)), "std": float(np.std(returns)), "returns": [float(r) for r in returns]}
+    return modes
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--suite", default="own_env")
+    parser.add_argument("--env", required=True)
+    parser.add_argument("--variant", default="fallback")
+    parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2, 3, 4])
+    parser.add_argument("--episodes", type=int, default=20)
+    parser.add_argument("--runs", type=Path, default=RUNS, help="folder of the zoo's logs and checkpoints")
+    parser.add_argument("--output", type=Path, default=OUT)
+    args = parser.parse_args()
+    warnings.filterwarnings("ignore", category=DeprecationWarning)
+    for seed in args.seeds:
+        path = args.output / args.suite / args.env / f"{args.variant}_seed{seed}.json"
+        if path.exists():
+            continue
+        run = Run(args.suite, args.env, args.variant, seed, 50_000, RESULTS, args.runs.resolve())
+        if run.spec["algo"] != "option_critic":
+            parser.error(f"--variant {args.variant}: an option-critic variant, got {run.spec['algo']}")
+        modes = evaluate_modes(run, args.episodes)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        result = dict(suite=args.suite, env=args.env, variant=args.variant, seed=seed, episodes=args.episodes)
+        result.update(modes=modes, code=code_version())
+        path.write_text(json.dumps(result, indent=2) + "\n")
+        print(f"{args.env} seed {seed}: " + ", ".join(f"{mode} {row['mean']:.1f}" for mode, row in modes.items()), flush=True)
+
+
+if __name__ == "__main__":
+    main()
