@@ -17,6 +17,12 @@ beside it, and the steps per second are each model's over all its chunks, by the
     python benchmarks/throughput.py --optimizer-loop --output benchmarks/results/throughput_optimizer_loop.json
     python benchmarks/throughput.py --breakdown     # where the time goes: benchmarks/results/throughput_breakdown.json
     python benchmarks/throughput.py --groups-probe  # one optimizer group against two: throughput_groups_probe.json
+    python benchmarks/throughput.py --zoo Acrobot-v1 Pendulum-v1 Hopper-v5  # the zoo's settings: throughput_own_env.json
+
+``--zoo ENV ...`` builds both models as ``python -m rl_zoo3.train`` does (its envs, normalisation, callbacks): OptionCritic
+on the entry it gets for the env (for an env without an option_critic entry, the fallback built from PPO's zoo entry)
+and PPO on PPO's zoo entry with the same settings (gSDE off where the fallback leaves it out), a chunk being at least
+one rollout and its update.
 
 ``--groups-probe`` times the A2C form's update (``train``) of two OptionCritic models in one process, alternating:
 one as built (the termination head in the others' parameter group at ``termination_lr_scale=1``, the parameters to
@@ -48,6 +54,7 @@ from sb3_options.option_critic.policies import with_foreach_default
 RESULT = Path(__file__).parent / "results" / "throughput.json"
 BREAKDOWN = RESULT.with_name("throughput_breakdown.json")
 GROUPS_PROBE = RESULT.with_name("throughput_groups_probe.json")
+ZOO_SETTINGS = RESULT.with_name("throughput_own_env.json")
 
 A2C_MATCH = dict(
     n_steps=5, learning_rate=7e-4, gamma=0.99, ent_coef=0.0, vf_coef=0.5, max_grad_norm=0.5, normalize_advantage=False
@@ -121,6 +128,54 @@ def alternating_chunks(config: dict, env_id: str, chunk_steps: int, chunks: int)
             seconds[key]["cpu"].append(time.process_time() - cpu)
             seconds[key]["wall"].append(time.perf_counter() - wall)
     return seconds
+
+
+def zoo_model(algo: str, env_id: str, folder: Path) -> tuple[BaseAlgorithm, list]:
+    """
+    ``algo`` on ``env_id`` as ``python -m rl_zoo3.train --algo ALGO --env ENV --seed 0`` builds it (PPO with gSDE off,
+    as OptionCritic's fallback entry has it), with the callbacks its entry names.
+    """
+    import argparse
+
+    from rl_zoo3.exp_manager import ExperimentManager
+
+    import zoo_plugin
+
+    zoo_plugin.register()
+    hyperparams = None
+    if algo == "ppo":
+        from zoo_plugin.fallback import ppo_hyperparams, ppo_source
+
+        entries = ppo_hyperparams()
+        source = ppo_source(env_id, entries)
+        hyperparams = {"use_sde": False} if source is not None and entries[source].get("use_sde") else None
+    manager = ExperimentManager(
+        argparse.Namespace(), algo, env_id, str(folder), hyperparams=hyperparams, seed=0, eval_freq=-1, device="cpu"
+    )
+    model, _ = manager.setup_experiment()
+    return model, manager.callbacks
+
+
+def zoo_chunks(env_id: str, chunks: int, folder: Path) -> tuple[int, dict[str, dict[str, list[float]]], int]:
+    """
+    OptionCritic and PPO at the zoo's settings for ``env_id``, trained alternately after one warm-up chunk each.
+
+    :return: The steps of a chunk (at least one rollout of each), per model the seconds of each chunk by the wall
+        clock (``wall``) and in CPU time (``cpu``), and OptionCritic's number of envs
+    """
+    built = {"option_critic": zoo_model("option_critic", env_id, folder), "baseline": zoo_model("ppo", env_id, folder)}
+    rollout = max(model.n_envs * model.n_steps for model, _ in built.values())
+    chunk_steps = rollout * -(-4096 // rollout)
+    for model, callbacks in built.values():
+        model.learn(chunk_steps, callback=callbacks, log_interval=None)
+    seconds: dict[str, dict[str, list[float]]] = {key: {"wall": [], "cpu": []} for key in built}
+    for _ in range(chunks):
+        for key, (model, callbacks) in built.items():
+            wall, cpu = time.perf_counter(), time.process_time()
+            model.learn(chunk_steps, callback=callbacks, reset_num_timesteps=False, log_interval=None)
+            seconds[key]["cpu"].append(time.process_time() - cpu)
+            seconds[key]["wall"].append(time.perf_counter() - wall)
+    return chunk_steps, seconds, built["option_critic"][0].n_envs
 
 
 def _phase_hooks(model: BaseAlgorithm, is_option_critic: bool) -> dict[str, tuple[object, str]]:
@@ -279,6 +334,7 @@ def main() -> None:
     parser.add_argument("--breakdown", action="store_true", help="time and count each phase instead (see above)")
     parser.add_argument("--output", type=Path, default=None, help="result file (default: the committed one)")
     parser.add_argument("--groups-probe", action="store_true", help="one optimizer group against two (see above)")
+    parser.add_argument("--zoo", nargs="+", metavar="ENV", help="OptionCritic against PPO at the zoo's settings (see above)")
     args = parser.parse_args()
     th.set_num_threads(1)
     warnings.filterwarnings("ignore", message=".*settotalmass.*")
@@ -295,40 +351,51 @@ def main() -> None:
         result = {"machine": machine(), "rows": rows}
         (args.output or GROUPS_PROBE).write_text(json.dumps(result, indent=2) + "\n")
         return
-    output = args.output or RESULT
+    output = args.output or (ZOO_SETTINGS if args.zoo else RESULT)
     rows = []
-    for env_id in args.envs:
-        for name, config in configs(args.optimizer_loop).items():
-            if name not in args.forms:
-                continue
+    if args.zoo:
+        forms = [(env_id, "zoo", None) for env_id in args.zoo]
+    else:
+        forms = [(env_id, name, config) for env_id in args.envs for name, config in configs(args.optimizer_loop).items()]
+    for env_id, name, config in forms:
+        if name == "zoo":
+            import tempfile
+
+            with tempfile.TemporaryDirectory() as folder:
+                chunk_steps[name], seconds, n_envs = zoo_chunks(env_id, chunks, Path(folder))
+            config = {"n_envs": n_envs}
+        elif name in args.forms:
             seconds = alternating_chunks(config, env_id, chunk_steps[name], chunks)
-            ratios, wall_ratios = chunk_ratios(seconds, "cpu"), chunk_ratios(seconds, "wall")
-            oc = chunk_steps[name] * chunks / sum(seconds["option_critic"]["wall"])
-            base = chunk_steps[name] * chunks / sum(seconds["baseline"]["wall"])
-            ratio, wall_ratio = statistics.median(ratios), statistics.median(wall_ratios)
-            rows.append(
-                {
-                    "env": env_id,
-                    "baseline": name.upper(),
-                    "n_envs": config["n_envs"],
-                    "chunk_steps": chunk_steps[name],
-                    "chunks": chunks,
-                    "option_critic_fps": round(oc, 1),
-                    "baseline_fps": round(base, 1),
-                    "ratio": round(ratio, 3),
-                    "clock": "cpu",
-                    "chunk_ratios": [round(r, 3) for r in ratios],
-                    "wall_ratio": round(wall_ratio, 3),
-                    "wall_chunk_ratios": [round(r, 3) for r in wall_ratios],
-                    "chunk_seconds": {key: [round(x, 3) for x in clocks["wall"]] for key, clocks in seconds.items()},
-                    "chunk_cpu_seconds": {key: [round(x, 3) for x in clocks["cpu"]] for key, clocks in seconds.items()},
-                }
-            )
-            print(
-                f"{env_id:16s} vs {name.upper():3s}: OptionCritic {oc:8.0f} steps/s, {name.upper()} {base:8.0f}, "
-                f"ratio {ratio:.2f} in CPU time (chunks {min(ratios):.2f}-{max(ratios):.2f}), "
-                f"{wall_ratio:.2f} by the wall clock ({min(wall_ratios):.2f}-{max(wall_ratios):.2f})"
-            )
+        else:
+            continue
+        ratios, wall_ratios = chunk_ratios(seconds, "cpu"), chunk_ratios(seconds, "wall")
+        oc = chunk_steps[name] * chunks / sum(seconds["option_critic"]["wall"])
+        base = chunk_steps[name] * chunks / sum(seconds["baseline"]["wall"])
+        ratio, wall_ratio = statistics.median(ratios), statistics.median(wall_ratios)
+        rows.append(
+            {
+                "env": env_id,
+                "baseline": "PPO at the zoo's settings" if name == "zoo" else name.upper(),
+                "n_envs": config["n_envs"],
+                "chunk_steps": chunk_steps[name],
+                "chunks": chunks,
+                "option_critic_fps": round(oc, 1),
+                "baseline_fps": round(base, 1),
+                "ratio": round(ratio, 3),
+                "clock": "cpu",
+                "chunk_ratios": [round(r, 3) for r in ratios],
+                "wall_ratio": round(wall_ratio, 3),
+                "wall_chunk_ratios": [round(r, 3) for r in wall_ratios],
+                "chunk_seconds": {key: [round(x, 3) for x in clocks["wall"]] for key, clocks in seconds.items()},
+                "chunk_cpu_seconds": {key: [round(x, 3) for x in clocks["cpu"]] for key, clocks in seconds.items()},
+            }
+        )
+        label = "PPO" if name == "zoo" else name.upper()
+        print(
+            f"{env_id:16s} vs {label:3s}: OptionCritic {oc:8.0f} steps/s, {label} {base:8.0f}, "
+            f"ratio {ratio:.2f} in CPU time (chunks {min(ratios):.2f}-{max(ratios):.2f}), "
+            f"{wall_ratio:.2f} by the wall clock ({min(wall_ratios):.2f}-{max(wall_ratios):.2f})"
+        )
     output.parent.mkdir(parents=True, exist_ok=True)
     output.write_text(
         json.dumps(

@@ -136,3 +136,26 @@ class BernoulliIntraOption:
 
 #: What ``OptionCriticPolicy.action_distribution`` returns, by action space
 AnyIntraOptionDistribution = IntraOptionDistribution | MultiCategoricalIntraOption | BernoulliIntraOption
+
+
+def every_option_log_prob(params: th.Tensor, actions: th.Tensor, log_std: th.Tensor | None = None) -> th.Tensor | None:
+    """
+    ``log pi_w(a_t | s_t)`` of every option ``w`` at once, for Categorical (``log_std`` None) and diagonal Gaussian
+    intra-option policies: the values and gradients of :class:`IntraOptionDistribution` built for each option in turn,
+    in one pass over the options instead of one distribution each.
+
+    :param params: Logits or means of every option, shape (batch, num_options, dim)
+    :param actions: Actions taken, shape (batch,) (Discrete) or (batch, dim) (Box)
+    :param log_std: Log standard deviations of every option, shape (num_options, dim) (Box only)
+    :return: Shape (batch, num_options)
+    """
+    rows, num_options = params.shape[:2]
+    if log_std is None:
+        index = actions.long().view(rows, 1, 1).expand(rows, num_options, 1)
+        return th.log_softmax(params, dim=-1).gather(2, index).squeeze(2)
+    # each row's log std picked by index_select, as for one option's distribution, so that its gradient sums the rows
+    # in the same order (a broadcast's reduction would sum them in another, and move the last bits)
+    options = th.arange(num_options, device=params.device).repeat(rows)
+    log_std = log_std.index_select(0, options).view(rows, num_options, -1)
+    z = (actions.view(rows, 1, -1) - params) * th.exp(-log_std)
+    return (-0.5 * z.pow(2) - log_std - 0.5 * np.log(2 * np.pi)).sum(dim=-1)

@@ -22,6 +22,7 @@ from torch.nn import functional as F
 
 from sb3_options.common.buffers import DictOptionRolloutBuffer, OptionRolloutBuffer
 from sb3_options.common.deliberation import DeliberationCostSource, FlexibleDeliberationCost
+from sb3_options.common.distributions import every_option_log_prob
 from sb3_options.common.statistics import OptionStatistics
 from sb3_options.common.type_aliases import OptionHeads
 from sb3_options.common.utils import check_finite_float, gather_options
@@ -781,7 +782,10 @@ class OptionCritic(OnPolicyAlgorithm):
 
     def _every_option_log_prob(self, heads: OptionHeads, actions: th.Tensor) -> th.Tensor:
         """``log pi_w(a_t | s_t)`` of every option ``w``, shape (batch, num_options)."""
-        rows = actions.shape[0]
+        if self.policy.discrete_actions or self.policy.gaussian_actions:
+            log_std = self.policy.log_std if self.policy.gaussian_actions else None
+            return every_option_log_prob(heads.action_params, actions, log_std)
+        rows = actions.shape[0]  # MultiDiscrete and MultiBinary actions: one distribution per option
         return th.stack(
             [
                 self.policy.action_distribution(heads, th.full((rows,), k, dtype=th.long, device=actions.device)).log_prob(
