@@ -420,9 +420,6 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             "flexible_intra_values": dict(algo="option_critic", flexible=ENTRY, params={"intra_option_values": True}),
             # more exploration over options: an option that runs more often gets its value corrected
             "flexible_epsilon_0.2": dict(algo="option_critic", flexible=ENTRY, params={"epsilon": 0.2}),
-            # eta in units of the running mean option-value gap instead of reward units (the goal's reward is 1,
-            # the gaps between options a few hundredths: in reward units eta = 1 / (1 + kappa) forbids terminating)
-            "flexible_option_gap": dict(algo="option_critic", flexible=ENTRY, params={}, cost={"relative_to": "option_gap"}),
             # and in between, in reward units at a tenth and a fiftieth of the scale (eta = scale / (1 + kappa)): at 1 the
             # cost forbids terminating anywhere, in gap units it vanishes; near the gaps, an option would end only where
             # another is clearly better (the fixed cost of 0.02 is one such point, without the flexible kappa)
@@ -466,39 +463,6 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             # the original option-critic and the default entry at that learning rate: the recovery target is relative
             # to the original's, so a learning rate is weighed as a default only with both rows on it
             "original_lr_0.01": dict(algo="option_critic", flexible=None, params={"learning_rate": 0.01}),
-            # intra-option policies that do not read the state (policy_kwargs constant_actions): with the tabular
-            # features every option can represent a whole route to the goal, so nothing makes a switch pay; an option
-            # that is one distribution over the four moves ("go east") has to end where the route turns, at the
-            # doorways among other cells. The original with them too: the recovery target is relative to the original's
-            "flexible_constant_actions": dict(
-                algo="option_critic", flexible=ENTRY, params={}, policy_kwargs={"constant_actions": True}
-            ),
-            "original_constant_actions": dict(
-                algo="option_critic", flexible=None, params={}, policy_kwargs={"constant_actions": True}
-            ),
-            # with eta in units of the running mean option-value gap: in reward units (eta up to 1 against gaps of
-            # hundredths) the constant options' terminations stay near 0 (seed 0: 68 steps to the goal, one option per
-            # greedy episode that never ends), where the gaps between options that move differently are large
-            "flexible_constant_actions_option_gap": dict(
-                algo="option_critic",
-                flexible=ENTRY,
-                params={},
-                cost={"relative_to": "option_gap"},
-                policy_kwargs={"constant_actions": True},
-            ),
-            # and in between: eta in reward units at a tenth of the scale (eta = 0.1 / (1 + kappa)). In units of the
-            # gaps, the terminations go to 1 as without a cost (seed 0: 1.9-step options, 27.1 steps to the goal), the
-            # greedy direction flipping from cell to cell among the many shortest routes of a grid
-            **{
-                f"flexible_constant_actions_scale_{scale:g}": dict(
-                    algo="option_critic",
-                    flexible=ENTRY,
-                    params={},
-                    cost={"scale": scale},
-                    policy_kwargs={"constant_actions": True},
-                )
-                for scale in (0.1, 0.02)
-            },
             "flexible_lr_0.01": dict(algo="option_critic", flexible=ENTRY, params={"learning_rate": 0.01}),
             # at 1e-2 the flexible entry recovers in half the original's episodes (median 124 against 290) but its
             # terminations do not mark the doorways (ratio 0.85); terminations starting at 0.1 gave the best doorway
@@ -510,25 +474,6 @@ def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
             # about as often, so each gets its value corrected (T in value units, at the gaps here: a few hundredths)
             "flexible_boltzmann_0.05": dict(
                 algo="option_critic", flexible=ENTRY, params={"epsilon": 0.0}, policy_kwargs={"option_temperature": 0.05}
-            ),
-            # a bonus for options that act differently (OptionCritic(option_diversity_coef)): options that cannot all
-            # do the same thing in a cell cannot all be worth the same there (its entropy penalty on each option,
-            # 0.05 / 4, about cancels ent_coef's 0.01 bonus on the option in force)
-            "flexible_diversity_0.05": dict(algo="option_critic", flexible=ENTRY, params={"option_diversity_coef": 0.05}),
-            # optimistic option values (policy_kwargs option_value_init=1, the goal's reward, above every return): the
-            # values of options that seldom run stay where they started, below the option in force, so it stays
-            # greedy; started above, an option that has not run looks best until it has run and its value came down
-            "flexible_optimistic_1": dict(
-                algo="option_critic", flexible=ENTRY, params={}, policy_kwargs={"option_value_init": 1.0}
-            ),
-            # the same optimism per cell (policy_kwargs option_value_init_per_input: the head's weights, one per cell, at 1
-            # and no bias): an option stays optimistic in a cell until it has run there, so each cell tries every
-            # option, where the bias's optimism was gone everywhere once an option had run anywhere
-            "flexible_optimistic_per_cell_1": dict(
-                algo="option_critic",
-                flexible=ENTRY,
-                params={},
-                policy_kwargs={"option_value_init": 1.0, "option_value_init_per_input": True},
             ),
             # a hidden layer of 16 units between the one-hot cells and the heads (policy_kwargs net_arch=[16] instead of
             # []): every option's policy and termination then read the same 16 features of the 104 cells, so no

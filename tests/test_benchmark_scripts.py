@@ -479,8 +479,6 @@ def test_variants_built_on_the_entry(tmp_path):
         "normalize_termination_advantage": True,
         "policy_kwargs": f"dict({rooms.format(0.1, 1.0)})",
     }
-    diversity = zoo_suite.Run("options", "FourRooms-v0", "flexible_diversity_0.05", 0, 1000, tmp_path, tmp_path)
-    assert diversity.spec["params"] == {"option_diversity_coef": 0.05}
     # Figure 1's fixed cost and slow terminations (the paper's Figure 1 protocol), on the same entry
     slow_fixed = zoo_suite.Run("options", "FourRooms-v0", "fixed_0.02_tls0.25", 0, 1000, tmp_path, tmp_path)
     assert slow_fixed.deliberation_kwargs is None and slow_fixed.spec["params"] == {
@@ -496,8 +494,6 @@ def test_variants_built_on_the_entry(tmp_path):
     assert (defaults.steps, defaults.episodes, defaults.normalize) == (200704, None, False)
     assert zoo_suite.conf_name(defaults.spec["conf"]) == "benchmarks/defaults.yml"
     assert zoo_suite.zoo_n_envs("option_critic", "Pendulum-v1", zoo_suite.DEFAULTS_CONF, {}) == 4
-    gap = zoo_suite.Run("options", "FourRooms-v0", "flexible_option_gap", 0, 1000, tmp_path, tmp_path)
-    assert gap.deliberation_kwargs == {**written, "relative_to": "option_gap"}
     with pytest.raises(ValueError, match="policy_kwargs must be written dict"):
         zoo_suite.edit_policy_kwargs("{'net_arch': []}", termination_init=0.1)
 

@@ -1,8 +1,9 @@
 """kappa / eta sequences of each counting rule on scripted option choices, per env, with episode resets."""
 
+import pickle
+
 import numpy as np
 import pytest
-import torch as th
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -206,59 +207,23 @@ def test_the_algorithm_asks_its_deliberation_cost_source(tmp_path):
     assert model.deliberation_cost_source is None and np.all(model.rollout_buffer.etas == 0.5)
 
 
-def test_eta_relative_to_the_option_gap_is_the_schedule_times_its_running_mean():
-    cost = FlexibleDeliberationCost(n_envs=2, relative_to="option_gap", gap_momentum=0.5)
-    _, etas_before = run_script(FlexibleDeliberationCost(n_envs=2))
-    cost.update_gap_scale(0.2)  # the first rollout sets the scale, the next ones move it halfway
-    cost.update_gap_scale(0.4)
-    assert cost.gap_scale == pytest.approx(0.3) and cost.gap_updates == 2
-    _, etas = run_script(cost)
-    np.testing.assert_allclose(etas, 0.3 * etas_before, rtol=1e-6)
-    with pytest.raises(ValueError, match="mean_gap"):
-        cost.update_gap_scale(float("nan"))
-    with pytest.raises(ValueError, match="relative_to='option_gap'"):
-        FlexibleDeliberationCost(n_envs=1).update_gap_scale(0.1)
-    with pytest.raises(ValueError, match="relative_to"):
-        DeliberationCostCallback(relative_to="returns")
-    with pytest.raises(ValueError, match="gap_momentum"):
-        DeliberationCostCallback(gap_momentum=1.0)
-
-
-def test_a_cost_saved_before_relative_to_existed_loads_in_reward_units():
-    cost = FlexibleDeliberationCost(n_envs=2)
-    state = cost.__getstate__()
-    for key in ("relative_to", "gap_momentum", "gap_scale", "gap_updates"):
-        del state[key]
-    restored = FlexibleDeliberationCost.__new__(FlexibleDeliberationCost)
-    restored.__setstate__(state)
-    assert restored.config() == cost.config() and restored.gap_scale == 1.0
-
-
-def test_the_callback_measures_each_rollouts_option_gap_and_scales_eta_by_it():
-    from sb3_options import OptionCritic
-
-    model = OptionCritic("MlpPolicy", "CartPole-v1", n_steps=32, batch_size=32, n_epochs=1, seed=0)
-    gaps = []
-
-    class Recorded(DeliberationCostCallback):
-        def _rollout_option_gap(self) -> float:
-            buffer, policy = self.model.rollout_buffer, self.model.policy
-            with th.no_grad():  # the gap written out from the heads, for the option each step ran
-                q = policy.forward_heads(th.as_tensor(buffer.observations.reshape(-1, 4))).option_values.numpy()
-            options = buffer.options.reshape(-1).astype(int)
-            eps = float(policy.epsilon)
-            gap = np.abs(q[np.arange(len(options)), options] - ((1 - eps) * q.max(1) + eps * q.mean(1))).mean()
-            assert super()._rollout_option_gap() == pytest.approx(gap, rel=1e-5)
-            gaps.append(float(gap))
-            return gaps[-1]
-
-    callback = Recorded(relative_to="option_gap", gap_momentum=0.5)
-    model.learn(64, callback=callback)
-    assert callback.cost.gap_updates == 2 and callback.cost.gap_scale == pytest.approx(0.5 * gaps[0] + 0.5 * gaps[1])
-    # the second rollout was collected with eta = gap of the first rollout / (1 + kappa): at most that, and equal to it
-    # where kappa is 0 (the first step of an episode)
-    etas = model.rollout_buffer.etas
-    assert etas.max() == pytest.approx(gaps[0], rel=1e-6) and np.all(etas > 0)
+def test_a_cost_saved_by_0_1_0_loads_in_reward_units_and_one_in_option_gap_units_is_refused():
+    cost = FlexibleDeliberationCost(n_envs=2, scale=0.5)
+    run_script(cost)
+    # what 0.1.0 saved: relative_to and its running gap (which did nothing in reward units) beside the counters
+    saved = {**cost.__getstate__(), "relative_to": None, "gap_momentum": 0.5, "gap_scale": 1.0, "gap_updates": 0}
+    restored = pickle.loads(pickle.dumps(cost))
+    restored.__setstate__(saved)
+    assert restored.__getstate__().keys() == cost.__getstate__().keys() and restored.config() == cost.config()
+    np.testing.assert_array_equal(restored.kappa, cost.kappa)
+    np.testing.assert_array_equal(run_script(restored)[1], run_script(cost)[1])
+    with pytest.raises(ValueError, match=r"relative_to='option_gap'\), which sb3-options removed after 0.1.0"):
+        restored.__setstate__({**saved, "relative_to": "option_gap", "gap_scale": 0.03, "gap_updates": 5})
+    for removed in (dict(relative_to="option_gap"), dict(relative_to=None), dict(gap_momentum=0.9)):
+        with pytest.raises(TypeError, match="unexpected keyword"):
+            DeliberationCostCallback(**removed)
+        with pytest.raises(TypeError, match="unexpected keyword"):
+            FlexibleDeliberationCost(1, **removed)
 
 
 def test_training_end_before_the_callback_was_initialised_is_a_no_op():

@@ -15,7 +15,6 @@ from stable_baselines3.common.logger import configure
 
 from sb3_options import DeliberationCostCallback, OptionCritic
 from sb3_options.common.buffers import OptionRolloutBuffer
-from sb3_options.common.type_aliases import OptionHeads
 from sb3_options.common.utils import random_options
 from sb3_options.option_critic.policies import gather_options
 
@@ -308,7 +307,6 @@ def test_predict_carries_options():
         (dict(policy_kwargs=dict(termination_init=1.0)), "termination_init"),
         (dict(policy_kwargs=dict(termination_init="low")), "termination_init"),
         (dict(policy_kwargs=dict(detach_terminations="yes")), "detach_terminations"),
-        (dict(option_diversity_coef=-0.1), "option_diversity_coef"),
         (dict(policy_kwargs=dict(option_temperature=0.0)), "option_temperature"),
         (dict(policy_kwargs=dict(option_temperature=-0.1)), "option_temperature"),
         (dict(policy_kwargs=dict(option_temperature=float("nan"))), "option_temperature"),
@@ -682,85 +680,6 @@ def test_termination_init_changes_nothing_but_its_own_bias_with_one_option():
     for name, value in default_state.items():
         if name != "termination_net.bias":
             assert th.equal(low_state[name], value), name
-
-
-def test_option_value_init_starts_every_option_value_there_and_the_option_that_ran_comes_down(tmp_path):
-    model = make_tabular_model(vf_coef=1.0, policy_kwargs=dict(net_arch=[], ortho_init=False, option_value_init=1.0,
-                               optimizer_class=th.optim.SGD, optimizer_kwargs={}))  # fmt: skip
-    states = np.arange(3)
-    np.testing.assert_array_equal(model.policy.option_values(states), np.ones((3, 2), dtype=np.float32))
-    fill_buffer(model, previous_option=1, eta=0.0)  # option 1 ran in state 0, every return 0
-    train_once(model)
-    values = model.policy.option_values(states)
-    np.testing.assert_array_equal(values[:, 0], np.ones(3, dtype=np.float32))  # the option that did not run
-    assert values[0, 1] < values[1, 1] < 1.0  # state 0 its own weight and the shared bias, the others the bias
-    assert (values.argmax(axis=1) == 0).all()  # the greedy choice moves to the option that has not run
-    model.save(tmp_path / "model")
-    assert OptionCritic.load(tmp_path / "model").policy.option_value_init == 1.0
-    for bad in (float("nan"), "1"):
-        with pytest.raises((ValueError, TypeError), match="option_value_init"):
-            OptionCritic("MlpPolicy", "CartPole-v1", policy_kwargs=dict(option_value_init=bad))
-
-
-def test_option_value_init_per_input_keeps_the_optimism_of_the_states_where_the_option_did_not_run(tmp_path):
-    optimism = dict(option_value_init=1.0, option_value_init_per_input=True)
-    model = make_tabular_model(
-        vf_coef=1.0,
-        policy_kwargs=dict(net_arch=[], ortho_init=False, optimizer_class=th.optim.SGD, optimizer_kwargs={}, **optimism),
-    )
-    states = np.arange(3)
-    np.testing.assert_array_equal(model.policy.option_values(states), np.ones((3, 2), dtype=np.float32))
-    fill_buffer(model, previous_option=1, eta=0.0)  # option 1 ran in state 0, every return 0
-    train_once(model)
-    values = model.policy.option_values(states)
-    assert values[0, 1] < 1.0  # where it ran
-    # elsewhere, and for the option that did not run, still the start (a bias, shared by every state, would move them all)
-    np.testing.assert_array_equal(values[1:, 1], np.ones(2, dtype=np.float32))
-    np.testing.assert_array_equal(values[:, 0], np.ones(3, dtype=np.float32))
-    model.save(tmp_path / "model")
-    loaded = OptionCritic.load(tmp_path / "model").policy
-    assert loaded.option_value_init_per_input is True and loaded.option_value_net.bias is None
-    np.testing.assert_array_equal(loaded.option_values(states), values)
-    with pytest.raises(ValueError, match="option_value_init_per_input"):
-        OptionCritic("MlpPolicy", "CartPole-v1", policy_kwargs=dict(option_value_init_per_input=True))  # no value
-    with pytest.raises(ValueError, match="vf layers"):  # the value head on a hidden layer
-        OptionCritic("MlpPolicy", "CartPole-v1", policy_kwargs=dict(option_value_init=1.0, option_value_init_per_input=True))
-    with pytest.raises(TypeError, match="option_value_init_per_input"):
-        OptionCritic("MlpPolicy", "CartPole-v1", policy_kwargs=dict(option_value_init=1.0, option_value_init_per_input="yes"))
-
-
-def test_option_diversity_is_the_jensen_shannon_divergence_and_its_bonus_separates_the_options():
-    model = make_tabular_model(option_diversity_coef=1.0, ent_coef=0.0, termination_coef=0.0)
-    alike = OptionHeads(th.zeros(2, 2), th.zeros(2, 2), th.tensor([[[1.0, 2.0, 0.0]] * 2] * 2))
-    assert th.allclose(model._option_diversity(alike), th.zeros(2), atol=1e-6)
-    apart = OptionHeads(th.zeros(1, 2), th.zeros(1, 2), th.tensor([[[50.0, 0.0, 0.0], [0.0, 50.0, 0.0]]]))
-    assert model._option_diversity(apart).item() == pytest.approx(np.log(2), abs=1e-4)  # its maximum with 2 options
-
-    def diversity() -> float:
-        return model._option_diversity(model.policy.forward_heads(th.arange(3))).mean().item()
-
-    fill_buffer(model, previous_option=1, eta=0.0)  # advantages 0: only the bonus moves the intra-option policies
-    before = diversity()
-    for _ in range(5):
-        train_once(model)
-    assert diversity() > before + 1e-3
-    assert model.logger.name_to_value["train/option_diversity"] > 0
-    with pytest.raises(ValueError, match="option_diversity_coef=0.1 needs Discrete actions"):
-        OptionCritic("MlpPolicy", "Pendulum-v1", option_diversity_coef=0.1)
-    # 3 options over 2 actions, against the definition in numpy
-    logits = np.random.default_rng(0).normal(size=(5, 3, 2))
-    probs = np.exp(logits) / np.exp(logits).sum(-1, keepdims=True)
-    entropy = lambda p: -(p * np.log(p)).sum(-1)  # noqa: E731
-    expected = entropy(probs.mean(1)) - entropy(probs).mean(1)
-    heads = OptionHeads(th.zeros(5, 3), th.zeros(5, 3), th.as_tensor(logits, dtype=th.float32))
-    np.testing.assert_allclose(model._option_diversity(heads).numpy(), expected, rtol=1e-4, atol=1e-6)
-
-
-def test_option_diversity_coef_is_checked_on_load(tmp_path):
-    OptionCritic("MlpPolicy", "CartPole-v1", option_diversity_coef=0.1).save(tmp_path / "model")
-    assert OptionCritic.load(tmp_path / "model").option_diversity_coef == 0.1
-    with pytest.raises(ValueError, match="option_diversity_coef"):
-        OptionCritic.load(tmp_path / "model", option_diversity_coef=-1.0)
 
 
 def test_boltzmann_policy_over_options_draws_from_the_softmax_and_values_it(tmp_path):

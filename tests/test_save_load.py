@@ -1,5 +1,7 @@
 """Save / load / resume behave as for PPO, and the deliberation-cost state survives them."""
 
+import re
+
 import numpy as np
 import pytest
 import torch as th
@@ -186,3 +188,96 @@ def test_model_saved_with_the_termination_head_in_its_own_group_loads_and_contin
     for index, entry in state_a.items():
         for key, value in entry.items():
             th.testing.assert_close(state_b[index][key], value, rtol=0, atol=0)
+
+
+#: What every model saved by sb3-options 0.1.0 carries of the keywords removed since: their values that changed nothing
+NEUTRAL_ALGORITHM = {"option_diversity_coef": 0.0}
+NEUTRAL_POLICY = {"option_value_init": None, "option_value_init_per_input": False, "constant_actions": False}
+NEUTRAL_COST = {"relative_to": None, "gap_momentum": 0.9, "gap_scale": 1.0, "gap_updates": 0}
+
+
+def _saved_as_by_0_1_0(model: OptionCritic, path, algorithm: dict, policy: dict, cost: dict) -> None:
+    """Save ``model`` to ``path`` with the removed keywords in its data, as sb3-options 0.1.0 wrote them."""
+    import copy
+
+    from stable_baselines3.common.save_util import load_from_zip_file, save_to_zip_file
+
+    model.save(path)
+    data, params, variables = load_from_zip_file(path)
+    deliberation = copy.deepcopy(data["deliberation"])
+    deliberation.__dict__.update(cost)  # pickled from __dict__, as 0.1.0's state was
+    data = {**data, **algorithm, "policy_kwargs": {**data["policy_kwargs"], **policy}, "deliberation": deliberation}
+    save_to_zip_file(path, data=data, params=params, pytorch_variables=variables)
+
+
+def test_a_model_saved_by_0_1_0_loads_where_the_removed_keywords_have_their_neutral_values(tmp_path):
+    env = make_vec_env("CartPole-v1", n_envs=2, seed=0)
+    model = OptionCritic("MlpPolicy", env, seed=0, **KWARGS)
+    model.learn(64, callback=DeliberationCostCallback(scale=0.5))
+    _saved_as_by_0_1_0(model, tmp_path / "old.zip", NEUTRAL_ALGORITHM, NEUTRAL_POLICY, NEUTRAL_COST)
+
+    loaded = OptionCritic.load(tmp_path / "old.zip", env=env)
+    assert "option_diversity_coef" not in vars(loaded) and loaded.policy_kwargs == model.policy_kwargs
+    assert vars(loaded.deliberation).keys() == vars(model.deliberation).keys()
+    assert loaded.deliberation.config() == model.deliberation.config()
+    obs = env.reset()
+    np.testing.assert_array_equal(loaded.predict(obs, deterministic=True)[0], model.predict(obs, deterministic=True)[0])
+    loaded.learn(64, callback=DeliberationCostCallback(scale=0.5), reset_num_timesteps=False)  # resumes its kappa
+    loaded.save(tmp_path / "again.zip")  # and is saved without them
+    from stable_baselines3.common.save_util import load_from_zip_file
+
+    data, _, _ = load_from_zip_file(tmp_path / "again.zip")
+    assert "option_diversity_coef" not in data and set(NEUTRAL_POLICY).isdisjoint(data["policy_kwargs"])
+    assert set(NEUTRAL_COST).isdisjoint(vars(data["deliberation"]))
+
+
+@pytest.mark.parametrize(
+    "algorithm, policy, cost, named",
+    [
+        ({"option_diversity_coef": 0.05}, {}, {}, "OptionCritic(option_diversity_coef=0.05)"),
+        ({}, {"option_value_init": 1.0}, {}, "OptionCriticPolicy(option_value_init=1.0)"),
+        ({}, {"option_value_init_per_input": True}, {}, "OptionCriticPolicy(option_value_init_per_input=True)"),
+        ({}, {"constant_actions": True}, {}, "OptionCriticPolicy(constant_actions=True)"),
+        ({}, {}, {"relative_to": "option_gap", "gap_scale": 0.03}, "DeliberationCostCallback(relative_to='option_gap')"),
+    ],
+)
+def test_a_model_saved_with_a_removed_keyword_fails_to_load_naming_it(tmp_path, algorithm, policy, cost, named):
+    model = OptionCritic("MlpPolicy", "CartPole-v1", seed=0, **KWARGS)
+    model.learn(64, callback=DeliberationCostCallback())
+    removed = {**NEUTRAL_ALGORITHM, **algorithm}, {**NEUTRAL_POLICY, **policy}, {**NEUTRAL_COST, **cost}
+    _saved_as_by_0_1_0(model, tmp_path / "old.zip", *removed)
+    release = r", which sb3-options removed after 0\.1\.0: load it with sb3-options 0\.1\.0"
+    with pytest.raises(ValueError, match=f"saved with {re.escape(named)}{release}"):
+        OptionCritic.load(tmp_path / "old.zip")
+
+
+def test_a_policy_saved_by_0_1_0_loads_at_the_neutral_values_and_not_at_others(tmp_path):
+    from sb3_options.option_critic.policies import OptionCriticPolicy
+
+    policy = OptionCritic("MlpPolicy", "CartPole-v1", seed=0, **KWARGS).policy
+    policy.save(tmp_path / "policy.pt")
+    saved = th.load(tmp_path / "policy.pt", weights_only=False)
+    th.save({**saved, "data": {**saved["data"], **NEUTRAL_POLICY}}, tmp_path / "old.pt")
+    loaded = OptionCriticPolicy.load(tmp_path / "old.pt")
+    obs = np.zeros((1, 4), dtype=np.float32)
+    np.testing.assert_array_equal(loaded.option_values(obs), policy.option_values(obs))
+    th.save({**saved, "data": {**saved["data"], **NEUTRAL_POLICY, "constant_actions": True}}, tmp_path / "constant.pt")
+    with pytest.raises(ValueError, match=r"OptionCriticPolicy\(constant_actions=True\), which sb3-options removed"):
+        OptionCriticPolicy.load(tmp_path / "constant.pt")
+
+
+def test_building_with_a_removed_keyword_is_a_type_error():
+    with pytest.raises(TypeError, match="unexpected keyword argument 'option_diversity_coef'"):
+        OptionCritic("MlpPolicy", "CartPole-v1", option_diversity_coef=0.0)
+    for keyword, value in NEUTRAL_POLICY.items():  # given, even at the value that changed nothing
+        with pytest.raises(TypeError, match=f"unexpected keyword argument '{keyword}': sb3-options removed it after 0.1.0"):
+            OptionCritic("MlpPolicy", "CartPole-v1", policy_kwargs={keyword: value})
+
+
+def test_the_version_is_the_packages():
+    from pathlib import Path
+
+    import sb3_options
+
+    pyproject = (Path(__file__).parents[1] / "pyproject.toml").read_text()
+    assert re.search(r'^version = "(.*)"$', pyproject, re.MULTILINE).group(1) == sb3_options.__version__ == "0.2.0"

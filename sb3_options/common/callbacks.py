@@ -5,11 +5,9 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-import torch as th
 from stable_baselines3.common.callbacks import BaseCallback
 
 from sb3_options.common.deliberation import FlexibleDeliberationCost
-from sb3_options.common.utils import gather_options
 
 
 class DeliberationCostCallback(BaseCallback):
@@ -31,10 +29,6 @@ class DeliberationCostCallback(BaseCallback):
     :param scale: Multiplier of ``eta``, in reward units
     :param decay: Rate of the ``"exponential"`` schedule
     :param smoothing: Moving-average coefficient of ``kappa`` in [0, 1); 0 disables smoothing
-    :param relative_to: ``None`` (default, the paper): ``eta`` in reward units; ``"option_gap"``: ``eta`` is measured
-        in the running mean of ``|Q_Omega(s, w) - V_Omega(s)|``, updated from each rollout (logged as
-        ``deliberation/gap_scale``), so that ``scale`` does not depend on the reward scale
-    :param gap_momentum: Moving-average coefficient in [0, 1) of that running mean over rollouts
     :param verbose: Verbosity level: 0 for no output, 1 for info messages
     """
 
@@ -45,8 +39,6 @@ class DeliberationCostCallback(BaseCallback):
         scale: float = 1.0,
         decay: float = 1.0,
         smoothing: float = 0.0,
-        relative_to: str | None = None,
-        gap_momentum: float = 0.9,
         verbose: int = 0,
     ):
         super().__init__(verbose)
@@ -58,8 +50,6 @@ class DeliberationCostCallback(BaseCallback):
             scale=scale,
             decay=decay,
             smoothing=smoothing,
-            relative_to=relative_to,
-            gap_momentum=gap_momentum,
         ).config()
         del self.cost_kwargs["n_envs"]
         self.cost: FlexibleDeliberationCost | None = None
@@ -103,22 +93,6 @@ class DeliberationCostCallback(BaseCallback):
     def _on_rollout_end(self) -> None:
         assert self.cost is not None
         self.logger.record("deliberation/kappa", float(np.mean(self.cost.kappa)))
-        if self.cost.relative_to == "option_gap":
-            self.cost.update_gap_scale(self._rollout_option_gap())
-            self.logger.record("deliberation/gap_scale", self.cost.gap_scale)
-
-    def _rollout_option_gap(self) -> float:
-        """Mean ``|Q_Omega(s, w) - V_Omega(s)|`` over the rollout just collected, for the option in force at each step."""
-        buffer, policy = self.model.rollout_buffer, self.model.policy
-        observations = buffer.observations
-        if isinstance(observations, dict):
-            observations = {key: value.reshape(-1, *value.shape[2:]) for key, value in observations.items()}
-        else:
-            observations = observations.reshape(-1, *observations.shape[2:])
-        option_values = th.as_tensor(policy.option_values(observations))
-        state_values = policy.option_state_value(option_values, float(policy.epsilon))
-        options = th.as_tensor(buffer.options.reshape(-1), dtype=th.long)
-        return float((gather_options(option_values, options) - state_values).abs().mean())
 
     def _on_training_end(self) -> None:
         # the zoo calls this in a finally block, also when learn failed before the callbacks were initialised

@@ -23,12 +23,14 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from sb3_options.common.utils import check_finite_float
+from sb3_options.common.utils import check_finite_float, drop_removed_keywords
 
 KAPPA_RULES = ("duration", "reselect", "literal")
 ETA_SCHEDULES = ("inverse", "inverse_sqrt", "exponential")
-#: What ``eta`` is measured in: reward units (None, the paper) or the running mean option-value gap (``"option_gap"``)
-COST_UNITS = (None, "option_gap")
+#: Keywords removed after sb3-options 0.1.0, each with its value that changed nothing (every state 0.1.0 saved has it)
+REMOVED_KEYWORDS = {"relative_to": None}
+#: What a state saved by sb3-options 0.1.0 has of ``relative_to``'s running gap: nothing it did without it
+REMOVED_STATE = ("gap_momentum", "gap_scale", "gap_updates")
 
 
 @runtime_checkable
@@ -102,12 +104,6 @@ class FlexibleDeliberationCost:
     :param smoothing: Moving-average coefficient in [0, 1) applied to ``kappa`` before the schedule
         (``kappa_s <- smoothing * kappa_s + (1 - smoothing) * kappa``): the paper's suggested mitigation of
         abrupt changes of ``eta``; 0 disables it
-    :param relative_to: ``None`` (default): ``eta`` in reward units, as in the paper. ``"option_gap"``: ``eta`` is
-        also multiplied by ``gap_scale``, a running mean of ``|Q_Omega(s, w) - V_Omega(s)|`` (the margin ``eta``
-        competes with in the termination loss) that the owner updates with :meth:`update_gap_scale` once per rollout,
-        so that the same ``scale`` means the same thing whatever the reward scale: at ``kappa = 0`` and ``scale = 1``
-        terminating pays where the option in force is worse than the best by more than the typical gap
-    :param gap_momentum: Moving-average coefficient in [0, 1) of ``gap_scale`` over rollouts (the first sets it)
     """
 
     def __init__(
@@ -118,8 +114,6 @@ class FlexibleDeliberationCost:
         scale: float = 1.0,
         decay: float = 1.0,
         smoothing: float = 0.0,
-        relative_to: str | None = None,
-        gap_momentum: float = 0.9,
     ):
         if isinstance(n_envs, bool) or not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
             raise ValueError(f"n_envs must be a positive integer, got {n_envs!r}")
@@ -133,14 +127,6 @@ class FlexibleDeliberationCost:
         self.smoothing = check_finite_float("smoothing", smoothing, low=0.0)
         if self.smoothing >= 1.0:
             raise ValueError(f"smoothing must be in [0, 1), got {self.smoothing:g}")
-        _check_choice("relative_to", relative_to, COST_UNITS)
-        self.relative_to = relative_to
-        self.gap_momentum = check_finite_float("gap_momentum", gap_momentum, low=0.0)
-        if self.gap_momentum >= 1.0:
-            raise ValueError(f"gap_momentum must be in [0, 1), got {self.gap_momentum:g}")
-        #: Multiplier of eta: 1 in reward units; with relative_to="option_gap", the running mean option-value gap
-        self.gap_scale = 1.0
-        self.gap_updates = 0
         self._schedule_fn = eta_schedule(schedule, self.scale, self.decay)
         self.kappa = np.zeros(self.n_envs, dtype=np.float64)
         self.smoothed_kappa = np.zeros(self.n_envs, dtype=np.float64)
@@ -155,8 +141,6 @@ class FlexibleDeliberationCost:
             "scale": self.scale,
             "decay": self.decay,
             "smoothing": self.smoothing,
-            "relative_to": self.relative_to,
-            "gap_momentum": self.gap_momentum,
         }
 
     def step(
@@ -197,25 +181,8 @@ class FlexibleDeliberationCost:
             self.smoothed_kappa = smoothed
         else:
             self.smoothed_kappa = self.kappa.copy()
-        self.eta = self._schedule_fn(self.smoothed_kappa) * self.gap_scale
+        self.eta = self._schedule_fn(self.smoothed_kappa)
         return self.eta.astype(np.float32)
-
-    def update_gap_scale(self, mean_gap: float) -> None:
-        """
-        Fold one rollout's mean ``|Q_Omega(s, w) - V_Omega(s)|`` into ``gap_scale`` (``relative_to="option_gap"``).
-
-        :param mean_gap: The rollout's mean gap, finite and >= 0
-        """
-        if self.relative_to != "option_gap":
-            raise ValueError(
-                f"update_gap_scale needs relative_to='option_gap', this cost has relative_to={self.relative_to!r}"
-            )
-        mean_gap = check_finite_float("mean_gap", mean_gap, low=0.0)
-        if self.gap_updates == 0:
-            self.gap_scale = mean_gap
-        else:
-            self.gap_scale = self.gap_momentum * self.gap_scale + (1.0 - self.gap_momentum) * mean_gap
-        self.gap_updates += 1
 
     def reset(self, env_indices: np.ndarray | None = None) -> None:
         """
@@ -226,7 +193,7 @@ class FlexibleDeliberationCost:
         idx = slice(None) if env_indices is None else np.asarray(env_indices)
         self.kappa[idx] = 0.0
         self.smoothed_kappa[idx] = 0.0
-        self.eta = self._schedule_fn(self.smoothed_kappa) * self.gap_scale
+        self.eta = self._schedule_fn(self.smoothed_kappa)
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
@@ -234,7 +201,8 @@ class FlexibleDeliberationCost:
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
-        # states saved before relative_to existed: in reward units
-        state = {"relative_to": None, "gap_momentum": 0.9, "gap_scale": 1.0, "gap_updates": 0, **state}
-        self.__dict__.update(state)
+        # a state saved by sb3-options 0.1.0 in reward units loads (its option-gap fields did nothing then); one
+        # measured in option-value gaps is refused (a ValueError, which SB3's load passes on)
+        state = drop_removed_keywords("DeliberationCostCallback", state, REMOVED_KEYWORDS)
+        self.__dict__.update({key: value for key, value in state.items() if key not in REMOVED_STATE})
         self._schedule_fn = eta_schedule(self.schedule, self.scale, self.decay)

@@ -40,6 +40,46 @@ def check_bool(name: str, value: Any) -> bool:
     return bool(value)
 
 
+#: The last release with the keywords that ``drop_removed_keywords`` and ``reject_removed_keywords`` know of
+LAST_RELEASE_WITH_REMOVED = "0.1.0"
+
+
+def drop_removed_keywords(owner: str, saved: dict[str, Any], removed: dict[str, Any]) -> dict[str, Any]:
+    """
+    A saved configuration without the keywords that sb3-options removed after ``LAST_RELEASE_WITH_REMOVED``. Every
+    model saved by that release carries them at the value that changed nothing, which is dropped; any other value
+    cannot be reproduced without the removed code, so it is an error naming the release that can load it.
+
+    :param owner: What takes the keywords (``OptionCriticPolicy``, ...), named in the error
+    :param saved: The saved keywords and their values
+    :param removed: Each removed keyword and the value of it that changed nothing
+    :return: ``saved`` without the removed keywords (a copy)
+    :raises ValueError: where ``saved`` has a removed keyword at another value (a ValueError, not a TypeError: SB3's
+        ``load`` turns a TypeError raised while unpickling its data into a warning and goes on)
+    """
+    for key, neutral in removed.items():
+        if key in saved and saved[key] != neutral:
+            raise ValueError(
+                f"This model was saved with {owner}({key}={saved[key]!r}), which sb3-options removed after "
+                f"{LAST_RELEASE_WITH_REMOVED}: load it with sb3-options {LAST_RELEASE_WITH_REMOVED}"
+            )
+    return {key: value for key, value in saved.items() if key not in removed}
+
+
+def reject_removed_keywords(owner: str, given: dict[str, Any], removed: dict[str, Any]) -> None:
+    """
+    :param owner: What takes the keywords, named in the error
+    :param given: Keywords given to build it
+    :param removed: The keywords that sb3-options removed after ``LAST_RELEASE_WITH_REMOVED``
+    :raises TypeError: where ``given`` has one of them, whatever its value, as for any unknown keyword
+    """
+    for key in removed:
+        if key in given:
+            raise TypeError(
+                f"{owner} got an unexpected keyword argument {key!r}: sb3-options removed it after {LAST_RELEASE_WITH_REMOVED}"
+            )
+
+
 @functools.lru_cache(maxsize=16)
 def _row_indices(batch: int, device: th.device) -> th.Tensor:
     # a normal tensor even when first made in a rollout's inference mode: the update indexes with it too

@@ -25,8 +25,9 @@ from sb3_options.common.deliberation import DeliberationCostSource, FlexibleDeli
 from sb3_options.common.distributions import every_option_log_prob
 from sb3_options.common.statistics import OptionStatistics
 from sb3_options.common.type_aliases import OptionHeads
-from sb3_options.common.utils import check_finite_float, gather_options
+from sb3_options.common.utils import check_finite_float, drop_removed_keywords, gather_options, reject_removed_keywords
 from sb3_options.option_critic.policies import (
+    REMOVED_POLICY_KEYWORDS,
     CnnPolicy,
     MlpPolicy,
     MultiInputPolicy,
@@ -40,6 +41,8 @@ SelfOptionCritic = TypeVar("SelfOptionCritic", bound="OptionCritic")
 SUPPORTED_OBSERVATION_SPACES = (spaces.Box, spaces.Discrete, spaces.MultiDiscrete, spaces.MultiBinary, spaces.Dict)
 #: ``intra_option_clip``: the ratio PPO's clip bounds for the options that did not take the action
 INTRA_OPTION_CLIPS = ("behaviour", "own")
+#: Keywords removed after sb3-options 0.1.0, each with its value that changed nothing (every model 0.1.0 saved has it)
+REMOVED_KEYWORDS = {"option_diversity_coef": 0.0}
 
 
 def _check_int(name: str, value: Any, low: int) -> int:
@@ -151,13 +154,6 @@ class OptionCritic(OnPolicyAlgorithm):
         policy layers that the termination head shares is about 10 times the policy loss's early in training and slows
         learning. The sign of the margin, i.e. where terminating pays, is unchanged (the termination head's own steps
         change little under Adam). ``False``: the margin in return units (option-critic)
-    :param option_diversity_coef: Coefficient of a bonus for options that act differently (``Discrete`` actions):
-        the Jensen-Shannon divergence among the intra-option policies at each state of the mini-batch,
-        ``H(mean_w pi_w(. | s)) - mean_w H(pi_w(. | s))`` (0 when every option acts alike, at most the log of the
-        smaller of the numbers of options and actions), times the coefficient, subtracted from the loss. Its second
-        term is an entropy penalty on every option of ``option_diversity_coef / num_options``, against ``ent_coef``'s
-        bonus for the option in force. Options that cannot all do the same thing in a state cannot all be worth the same
-        there, so the greedy policy over options changes with the region. 0 (default): no such term (option-critic)
     :param rollout_buffer_class: Rollout buffer class to use (an ``OptionRolloutBuffer`` by default)
     :param rollout_buffer_kwargs: Keyword arguments to pass to the rollout buffer on creation
     :param stats_window_size: Window size for the rollout logging
@@ -202,7 +198,6 @@ class OptionCritic(OnPolicyAlgorithm):
         intra_option_policies: bool = False,
         intra_option_clip: str = "behaviour",
         normalize_termination_advantage: bool = False,
-        option_diversity_coef: float = 0.0,
         rollout_buffer_class: type[RolloutBuffer] | None = None,
         rollout_buffer_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
@@ -229,7 +224,6 @@ class OptionCritic(OnPolicyAlgorithm):
             ("termination_coef", termination_coef, 0.0, None),
             ("max_grad_norm", max_grad_norm, 0.0, None),
             ("deliberation_cost", deliberation_cost, None, None),
-            ("option_diversity_coef", option_diversity_coef, 0.0, None),
         ):
             check_finite_float(name, value, low, high)
         if target_kl is not None:
@@ -247,6 +241,7 @@ class OptionCritic(OnPolicyAlgorithm):
                 f"policy_kwargs['epsilon']={policy_kwargs['epsilon']!r}: set the exploration of the policy over options "
                 "with OptionCritic(epsilon=...) (a float in [0, 1] or a schedule)"
             )
+        reject_removed_keywords("OptionCriticPolicy", policy_kwargs, REMOVED_POLICY_KEYWORDS)
         if policy_kwargs.get("num_options", num_options) != num_options:
             raise ValueError(
                 f"num_options={num_options} and policy_kwargs['num_options']={policy_kwargs['num_options']} differ: "
@@ -295,7 +290,6 @@ class OptionCritic(OnPolicyAlgorithm):
         self.intra_option_clip = intra_option_clip
         self._check_intra_option_clip()
         self.normalize_termination_advantage = bool(normalize_termination_advantage)
-        self.option_diversity_coef = float(option_diversity_coef)
         #: Flexible deliberation-cost state (kappa, eta per env), kept here by DeliberationCostCallback so that it is
         #: saved with the model and a resumed run continues where it stopped.
         self.deliberation: FlexibleDeliberationCost | None = None
@@ -346,18 +340,19 @@ class OptionCritic(OnPolicyAlgorithm):
         if self.intra_option_clip != "behaviour" and not self.intra_option_policies:
             raise ValueError(f"intra_option_clip={self.intra_option_clip!r} needs intra_option_policies=True")
 
-    def _check_option_diversity(self) -> None:
-        # again on load(path, option_diversity_coef=...), which sets the attribute without __init__'s check
-        self.option_diversity_coef = check_finite_float("option_diversity_coef", self.option_diversity_coef, 0.0)
-        if self.option_diversity_coef > 0 and not isinstance(self.action_space, spaces.Discrete):
-            raise ValueError(
-                f"option_diversity_coef={self.option_diversity_coef:g} needs Discrete actions (the divergence among "
-                f"the intra-option policies is computed over the actions), got {self.action_space}; use 0.0"
-            )
+    def _drop_removed_keywords(self) -> None:
+        """
+        Drop what a model saved by an earlier release brings of the keywords removed since (``load`` puts the saved data
+        in ``__dict__`` before it calls ``_setup_model``; ``__init__`` rejects them): at their neutral values they go,
+        at others loading fails with a message naming the release to load the model with.
+        """
+        saved = {key: self.__dict__.pop(key) for key in REMOVED_KEYWORDS if key in self.__dict__}
+        drop_removed_keywords("OptionCritic", saved, REMOVED_KEYWORDS)
+        self.policy_kwargs = drop_removed_keywords("OptionCriticPolicy", self.policy_kwargs, REMOVED_POLICY_KEYWORDS)
 
     def _setup_model(self) -> None:
+        self._drop_removed_keywords()
         self._check_intra_option_clip()  # again for load(path, intra_option_clip=...)
-        self._check_option_diversity()
         # load(path, epsilon=...) or clip_range=... overrides set plain values: make schedules of them again
         self.epsilon = _check_schedule("epsilon", self.epsilon, 0.0, 1.0)
         if self.clip_range is not None:
@@ -601,7 +596,7 @@ class OptionCritic(OnPolicyAlgorithm):
         parameters = self._parameters_to_clip()
 
         entropy_losses, pg_losses, value_losses, clip_fractions = [], [], [], []
-        termination_losses, termination_margins, option_diversities = [], [], []
+        termination_losses, termination_margins = [], []
 
         continue_training = True
         # train for n_epochs epochs
@@ -683,10 +678,6 @@ class OptionCritic(OnPolicyAlgorithm):
                     + self.vf_coef * value_loss
                     + self.termination_coef * termination_loss
                 )
-                if self.option_diversity_coef > 0:
-                    option_diversity = self._option_diversity(heads).mean()
-                    option_diversities.append(option_diversity.item())
-                    loss = loss - self.option_diversity_coef * option_diversity
 
                 # Calculate approximate form of reverse KL Divergence for early stopping
                 # see issue #417: https://github.com/DLR-RM/stable-baselines3/issues/417
@@ -726,8 +717,6 @@ class OptionCritic(OnPolicyAlgorithm):
         self.logger.record("train/loss", loss.item())
         self.logger.record("train/explained_variance", explained_var)
         self.logger.record("train/epsilon", epsilon)
-        if option_diversities:
-            self.logger.record("train/option_diversity", fmean(option_diversities))
         if hasattr(self.policy, "log_std"):
             self.logger.record("train/std", th.exp(self.policy.log_std).mean().item())
 
@@ -746,19 +735,6 @@ class OptionCritic(OnPolicyAlgorithm):
         if self._clipped_parameters is None or self._clipped_parameters[0] is not self.policy:
             self._clipped_parameters = (self.policy, list(self.policy.parameters()))
         return self._clipped_parameters[1]
-
-    def _option_diversity(self, heads: OptionHeads) -> th.Tensor:
-        """
-        :return: The Jensen-Shannon divergence among the intra-option policies at each row (uniform weights over the
-            options), ``H(mean_w pi_w) - mean_w H(pi_w)``, shape (batch,)
-        """
-        log_probs = th.log_softmax(heads.action_params, dim=-1)  # (batch, num_options, n_actions)
-        probs = log_probs.exp()
-        mixture = probs.mean(dim=1)
-        # xlogy: 0 log 0 = 0 where a probability underflows
-        mixture_entropy = -th.special.xlogy(mixture, mixture).sum(dim=-1)
-        option_entropy = -th.special.xlogy(probs, probs).sum(dim=-1).mean(dim=1)
-        return mixture_entropy - option_entropy
 
     def _termination_loss(self, heads: OptionHeads, rollout_data: Any, epsilon: float) -> tuple[th.Tensor, float]:
         """

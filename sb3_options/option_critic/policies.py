@@ -18,6 +18,7 @@ from stable_baselines3.common.torch_layers import (
     create_mlp,
 )
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
+from stable_baselines3.common.utils import get_device
 from torch import nn
 
 from sb3_options.common.distributions import (
@@ -30,6 +31,7 @@ from sb3_options.common.type_aliases import OptionEvaluation, OptionHeads, Optio
 from sb3_options.common.utils import (
     check_bool,
     check_finite_float,
+    drop_removed_keywords,
     gather_options,
     numpy_to_device,
     random_options,
@@ -39,6 +41,8 @@ from sb3_options.common.utils import (
 SUPPORTED_ACTION_SPACES = (spaces.Discrete, spaces.Box, spaces.MultiDiscrete, spaces.MultiBinary)
 #: The ways deterministic predictions end options (``OptionCriticPolicy(deterministic_terminations=...)``)
 DETERMINISTIC_TERMINATIONS = ("threshold", "median", "sample")
+#: Keywords removed after sb3-options 0.1.0, each with its value that changed nothing (every policy 0.1.0 saved has it)
+REMOVED_POLICY_KEYWORDS = {"option_value_init": None, "option_value_init_per_input": False, "constant_actions": False}
 
 
 def check_layer_sizes(name: str, sizes: list[int] | None) -> list[int]:
@@ -99,22 +103,6 @@ def with_foreach_default(optimizer_class: type[th.optim.Optimizer], optimizer_kw
         accepts_foreach = False
     chosen = "foreach" in optimizer_kwargs or any(optimizer_kwargs.get(key) for key in ("fused", "differentiable"))
     return {**optimizer_kwargs, "foreach": True} if accepts_foreach and not chosen else dict(optimizer_kwargs)
-
-
-class ConstantHead(nn.Module):
-    """
-    A head that ignores its input: the same learned output for every row (the intra-option policies of
-    ``OptionCriticPolicy(constant_actions=True)``). Starts at 0: uniform logits, zero means.
-
-    :param out_features: Size of the output of one row
-    """
-
-    def __init__(self, out_features: int):
-        super().__init__()
-        self.bias = nn.Parameter(th.zeros(out_features))
-
-    def forward(self, latent: th.Tensor) -> th.Tensor:
-        return self.bias.expand(latent.shape[0], -1)
 
 
 def _set_training_flag(module: nn.Module, mode: bool) -> None:
@@ -178,16 +166,6 @@ class OptionCriticPolicy(BasePolicy):
     :param termination_init: Initial termination probability in (0, 1): the termination head's bias starts at its
         logit (with ``ortho_init`` its weights start near 0, so ``beta(s) ~ termination_init`` everywhere). ``None``
         (default): the bias is initialised like the other layers' (``beta ~ 0.5`` with ``ortho_init``)
-    :param option_value_init: Initial option value: the option-value head's weights start at 0 and its bias at this
-        value, so that ``Q_Omega(s, w)`` starts at it for every state and option (optimistic above the returns: an
-        option looks best until it has run and its value has come down). ``None`` (default): the head is initialised
-        like the other layers
-    :param option_value_init_per_input: If True, ``option_value_init`` goes on every weight of the option-value head
-        and the head has no bias. With one-hot observations (one input per state, e.g. Four-Rooms) and no hidden layer
-        on the value side, ``Q_Omega(s, w)`` then starts at the value in each state on its own, so that an option stays
-        optimistic in a state until it has run there (with the bias, its optimism is gone everywhere once it has run
-        anywhere). Needs ``option_value_init`` and a value head on the observation (no ``vf`` layers, no
-        ``shared_net_arch``)
     :param detach_terminations: If True, the termination head reads the policy latent detached, so that the
         termination loss trains that head alone and not the layers it shares with the intra-option policies (below it,
         the policy network and any shared trunk learn from the policy and value losses only). False (default): the
@@ -200,10 +178,6 @@ class OptionCriticPolicy(BasePolicy):
         ``"threshold"`` on its first step; ``predict``'s state is then ``(options, survival)``, the second the
         probability ``prod_k (1 - beta_k)``). ``"sample"``: drawn as in training (seeded by numpy's global generator,
         like the rest of the option draws). Also an attribute, to evaluate a loaded model another way
-    :param constant_actions: If True, each option's intra-option policy is one learned distribution over actions that
-        does not depend on the state (its own logits or Gaussian means; :class:`ConstantHead`): options become skills
-        such as "go east", which the policy over options and the terminations sequence, and the policy latent feeds
-        the terminations only. False (default): ``pi_w(a | s)`` reads the policy latent
     """
 
     def __init__(
@@ -227,11 +201,8 @@ class OptionCriticPolicy(BasePolicy):
         optimizer_kwargs: dict[str, Any] | None = None,
         termination_lr_scale: float = 1.0,
         termination_init: float | None = None,
-        option_value_init: float | None = None,
-        option_value_init_per_input: bool = False,
         detach_terminations: bool = False,
         deterministic_terminations: str = "threshold",
-        constant_actions: bool = False,
     ):
         check_action_space("OptionCriticPolicy", action_space)
         if isinstance(num_options, bool) or not isinstance(num_options, (int, np.integer)) or num_options < 1:
@@ -277,20 +248,7 @@ class OptionCriticPolicy(BasePolicy):
             if not 0.0 < termination_init < 1.0:
                 raise ValueError(f"termination_init must be in (0, 1) or None, got {termination_init:g}")
         self.termination_init = termination_init
-        if option_value_init is not None:
-            option_value_init = check_finite_float("option_value_init", option_value_init)
-        self.option_value_init = option_value_init
-        self.option_value_init_per_input = check_bool("option_value_init_per_input", option_value_init_per_input)
-        if self.option_value_init_per_input:
-            vf_layers = net_arch.get("vf", []) if isinstance(net_arch, dict) else net_arch
-            if option_value_init is None or vf_layers or shared_net_arch:
-                raise ValueError(
-                    "option_value_init_per_input=True puts option_value_init on the value head's weights, one per input: "
-                    f"it needs option_value_init (got {option_value_init!r}) and the head on the observation, with "
-                    f"net_arch without vf layers (got {net_arch!r}) and no shared_net_arch (got {shared_net_arch!r})"
-                )
         self.detach_terminations = check_bool("detach_terminations", detach_terminations)
-        self.constant_actions = check_bool("constant_actions", constant_actions)
         if option_temperature is not None:
             option_temperature = check_finite_float("option_temperature", option_temperature)
             if not option_temperature > 0.0:
@@ -332,14 +290,29 @@ class OptionCriticPolicy(BasePolicy):
                 optimizer_kwargs=self.optimizer_kwargs,
                 termination_lr_scale=self.termination_lr_scale,
                 termination_init=self.termination_init,
-                option_value_init=self.option_value_init,
-                option_value_init_per_input=self.option_value_init_per_input,
                 detach_terminations=self.detach_terminations,
                 deterministic_terminations=self.deterministic_terminations,
-                constant_actions=self.constant_actions,
             )
         )
         return data
+
+    @classmethod
+    def load(cls, path: str, device: th.device | str = "auto") -> "OptionCriticPolicy":
+        """
+        Load a policy saved with :meth:`save`, as SB3's ``BaseModel.load``; the keywords removed since the release that
+        saved it are dropped at their neutral values (a policy saved at another value is refused, naming the release).
+
+        :param path: Where the policy was saved
+        :param device: Device on which the policy should be loaded
+        :return: The policy
+        """
+        device = get_device(device)
+        # not weights_only: the saved constructor arguments hold gymnasium spaces, as in SB3
+        saved = th.load(path, map_location=device, weights_only=False)
+        model = cls(**drop_removed_keywords("OptionCriticPolicy", saved["data"], REMOVED_POLICY_KEYWORDS))
+        model.load_state_dict(saved["state_dict"])
+        model.to(device)
+        return model
 
     @property
     def deterministic_terminations(self) -> str:
@@ -369,11 +342,9 @@ class OptionCriticPolicy(BasePolicy):
         shared_dim = self.shared_net_arch[-1] if self.shared_net_arch else self.features_dim
         self.mlp_extractor = MlpExtractor(shared_dim, self.net_arch, self.activation_fn, device=self.device)
         latent_pi, latent_vf = self.mlp_extractor.latent_dim_pi, self.mlp_extractor.latent_dim_vf
-        # per input: no bias, which every state would share (with one input per state it adds nothing but that)
-        self.option_value_net = nn.Linear(latent_vf, self.num_options, bias=not self.option_value_init_per_input)
+        self.option_value_net = nn.Linear(latent_vf, self.num_options)
         self.termination_net = nn.Linear(latent_pi, self.num_options)
-        action_params = self.num_options * self.action_dim
-        self.action_net = ConstantHead(action_params) if self.constant_actions else nn.Linear(latent_pi, action_params)
+        self.action_net = nn.Linear(latent_pi, self.num_options * self.action_dim)
         if self.gaussian_actions:
             self.log_std = nn.Parameter(th.full((self.num_options, self.action_dim), float(self.log_std_init)))
 
@@ -394,13 +365,6 @@ class OptionCriticPolicy(BasePolicy):
         if self.termination_init is not None:
             with th.no_grad():
                 self.termination_net.bias.fill_(float(np.log(self.termination_init / (1.0 - self.termination_init))))
-        if self.option_value_init is not None:
-            with th.no_grad():
-                if self.option_value_init_per_input:
-                    self.option_value_net.weight.fill_(self.option_value_init)
-                else:
-                    self.option_value_net.weight.zero_()
-                    self.option_value_net.bias.fill_(self.option_value_init)
         # The termination head gets its own parameter group when its learning rate is scaled: with Adam, scaling its
         # loss would not change its step size. At the same rate one group (the termination head's parameters last):
         # the optimizer runs its kernels once per group, 4-5% of an A2OC-form update (throughput.py --groups-probe)

@@ -3,7 +3,7 @@ OptionCritic against the on-policy cases of Stable-Baselines3 2.9's ``tests/test
 as a list or ``dict(pi=..., vf=...)`` (and the pre-1.8 list-of-dict form, with its warning), ``activation_fn``,
 ``optimizer_class`` / ``optimizer_kwargs`` (AdamW, RMSprop, SB3's RMSpropTFLike), a custom
 ``features_extractor_class``, plus OptionCritic's own policy keywords (``shared_net_arch``, ``termination_lr_scale``,
-``log_std_init``, ``ortho_init``, ``constant_actions``).
+``log_std_init``, ``ortho_init``).
 
 Left out: the off-policy ``net_arch`` forms (``qf``), DQN, and ``create_mlp`` (no algorithm involved).
 """
@@ -197,34 +197,6 @@ def test_log_std_init_and_ortho_init():
     plain = OptionCritic("MlpPolicy", "CartPole-v1", **{**seeded, "policy_kwargs": dict(net_arch=[8], ortho_init=False)})
     assert ortho.policy.action_net.weight.abs().max() < 0.05 < plain.policy.action_net.weight.abs().max()
     assert th.all(ortho.policy.action_net.bias == 0) and not th.all(plain.policy.action_net.bias == 0)
-
-
-@pytest.mark.parametrize("env_id", ["CartPole-v1", "Pendulum-v1"])
-def test_constant_actions(tmp_path, env_id):
-    # Each option's intra-option policy is one learned distribution over actions, whatever the state
-    model = OptionCritic("MlpPolicy", env_id, seed=0, policy_kwargs=dict(net_arch=[8], constant_actions=True), **SMALL)
-    policy = model.policy
-    assert [name for name, _ in policy.action_net.named_parameters()] == ["bias"]
-    observations = th.as_tensor(np.stack([model.observation_space.sample() for _ in range(5)]))
-    heads = policy.forward_heads(observations)
-    assert heads.action_params.shape == (5, 2, policy.action_dim)
-    # starting uniform (zero logits) or at zero means, the same for every option
-    assert th.all(heads.action_params == 0)
-    model.learn(64)
-    heads = policy.forward_heads(observations)
-    assert th.equal(heads.action_params, heads.action_params[:1].expand_as(heads.action_params))
-    assert not th.all(heads.action_params == 0)  # it did learn
-    # the terminations and option values still read the state
-    assert not th.equal(heads.option_values[0], heads.option_values[1])
-    model.save(tmp_path / "model")
-    loaded = OptionCritic.load(tmp_path / "model")
-    assert loaded.policy.constant_actions
-    assert th.equal(loaded.policy.forward_heads(observations).action_params, heads.action_params)
-
-
-def test_constant_actions_is_checked():
-    with pytest.raises(TypeError, match="constant_actions must be True or False"):
-        OptionCritic("MlpPolicy", "CartPole-v1", policy_kwargs=dict(constant_actions="yes"), **SMALL)
 
 
 def test_num_options_in_policy_kwargs():
