@@ -51,6 +51,7 @@ tables and figures.
 
 import argparse
 import ast
+import copy
 import csv
 import json
 import os
@@ -82,6 +83,7 @@ MUJOCO_STEPS = {"HalfCheetah-v5": 1_000_000, "Ant-v5": 1_000_000}  # suite "mujo
 TUNING = Path(__file__).parent / "tuning"
 # suite "defaults": OptionCritic and PPO with their constructor defaults (benchmarks/defaults.yml), and a random policy
 DEFAULTS_CONF = str(Path(__file__).parent / "defaults.yml")
+SUITE_FILES = Path(__file__).parent / "suites"  # the variants of each suite, one file each (suite_variants)
 DEFAULTS_ENVS = ("CartPole-v1", "HalfCheetah-v5", "Pendulum-v1")
 SUITES = ("table1", "table1_tuned", "steps", "sensitivity", "options", "mujoco", "candidates", "defaults", "own_env")
 # suite "own_env": environments that option_critic.yml has no entry for (nothing tuned on them), on PPO's zoo budget:
@@ -205,6 +207,81 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
     if env_id == "LunarLander-v3":
         for name in LUNARLANDER_TERMINATION_INIT_HALF.get(suite, ()):
             table[name]["policy_kwargs"] = {"termination_init": None, **table[name].get("policy_kwargs", {})}
+    return table
+
+
+def suite_variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
+    """
+    The variants of ``suite`` as its file ``benchmarks/suites/{suite}.yml`` writes them: name -> spec (fresh dicts, which
+    ``Run`` edits). A variant names its ``algo`` (``option_critic``, ``ppo``, ``a2c`` or ``random``) and may set:
+
+    - ``flexible``: the flexible deliberation cost, ``entry`` (the hyperparameter file's own ``DeliberationCostCallback``
+      arguments) or a kappa rule; none when absent;
+    - ``params``: zoo ``-params`` on top of the entry; ``policy_kwargs``: keys set on top of the entry's policy_kwargs;
+      ``cost``: ``DeliberationCostCallback`` arguments on top of the entry's;
+    - ``conf``: the hyperparameter file, a bare name for the zoo (``option_critic_paper.yml``), a path in the
+      repository, ``ppo_entry`` (PPO on the option_critic entry's hyperparameters) or ``ppo_zoo`` (PPO's zoo entry);
+      ``tuning_file``: a file of benchmarks/tuning/ as its conf (the variant exists where the file does);
+    - ``steps``: a step cap; ``lr_schedule: constant``; ``separate_networks: true`` (the entry's trunk copied into each
+      head, PPO's network shape);
+    - ``envs``: the envs of the suite it runs on (all when absent); ``env_id`` narrows the table to them.
+
+    ``pins`` set ``params`` or ``policy_kwargs`` under a list of variants on one env (the entry's settings from before it
+    changed, for the variants measured on it); ``each_tuning_file`` gives variants for each file of benchmarks/tuning/
+    with an entry for ``env_id``, named with ``{name}`` the file's, before the others.
+
+    :param suite: One of ``SUITES``
+    :param env_id: The env the variants are for (None: every variant, without pins)
+    :return: Variant name -> spec: ``algo``, ``flexible``, ``params`` and the other keys it sets
+    """
+    import yaml
+
+    path = SUITE_FILES / f"{suite}.yml"
+    data = yaml.safe_load(path.read_text())
+    table = {}
+    for tuning_file in sorted(TUNING.glob("*.yml")) if "each_tuning_file" in data else []:
+        if env_id is None or env_id in yaml.safe_load(tuning_file.read_text()):
+            for pattern, spec in data["each_tuning_file"].items():
+                name = pattern.format(name=tuning_file.stem)
+                table[name] = _variant_spec(path, name, {**spec, "conf": str(tuning_file)})
+    for name, spec in data["variants"].items():
+        if env_id is not None and env_id not in spec.get("envs", [env_id]):
+            continue
+        if "tuning_file" in spec and not (TUNING / spec["tuning_file"]).exists():
+            continue
+        table[name] = _variant_spec(path, name, spec)
+    for pin in data.get("pins", []) if env_id is not None else []:
+        if pin["env"] != env_id:
+            continue
+        for name in pin["variants"]:
+            if name not in table:
+                raise ValueError(f"{path}: the pin on {env_id} names {name!r}, which is no variant of the suite on it")
+            if "params" in pin:
+                table[name]["params"] = {**pin["params"], **table[name]["params"]}
+            if "policy_kwargs" in pin:
+                table[name]["policy_kwargs"] = {**pin["policy_kwargs"], **table[name].get("policy_kwargs", {})}
+    return table
+
+
+#: What a variant of a suite file may set besides its algo (suite_variants)
+VARIANT_KEYS = (
+    "flexible", "params", "policy_kwargs", "cost", "conf", "tuning_file", "steps", "lr_schedule", "separate_networks", "envs",
+)  # fmt: skip
+
+
+def _variant_spec(path: Path, name: str, spec: dict) -> dict:
+    """A variant of a suite file as ``Run`` reads it: ``algo``, ``flexible``, ``params``, then what it sets."""
+    unknown = set(spec) - {"algo", *VARIANT_KEYS}
+    if "algo" not in spec or unknown:
+        raise ValueError(f"{path}: variant {name!r} needs an algo and may set {VARIANT_KEYS}, got {sorted(spec)}")
+    table = {"algo": spec["algo"], "flexible": spec.get("flexible"), "params": dict(spec.get("params") or {})}
+    for key, value in spec.items():
+        if key == "tuning_file":
+            table["conf"] = str(TUNING / value)
+        elif key == "conf" and "/" in value:  # a path in the repository (the zoo finds a bare name in hyperparams/)
+            table["conf"] = str(ROOT / value)
+        elif key not in ("algo", "flexible", "params", "envs"):
+            table[key] = copy.deepcopy(value)
     return table
 
 

@@ -426,6 +426,14 @@ def test_zoo_suite_runs_its_job_list_on_local_workers(tmp_path):
         assert "options/FourRooms-v0/original_seed1.json" in again.stdout
 
 
+def test_the_suite_files_give_the_variants_the_code_defines():
+    zoo_suite = _module("zoo_suite")
+    for suite in zoo_suite.SUITES:
+        for env_id in [*zoo_suite.SUITE_ENVS[suite], None]:
+            # repr: the same names in the same order, and the same keys, values and types (the result files keep reprs)
+            assert repr(zoo_suite.suite_variants(suite, env_id)) == repr(zoo_suite.variants(suite, env_id)), (suite, env_id)
+
+
 def test_variants_built_on_the_entry(tmp_path):
     import yaml
 

@@ -1,0 +1,8 @@
+# Suite defaults: do the defaults learn? benchmarks/defaults.yml names only the policy and the budget, so the zoo
+# builds OptionCritic and PPO with their constructor defaults; random evaluates uniform actions.
+# What a variant sets, and how: benchmarks/zoo_suite.py, variants(). Its result files name it: keep a name that has results.
+variants:
+  flexible: {algo: option_critic, flexible: duration, conf: benchmarks/defaults.yml}
+  ppo: {algo: ppo, conf: benchmarks/defaults.yml}
+  # uniform actions, no training
+  random: {algo: random, conf: benchmarks/defaults.yml}

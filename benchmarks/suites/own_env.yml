@@ -1,0 +1,6 @@
+# Suite own_env: environments that option_critic.yml has no entry for (nothing tuned on them), on PPO's zoo budget:
+# OptionCritic through the zoo plugin's fallback entry (PPO's entry with the option defaults) against PPO's zoo entry.
+# What a variant sets, and how: benchmarks/zoo_suite.py, variants(). Its result files name it: keep a name that has results.
+variants:
+  fallback: {algo: option_critic, flexible: entry}
+  ppo: {algo: ppo, conf: ppo_zoo}
