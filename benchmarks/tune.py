@@ -12,16 +12,29 @@ converts to.
 
     python benchmarks/tune.py --env CartPole-v1 --study oc-cartpole --trials 120 -n 30000 -params n_envs:8
 
-Resumable: the server's data directory (benchmarks/runs/postgres) keeps the study; running the same command again
-continues it up to ``--trials`` finished trials (the zoo's ``--max-total-trials``); on a machine without the data
-directory, the committed SQLite copy is loaded into the server first. Trials left RUNNING by workers
-that were killed are marked FAIL first, so that every trial of the study is accounted for. ``kill -INT`` or ``-TERM``
-of this script stops its workers cleanly (the zoo ends their running trials as FAIL) and exports the study;
-``--export-only`` exports a study without running a worker. ``--enqueue '{"learning_rate": 7e-4, ...}'`` queues a
-reference trial (an entry in the sampler's raw parameters) before the workers start; repeated, it queues several, run
-in order. The study's ``-params`` are held: the sampler draws only the other keys (``zoo_plugin.sampler``).
-``--objective train_average_return`` makes each trial report its training episodes' average return, the paper's
-metric, instead of the zoo's final evaluation (``zoo_plugin.objective``; every trial records both).
+The workers are jobs of the benchmark harness's executor (``benchmarks/executor.py``, submitit): processes of this
+machine with ``--executor local`` (the default), a SLURM job array with ``--executor slurm``, one worker per array
+task on whichever nodes the cluster gives, all on the study of ``--storage`` (a database server every node reaches,
+e.g. the cluster's PostgreSQL; without ``--storage``, a local server on 127.0.0.1):
+
+    python benchmarks/tune.py --env CartPole-v1 --study oc-cartpole --trials 120 -n 30000 --workers 32 \\
+        --executor slurm --storage postgresql+psycopg://user@db-host:5432/optuna --slurm-partition cpu
+    python benchmarks/tune.py --env CartPole-v1 --study oc-cartpole --storage postgresql+psycopg://... --export-only
+
+With SLURM the script submits the array and returns; ``--export-only`` exports the study once the jobs are done.
+Resumable: the local server's data directory (``--data-dir``) or the cluster's database keeps the study; running the
+same command again continues it up to ``--trials`` finished trials (the zoo's ``--max-total-trials``); on a machine
+without the data directory, the committed SQLite copy is loaded into the server first. A worker killed mid-trial
+leaves a trial whose heartbeat stops: the next worker fails it and runs it again (``zoo_plugin.study_storage``). On
+the local server, which no other worker uses, the trials left RUNNING when this script starts or once its workers
+are done are marked FAIL (at the start, queued again too), so that every trial of the study is accounted for.
+``kill -INT`` or ``-TERM`` of this script stops its local workers (the zoo ends their running trials as FAIL) and
+exports the study; ``--export-only`` exports a study without running a worker.
+``--enqueue '{"learning_rate": 7e-4, ...}'`` queues a reference trial (an entry in the sampler's raw parameters) before
+the workers start; repeated, it queues several, run in order. The study's ``-params`` are held: the sampler draws
+only the other keys (``zoo_plugin.sampler``). ``--objective train_average_return`` makes each trial report its
+training episodes' average return, the paper's metric, instead of the zoo's final evaluation (``zoo_plugin.objective``;
+every trial records both).
 
 Every export also writes the selected trial as a candidate entry, ``benchmarks/tuning/{study}.yml``: the env's entry
 of ``hyperparams/option_critic.yml`` with the trial's parameters in the zoo's notation (``lin_`` schedules,
@@ -33,31 +46,40 @@ before it replaces anything. ``--candidate-only`` writes it from the committed s
 import argparse
 import ast
 import json
-import os
 import signal
-import subprocess
 import sys
-import time
 from pathlib import Path
 
 ROOT = Path(__file__).parents[1]
 TUNING = Path(__file__).parent / "tuning"
-STUDIES = TUNING / "studies"
 RUNS = Path(__file__).parent / "runs" / "tuning"
 
 
-def fail_orphaned_trials(url: str, study_name: str) -> int:
-    """Mark the trials that no worker is running any more (left RUNNING by a kill) as FAIL; return how many."""
+def fail_orphaned_trials(url: str, study_name: str, retry: bool = False) -> int:
+    """
+    Mark the trials that no worker is running any more (left RUNNING by a kill) as FAIL: only where no worker runs.
+
+    :param url: The study's storage
+    :param study_name: The study
+    :param retry: Queue each one again too, as the heartbeat of a dead worker's trial would (``SB3_OPTIONS_TRIAL_RETRIES``)
+    :return: How many were marked
+    """
     import optuna
 
-    storage = optuna.storages.RDBStorage(url)
+    from zoo_plugin.study_storage import create_rdb_storage, heartbeat_settings, retry_callback
+
+    storage = create_rdb_storage(url)
     try:
         study_id = storage.get_study_id_from_name(study_name)
     except KeyError:
         return 0
     orphans = [t for t in storage.get_all_trials(study_id, deepcopy=False) if t.state == optuna.trial.TrialState.RUNNING]
+    retries = heartbeat_settings().retries if retry else 0
+    study = optuna.load_study(study_name=study_name, storage=storage) if retries else None
     for trial in orphans:
         storage.set_trial_state_values(trial._trial_id, optuna.trial.TrialState.FAIL)
+        if study is not None:
+            retry_callback(retries)(study, storage.get_trial(trial._trial_id))
     return len(orphans)
 
 
@@ -235,12 +257,20 @@ def main() -> None:
     parser.add_argument("--env", required=True)
     parser.add_argument("--study", required=True, help="Optuna study name")
     parser.add_argument("--trials", type=int, default=100, help="finished trials in the study (--max-total-trials)")
-    parser.add_argument("--workers", type=int, default=2, help="worker processes (one per core)")
+    parser.add_argument("--workers", type=int, default=2, help="workers: local processes (one per core) or array tasks")
     parser.add_argument("-n", "--n-timesteps", type=int, help="steps of each trial (required to run workers)")
     parser.add_argument("--n-evaluations", type=int, default=3)
     parser.add_argument("--eval-episodes", type=int, default=10)
-    parser.add_argument("--port", type=int, default=54329)
+    parser.add_argument("--port", type=int, default=54329, help="the local server's port (without --storage)")
     parser.add_argument("--data-dir", type=Path, default=Path("/tmp/sb3-options-postgres"), help="the server's data")
+    parser.add_argument(
+        "--storage", help="the study's database, which every worker reaches (default: a local server on 127.0.0.1)"
+    )
+    parser.add_argument("--executor", choices=("local", "slurm"), default="local", help="how the workers run (submitit)")
+    parser.add_argument("--timeout-min", type=int, default=24 * 60, help="a worker's time limit")
+    parser.add_argument("--slurm-partition", help="with --executor slurm")
+    parser.add_argument("--output-dir", type=Path, default=TUNING, help="candidate entries; studies/: study copies")
+    parser.add_argument("--runs-dir", type=Path, default=RUNS, help="the workers' folders and logs")
     parser.add_argument("-params", nargs="*", default=[], help="passed to the zoo as -params")
     parser.add_argument(
         "--objective",
@@ -261,22 +291,25 @@ def main() -> None:
     parser.add_argument("--trial", type=int, help="with --candidate-only: that trial's entry, not the selected one's")
     args = parser.parse_args()
     if args.candidate_only:
-        summary = json.loads((STUDIES / f"{args.study}.json").read_text())
-        print(f"wrote {write_candidate(summary, args.env, trial=args.trial)}")
+        summary = json.loads((args.output_dir / "studies" / f"{args.study}.json").read_text())
+        print(f"wrote {write_candidate(summary, args.env, args.output_dir, trial=args.trial)}")
         return
     if args.n_timesteps is None and not args.export_only:
         parser.error("-n/--n-timesteps is required to run workers")
 
+    if args.executor == "slurm" and args.storage is None and not args.export_only:
+        parser.error("--executor slurm needs --storage: the nodes do not reach a server on this machine's 127.0.0.1")
     from zoo_plugin.postgres_server import LocalPostgres
 
-    server = LocalPostgres(args.data_dir, args.port)
-    url = server.start()
+    server = None if args.storage else LocalPostgres(args.data_dir, args.port)
+    url = args.storage or server.start()
     print(f"storage: {url}", flush=True)
-    if restore_study(url, args.study, STUDIES):
-        print(f"study {args.study} restored from {STUDIES / args.study}.db", flush=True)
-    orphans = fail_orphaned_trials(url, args.study)
+    if restore_study(url, args.study, args.output_dir / "studies"):
+        print(f"study {args.study} restored from {args.output_dir / 'studies' / args.study}.db", flush=True)
+    # On the local server no worker runs yet: RUNNING trials were cut. Elsewhere the workers' heartbeats tell.
+    orphans = fail_orphaned_trials(url, args.study, retry=True) if server is not None else 0
     if orphans:
-        print(f"{orphans} trial(s) left RUNNING by an earlier cut marked FAIL", flush=True)
+        print(f"{orphans} trial(s) left RUNNING by an earlier cut marked FAIL and queued again", flush=True)
     for params in args.enqueue:
         enqueue_trial(url, args.study, params)
     command = [
@@ -284,51 +317,63 @@ def main() -> None:
         "--storage", url, "--study-name", args.study, "--max-total-trials", str(args.trials), "--n-trials",
         str(args.trials), "--n-jobs", "1", "--sampler", "tpe", "--pruner", "median", "-n", str(args.n_timesteps),
         "--n-evaluations", str(args.n_evaluations), "--eval-episodes", str(args.eval_episodes), "--no-optim-plots",
-        "--num-threads", "1", "--verbose", "0",
+        "--num-threads", "1", "--verbose", "0", "-f", "logs",
     ]  # fmt: skip
     if args.params:
         command += ["-params", *args.params]
     if args.export_only:
         finish(server, url, args, codes=[])
         return
-    run_dir = RUNS / args.study
-    workers = []
-    for index in range(args.workers):
-        folder = run_dir / f"worker{index}"
-        folder.mkdir(parents=True, exist_ok=True)
-        log = (folder / f"worker_{int(time.time())}.log").open("w")
-        env = {**os.environ, "OMP_NUM_THREADS": "1", "PYTHONWARNINGS": "ignore", "SB3_OPTIONS_OBJECTIVE": args.objective}
-        workers.append(
-            subprocess.Popen(
-                [*command, "-f", "logs"], cwd=folder, env=env, stdout=log, stderr=subprocess.STDOUT,
-                # A worker started in the background inherits an ignored SIGINT; the zoo stops cleanly on it
-                preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-            )
-        )  # fmt: skip
-        print(f"worker {index}: pid {workers[-1].pid}, log {log.name}", flush=True)
+    sys.path.insert(0, str(Path(__file__).parent))
+    from executor import make_executor, run_command
+
+    run_dir = args.runs_dir / args.study
+    executor = make_executor(
+        args.executor, run_dir / "submitit", name=f"tune-{args.study}", timeout_min=args.timeout_min,
+        slurm_partition=args.slurm_partition,
+    )  # fmt: skip
+    folders = [str(run_dir / f"worker{index}") for index in range(args.workers)]
+    env = {"OMP_NUM_THREADS": "1", "PYTHONWARNINGS": "ignore", "SB3_OPTIONS_OBJECTIVE": args.objective}
+    if args.executor == "slurm":
+        jobs = executor.map_array(run_command, [command] * args.workers, folders, [env] * args.workers)
+        print(f"submitted {len(jobs)} SLURM workers, array {jobs[0].job_id.split('_')[0]} (logs: {run_dir / 'submitit'});")
+        print(f"once they are done: python {' '.join(sys.argv)} --export-only", flush=True)
+        return
+    jobs = [executor.submit(run_command, command, folder, env) for folder in folders]  # all at once: one per core
+    for index, job in enumerate(jobs):
+        print(f"worker {index}: job {job.job_id}, log {job.paths.stdout}", flush=True)
 
     def stop_workers(signum: int, _frame) -> None:
         print(f"signal {signum}: stopping the workers (their running trials end as FAIL)", flush=True)
-        for worker in workers:
-            worker.send_signal(signal.SIGINT)
+        for job in jobs:
+            job.cancel()
 
     signal.signal(signal.SIGTERM, stop_workers)
     signal.signal(signal.SIGINT, stop_workers)
-    codes = [worker.wait() for worker in workers]
+    codes = []
+    for job in jobs:
+        try:
+            codes.append(job.result())
+        except Exception as exc:  # the worker failed or was stopped: its log says why
+            print(f"job {job.job_id}: {str(exc).strip().splitlines()[-1] if str(exc).strip() else exc!r}", flush=True)
+            codes.append(1)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    jobs.clear()  # submitit's jobs clean up as they are deleted: now, not at interpreter exit
     finish(server, url, args, codes)
 
 
 def finish(server, url: str, args: argparse.Namespace, codes: list[int]) -> None:
-    """Once no worker runs: account for the trials they left RUNNING, export the study, stop the server."""
+    """Once no worker runs: account for the trials they left RUNNING (local server), export the study, stop the server."""
     try:
-        orphans = fail_orphaned_trials(url, args.study)
+        orphans = fail_orphaned_trials(url, args.study) if server is not None else 0
         if orphans:
             print(f"{orphans} trial(s) left RUNNING marked FAIL", flush=True)
-        summary = export_study(url, args.study, STUDIES)
+        summary = export_study(url, args.study, args.output_dir / "studies")
         print(json.dumps({k: summary[k] for k in ("trials", "states", "trials_per_worker", "best_trial", "selected_trial")}))
-        print(f"candidate entry: {write_candidate(summary, args.env)}", flush=True)
+        print(f"candidate entry: {write_candidate(summary, args.env, args.output_dir)}", flush=True)
     finally:
-        if not args.keep_server:
+        if server is not None and not args.keep_server:
             server.stop()
     if any(codes):
         sys.exit(f"worker exit codes {codes}")

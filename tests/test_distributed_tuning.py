@@ -1,14 +1,19 @@
 """
 Distributed tuning: two literal ``python -m rl_zoo3.train -optimize`` workers at the same time on one Optuna study
 stored in a real PostgreSQL server (``zoo_plugin.postgres_server``), as on a cluster where each machine runs the same
-command against the same ``--storage``.
+command against the same ``--storage``; workers started together on a database created empty, a worker killed
+mid-trial, and workers sharing one journal file.
 """
 
+import json
 import os
+import signal
 import socket
 import subprocess
 import sys
 import tempfile
+import threading
+import time
 from pathlib import Path
 
 import pytest
@@ -16,6 +21,33 @@ import pytest
 from zoo_plugin.postgres_server import LocalPostgres, postgres_bin, storage_url
 
 N_TRIALS = 2  # per worker
+#: One short trial of the literal zoo command, for the tests of starting, killing and sharing workers
+ZOO = [
+    sys.executable, "-m", "rl_zoo3.train", "--algo", "option_critic", "--env", "CartPole-v1", "-optimize", "--n-jobs",
+    "1", "--sampler", "random", "--pruner", "none", "--n-evaluations", "1", "--eval-episodes", "1", "--no-optim-plots",
+    "--num-threads", "1", "--verbose", "0", "-f", "logs",
+]  # fmt: skip
+ZOO_ENV = {**os.environ, "OMP_NUM_THREADS": "1", "MPLBACKEND": "Agg", "PYTHONWARNINGS": "ignore"}
+
+
+def start_worker(folder: Path, *arguments: str, env: dict | None = None) -> subprocess.Popen:
+    """One ``rl_zoo3.train -optimize`` worker in a folder of its own."""
+    folder.mkdir(parents=True, exist_ok=True)
+    return subprocess.Popen(
+        [*ZOO, *arguments], cwd=folder, env=env or ZOO_ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+    )
+
+
+def empty_database(server: LocalPostgres, name: str) -> str:
+    """A database created as a cluster's DBA hands it over: no table in it. :return: its URL"""
+    import sqlalchemy
+
+    server._psql(f'CREATE DATABASE "{name}"')
+    url = server.url.rsplit("/", 1)[0] + "/" + name
+    engine = sqlalchemy.create_engine(url)
+    assert sqlalchemy.inspect(engine).get_table_names() == []
+    engine.dispose()
+    return url
 
 
 def free_port() -> int:
@@ -153,6 +185,11 @@ def test_tune_selects_exports_and_accounts_for_cut_trials(tmp_path, monkeypatch)
     assert tune.restore_study(empty, "s", tmp_path / "out")
     assert len(optuna.load_study(study_name="s", storage=empty).trials) == 4
     assert not tune.restore_study(empty, "s", tmp_path / "out")  # already there
+    # When the script starts, a trial cut by an earlier run is queued again too, with its parameters
+    cut = study.ask({"flexible_scale": distributions["flexible_scale"]})
+    assert tune.fail_orphaned_trials(url, "s", retry=True) == 1
+    assert [t.state.name for t in study.trials[-2:]] == ["FAIL", "WAITING"]
+    assert study.trials[-1].params == cut.params and study.trials[-1].system_attrs["failed_trial"] == cut.number
 
 
 def test_candidate_entry_is_what_the_trial_trained(tmp_path):
@@ -212,3 +249,122 @@ def test_candidate_entry_is_what_the_trial_trained(tmp_path):
             assert [hyperparams[key](p) for p in (1.0, 0.5, 0.0)] == [schedule(p) for p in (1.0, 0.5, 0.0)], key
         else:
             assert hyperparams[key] == value, key
+
+
+def test_workers_started_together_on_an_empty_database(server, tmp_path):
+    import optuna
+    import sqlalchemy
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    url = empty_database(server, "empty")
+    arguments = ["--storage", url, "--study-name", "s", "--n-trials", "1", "-n", "256"]
+    workers = [start_worker(tmp_path / f"worker{index}", *arguments, "--seed", str(index)) for index in range(3)]
+    outputs = [worker.communicate(timeout=300)[0] for worker in workers]
+    for worker, output in zip(workers, outputs, strict=True):
+        assert worker.returncode == 0, output[-3000:]
+    trials = optuna.load_study(study_name="s", storage=url).trials
+    assert [trial.state.name for trial in trials] == ["COMPLETE"] * 3
+    # The literal command records heartbeats: every trial beat while it ran
+    engine = sqlalchemy.create_engine(url)
+    with engine.connect() as connection:
+        beating = connection.execute(sqlalchemy.text("SELECT count(DISTINCT trial_id) FROM trial_heartbeats")).scalar()
+    engine.dispose()
+    assert beating == 3
+
+
+def test_a_killed_workers_trial_is_failed_and_retried(server, tmp_path):
+    """
+    A worker killed (SIGKILL) mid-trial; another started right after, with a trial count: once the grace period has
+    passed, the killed trial is FAIL, its retry COMPLETE, and no trial is left RUNNING or WAITING.
+    """
+    import optuna
+    import sqlalchemy
+    from optuna.trial import TrialState
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    interval, grace = 1, 3
+    env = {**ZOO_ENV, "SB3_OPTIONS_HEARTBEAT": str(interval), "SB3_OPTIONS_HEARTBEAT_GRACE": str(grace)}
+    url = empty_database(server, "killed")
+    study_arguments = ["--storage", url, "--study-name", "s"]
+    victim = start_worker(tmp_path / "victim", *study_arguments, "--n-trials", "1", "-n", "1000000", env=env)
+    engine = sqlalchemy.create_engine(url)
+
+    def query(sql: str, **params) -> list:
+        try:
+            with engine.connect() as connection:
+                return list(connection.execute(sqlalchemy.text(sql), params))
+        except sqlalchemy.exc.ProgrammingError:  # no table yet: the victim has not created the schema
+            return []
+
+    deadline = time.time() + 120
+    while not (beating := query("SELECT trial_id FROM trials JOIN trial_heartbeats USING (trial_id) WHERE state = 'RUNNING'")):
+        assert victim.poll() is None and time.time() < deadline, victim.communicate()[0][-3000:]
+        time.sleep(0.2)
+    [(trial_id,)] = beating
+    time.sleep(1.5 * interval)  # training, and beating
+    victim.send_signal(signal.SIGKILL)
+    killed_at = time.time()
+    victim.communicate()
+    failed_at: list[float] = []
+
+    def watch() -> None:  # when the killed trial turns FAIL
+        while not failed_at and time.time() < killed_at + 120:
+            if query("SELECT state FROM trials WHERE trial_id = :id", id=trial_id) == [("FAIL",)]:
+                failed_at.append(time.time())
+            time.sleep(0.1)
+
+    watcher = threading.Thread(target=watch)
+    watcher.start()
+    arguments = [*study_arguments, "--max-total-trials", "2", "--n-trials", "2", "-n", "256"]
+    survivor = start_worker(tmp_path / "survivor", *arguments, env=env)
+    output = survivor.communicate(timeout=300)[0]
+    watcher.join()
+    engine.dispose()
+    assert survivor.returncode == 0, output[-3000:]
+
+    trials = optuna.load_study(study_name="s", storage=url).trials
+    assert [trial.state for trial in trials].count(TrialState.FAIL) == 1 and trials[0].state == TrialState.FAIL
+    assert [trial.state for trial in trials[1:]] == [TrialState.COMPLETE] * 2  # --max-total-trials 2 finished trials
+    [retry] = [trial for trial in trials if trial.system_attrs.get("failed_trial") == 0]
+    assert retry.params == trials[0].params and retry.user_attrs["worker"].endswith(f":{survivor.pid}")
+    # Failed once the grace period had passed since its last heartbeat, not before, by the first worker to look
+    assert failed_at and grace - interval <= failed_at[0] - killed_at <= 90, failed_at
+    print(f"killed trial failed {failed_at[0] - killed_at:.1f} s after the kill (grace {grace} s)")
+
+
+def test_workers_share_one_journal_file(tmp_path):
+    """The zoo's other cluster storage: Optuna's journal file, shared by workers started together."""
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    journal = tmp_path / "studies" / "study.log"
+    arguments = ["--storage", str(journal), "--study-name", "s", "--n-trials", "2", "-n", "256"]
+    workers = [start_worker(tmp_path / f"worker{index}", *arguments, "--seed", str(index)) for index in range(2)]
+    outputs = [worker.communicate(timeout=300)[0] for worker in workers]
+    for worker, output in zip(workers, outputs, strict=True):
+        assert worker.returncode == 0, output[-3000:]
+    storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(journal)))
+    trials = optuna.load_study(study_name="s", storage=storage).trials
+    assert sorted(trial.number for trial in trials) == [0, 1, 2, 3]
+    assert [trial.state.name for trial in trials] == ["COMPLETE"] * 4
+    assert sorted(trial.user_attrs["worker"].rsplit(":", 1)[1] for trial in trials) == sorted(
+        str(worker.pid) for worker in workers for _ in range(2)
+    )
+
+
+def test_tune_runs_its_workers_through_the_executor(server, tmp_path):
+    """benchmarks/tune.py on a study database of its --storage: its workers are submitit jobs (local processes here)."""
+    url = empty_database(server, "tune")
+    command = [
+        sys.executable, str(Path(__file__).parents[1] / "benchmarks" / "tune.py"), "--env", "CartPole-v1", "--study", "t",
+        "--trials", "2", "--workers", "2", "-n", "256", "--n-evaluations", "1", "--eval-episodes", "1", "--storage", url,
+        "--output-dir", str(tmp_path / "out"), "--runs-dir", str(tmp_path / "runs"),
+    ]  # fmt: skip
+    result = subprocess.run(command, capture_output=True, text=True, timeout=300, env=ZOO_ENV)
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    assert result.stdout.count("worker ") >= 2 and "submitit" in result.stdout
+    summary = json.loads((tmp_path / "out" / "studies" / "t.json").read_text())
+    assert summary["trials"] == 2 and summary["states"] == {"COMPLETE": 2}
+    assert "-m rl_zoo3.train --algo option_critic" in summary["command"]  # each job ran the literal zoo command
+    assert (tmp_path / "out" / "t.yml").exists()
+    assert server.running()  # an external --storage: the script leaves its server alone

@@ -14,7 +14,9 @@ What registering ``option_critic`` with rl_zoo3 means, module by module. Importe
   the keys given with ``-params`` are held at their values (the sampler does not draw them; ``-params callback:...``
   holds the cost's parameters too).
 
-Every patch is idempotent and leaves the other algorithms alone.
+Every patch is idempotent and leaves the other algorithms alone, but for one: ``-optimize`` of every algorithm creates
+its study on the storage of :mod:`zoo_plugin.study_storage` (schema created once, heartbeats, trials of dead workers
+retried).
 """
 
 import functools
@@ -116,6 +118,9 @@ def patch_hyperparams_opt(module: ModuleType) -> None:
 
 
 def patch_exp_manager(module: ModuleType) -> None:
+    from zoo_plugin.study_storage import patch_study_creation
+
+    patch_study_creation(module)  # every algorithm: a study storage that workers started together or killed leave right
     cls = module.ExperimentManager
     if cls.__dict__.get(_PATCHED, False):
         return
