@@ -4,12 +4,13 @@ The paper's figures from the committed raw results (no training), written to ben
 - ``figure1_four_rooms.png``: steps to goal per training episode on Four-Rooms, before and after the goal moves
   (suite options: original, flexible and a fixed cost, at two termination learning rates);
 - ``figure3_discrete.png``: training return per episode, CartPole-v1 and LunarLander-v3 (suite table1);
-- ``figure4_mujoco.png``: training return against timesteps, HalfCheetah-v5 and Ant-v5 at 1M steps, every variant
-  (suite mujoco);
+- ``figure4_mujoco.png``: training return against timesteps, HalfCheetah-v5 and Ant-v5 at 1M steps, the shipped
+  entries and their baselines (suite mujoco);
 - ``figure5_switches.png``: option changes per training episode, LunarLander-v3 and HalfCheetah-v5;
 - ``sensitivity.png``: score and mean option duration against the deliberation cost (suite sensitivity);
-- ``figure2_four_rooms.png``: where the options end on Four-Rooms, every seed of the variants run on all (suite options);
-- ``steps_budget.png``: training return against timesteps at the fixed step budget, every variant (suite steps).
+- ``figure2_four_rooms.png``: where the options end on Four-Rooms, every seed of the entry's variants (suite options);
+- ``steps_budget.png``: training return against timesteps at the fixed step budget, the shipped entries and their
+  baselines (suite steps).
 
 Curves: mean over seeds with a 95% bootstrap band of the mean (none with one seed). Only finished runs (their JSON
 exists) are drawn.
@@ -31,6 +32,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).parent))
 from aggregate import SENSITIVITY_ORDER, binned, bootstrap_ci, curve_band, iqm, sensitivity_score  # noqa: E402
+from report import shown_runs  # noqa: E402
 from zoo_suite import SENSITIVITY_ENVS, several_options, suite_results  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
@@ -57,11 +59,20 @@ def save(fig, path: Path) -> Path:
     return path
 
 
-def finished_runs(folder: Path) -> dict[str, list[list[dict]]]:
-    """Variant -> list over seeds of the training episodes of each finished run in ``folder``."""
+def finished_runs(folder: Path, shown: bool = False) -> dict[str, list[list[dict]]]:
+    """
+    Variant -> list over seeds of the training episodes of each finished run in ``folder``.
+
+    :param shown: Only the runs of the shipped entries, their baselines and the claims (``report.shown_runs``): the
+        candidates are in RESULTS.md's "What was tried", not in the figures
+    """
     runs: dict[str, list[list[dict]]] = {}
+    kept = shown_runs()
     for result in sorted(folder.glob("*.json")):
-        variant = json.loads(result.read_text())["variant"]
+        row = json.loads(result.read_text())
+        variant = row["variant"]
+        if shown and (row["suite"], row["env"], variant) not in kept:
+            continue
         with result.with_name(result.stem + "_episodes.csv").open() as file:
             runs.setdefault(variant, []).append(list(csv.DictReader(file)))
     return runs
@@ -159,7 +170,7 @@ def curves_on_budget(results: Path, out: Path, suite: str, budgets: dict[str, in
     fig, axes = plt.subplots(len(envs), 1, figsize=(7, 3.4 * len(envs)), squeeze=False)
     for ax, env in zip(axes[:, 0], envs, strict=True):
         step = budgets[env] // 30
-        per_timestep_panel(ax, finished_runs(results / "zoo" / suite / env), "return", step, budgets[env])
+        per_timestep_panel(ax, finished_runs(results / "zoo" / suite / env, shown=True), "return", step, budgets[env])
         ax.set(title=f"{env}: training return (episodes ending in {step}-step bins)", xlabel="timesteps", ylabel="return")
         ax.legend(fontsize=7)
     return save(fig, out / name)
@@ -173,7 +184,7 @@ def steps_budget(results: Path, out: Path) -> Path | None:
 
 
 def figure4(results: Path, out: Path) -> Path | None:
-    """The paper's Figure 4 from suite mujoco (HalfCheetah-v5, Ant-v5 at 1M steps), every variant."""
+    """The paper's Figure 4 from suite mujoco (HalfCheetah-v5, Ant-v5 at 1M steps), the shipped entries' rows."""
     from zoo_suite import MUJOCO_STEPS
 
     return curves_on_budget(results, out, "mujoco", MUJOCO_STEPS, "figure4_mujoco.png")
@@ -186,7 +197,7 @@ def figure5(results: Path, out: Path) -> Path | None:
         panels.append(("LunarLander-v3", finished_runs(lunar), "episode"))
     cheetah = results / "zoo" / "mujoco" / "HalfCheetah-v5"
     if list(cheetah.glob("*.json")):
-        panels.append(("HalfCheetah-v5", finished_runs(cheetah), "timestep"))
+        panels.append(("HalfCheetah-v5", finished_runs(cheetah, shown=True), "timestep"))
     if not panels:
         return None
     fig, axes = plt.subplots(len(panels), 1, figsize=(7, 3.2 * len(panels)), squeeze=False)
@@ -251,7 +262,9 @@ def figure2(results: Path, out: Path) -> Path | None:
     from sb3_options.envs.four_rooms import FourRoomsEnv
 
     rows = suite_results(results / "zoo", "options", "FourRooms-v0")
+    kept = shown_runs()
     rows = [row for row in rows if "termination_maps" in row and several_options(row)]
+    rows = [row for row in rows if (row["suite"], row["env"], row["variant"]) in kept]
     if not rows:
         return None
     # the variants run on the suite's usual seed count (the most common one): a probe on one or two seeds is in

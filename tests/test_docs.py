@@ -173,3 +173,24 @@ def test_python_snippets_of_the_pages_run(tmp_path):
             env={**os.environ, **FAST_ENV},
         )
         assert result.returncode == 0, f"a python block of {page} failed:\n{code}\n{result.stderr}"
+
+
+def test_results_table_shows_the_held_out_environments_that_have_results(tmp_path):
+    """A held-out environment gets its rows once its result files exist (the fallback against PPO's zoo entry)."""
+    spec = importlib.util.spec_from_file_location("benchmark_report_own_env", ROOT / "benchmarks" / "report.py")
+    report = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(report)
+    folder = tmp_path / "zoo" / report.OWN_ENV_SUITE / "Acrobot-v1"
+    folder.mkdir(parents=True)
+    for variant, returns in (("fallback", (-90.0, -80.0)), ("ppo", (-100.0, -95.0))):
+        for seed, value in enumerate(returns):
+            row = dict(suite=report.OWN_ENV_SUITE, env="Acrobot-v1", variant=variant, seed=seed, timesteps=100_352)
+            row.update(train_average_return=value, eval_mean=value + 10, eval_std=1.0, eval_returns=[value + 10] * 20)
+            (folder / f"{variant}_seed{seed}.json").write_text(json.dumps(row))
+    report.RESULTS = tmp_path
+    rows = [line for line in report.results_table() if line.startswith("| ")]
+    training = next(line for line in rows if line.startswith("| Acrobot-v1"))
+    assert training.split(" | ")[1:5] == ["100k steps", "average training return", "-85.0 ± 5.0 (2)", "no entry"]
+    assert "| -97.5 ± 2.5 (2) | not in the paper |" in training
+    assert not any("Pendulum-v1" in line or "Hopper-v5" in line for line in rows)  # no files, no rows
+    assert any("Acrobot-v1 (held out" in line and "+12.5" in line for line in report.results_table())
