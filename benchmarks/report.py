@@ -178,7 +178,9 @@ RUN_TABLES = {  # suite -> heading and what its runs train (one row per env and 
     "mujoco": (
         "MuJoCo at 1M steps (suite mujoco)",
         "`python benchmarks/zoo_suite.py --suite mujoco --env ENV --variants VARIANT --seeds SEED`: the shipped entry "
-        "(`ppo_entry`: PPO on the same hyperparameters and network, the shared trunk as the first layers of both heads)",
+        "(`ppo_entry`: PPO on the same hyperparameters and network, the shared trunk as the first layers of both heads; "
+        "on Ant-v5 `flexible_intra_normalized_own` is the shipped entry, `flexible` and `original` the entry without its "
+        "intra-option keys)",
     ),
 }
 
@@ -196,8 +198,9 @@ def runs_table(suite: str) -> list[str]:
         "10 episodes of "
         "the final policy with the statistics frozen. Live options: at least 10% of the steps (training: all steps; "
         "evaluation: the 10 episodes). Weights: whether every weight of the final model is finite, and the largest in "
-        "absolute value ('-' where a result file predates the check). Rows written by `mujoco_1m.py` before it was "
-        "removed say so in their `written_by` field (the suite trains the same runs). Mean +/- std over seeds (per seed).",
+        "absolute value ('-' where a result file does not record them). A result file's `written_by` field names the "
+        "script that trained it where that was not the suite (the suite trains the same runs). Mean +/- std over seeds "
+        "(per seed).",
         "",
         "| env | variant | seeds | eval return (per seed) | train average return | live options train (per seed) "
         "| live options eval (per seed) | option shares eval, seed by seed | mean option duration | weights finite (max abs) "
