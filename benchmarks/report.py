@@ -815,6 +815,11 @@ def results_table() -> list[str]:
                 f"against PPO's zoo entry {_paired_cell(train.get((env_id, entry.ppo_zoo), {}), shipped, entry.digits)}"
             )
         summary.append(f"- {env_id}: " + "; ".join(versus))
+    cartpole = HEADLINE["CartPole-v1"]
+    fresh = sorted({row["seed"] for row in suite_results(RESULTS / "zoo", cartpole.suite, "CartPole-v1")
+                    if row["variant"] == cartpole.reference})  # fmt: skip
+    # CartPole's rows are on other seeds than those its entry's last change was chosen on: say which
+    reference_seeds = f" (CartPole-v1: seeds {_seed_span(fresh).split(' (')[0]})" if fresh else ""
     four_rooms = four_rooms_row()
     lines += four_rooms
     own = own_env_rows()
@@ -823,11 +828,12 @@ def results_table() -> list[str]:
     notes = [
         "",
         "Cells: mean ± standard deviation over seeds (number of seeds), on the seeds of the shipped entry's row where a "
-        "row has them. Average training return: the mean return of all training episodes of a run, the paper's Table 1 "
-        "quantity; final evaluation: the final policy, deterministic, 10 episodes a seed"
-        + (" (20 on the held-out environments)" if own["rows"] else "")
+        f"row has them{reference_seeds}. Average training return: the mean return of all training episodes of a run, the "
+        "paper's Table 1 quantity; final evaluation: the final policy, deterministic, 10 episodes a seed"
+        + (f" ({own['episodes']} on the held-out environments)" if own["rows"] else "")
         + ". CartPole-v1 and LunarLander-v3 run the paper's episode budgets; the paper's column is its Table 1 "
-        "(flexible cost). PPO, same hyperparameters: SB3's PPO on the option-critic entry's hyperparameters and network.",
+        "(flexible cost, on the paper's budgets). PPO, same hyperparameters: SB3's PPO on the option-critic entry's "
+        "hyperparameters and network.",
     ]
     if four_rooms:
         notes[-1] += (
@@ -870,7 +876,7 @@ def four_rooms_row() -> list[str]:
     return ["| " + " | ".join(cells) + " |"]
 
 
-def own_env_rows() -> dict[str, list[str]]:
+def own_env_rows() -> dict:
     """The held-out environments' rows and paired lines (nothing for an env without result files)."""
     rows, summary = [], []
     for env_id in OWN_ENVS:
@@ -889,7 +895,9 @@ def own_env_rows() -> dict[str, list[str]]:
         train = _returns_by_seed(runs)
         line = _paired_cell(train.get((env_id, "ppo"), {}), train.get((env_id, "fallback"), {}), 1)
         summary.append(f"- {env_id} (held out, through the fallback): against PPO's zoo entry {line}")
-    return {"rows": rows, "summary": summary}
+    episodes = "/".join(sorted({str(len(row["eval_returns"])) for env_id in OWN_ENVS
+                                for row in suite_results(RESULTS / "zoo", OWN_ENV_SUITE, env_id)}))  # fmt: skip
+    return {"rows": rows, "summary": summary, "episodes": episodes}
 
 
 def results_block() -> str:
