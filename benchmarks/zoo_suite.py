@@ -7,7 +7,8 @@ PPO and A2C run through the same entry point with the zoo's own hyperparameters 
     python benchmarks/zoo_suite.py --suite sensitivity --env FourRooms-v0 --seeds 0 1 2 3 4
     python benchmarks/zoo_suite.py --list
 
-Suites:
+Suites (the variants of each, with why each was run, are data: ``benchmarks/suites/{suite}.yml``, one entry per
+variant as in the zoo's hyperparameter files; a new candidate is a new entry there):
 
 - ``table1``: the paper's protocol (Section 5.1): ``-conf option_critic_paper.yml`` (its learning rates) and its episode
   budgets (CartPole-v1 1700 episodes, LunarLander-v3 2000), original option-critic and flexible deliberation cost;
@@ -83,17 +84,16 @@ MUJOCO_STEPS = {"HalfCheetah-v5": 1_000_000, "Ant-v5": 1_000_000}  # suite "mujo
 TUNING = Path(__file__).parent / "tuning"
 # suite "defaults": OptionCritic and PPO with their constructor defaults (benchmarks/defaults.yml), and a random policy
 DEFAULTS_CONF = str(Path(__file__).parent / "defaults.yml")
-SUITE_FILES = Path(__file__).parent / "suites"  # the variants of each suite, one file each (suite_variants)
+SUITE_FILES = Path(__file__).parent / "suites"  # the variants of each suite, one file each (variants)
 DEFAULTS_ENVS = ("CartPole-v1", "HalfCheetah-v5", "Pendulum-v1")
 SUITES = ("table1", "table1_tuned", "steps", "sensitivity", "options", "mujoco", "candidates", "defaults", "own_env")
 # suite "own_env": environments that option_critic.yml has no entry for (nothing tuned on them), on PPO's zoo budget:
 # OptionCritic through the zoo plugin's fallback entry (PPO's entry with the option defaults) against PPO's zoo entry
 OWN_ENVS = ("Acrobot-v1", "Pendulum-v1", "Hopper-v5")
-PPO_ZOO = "ppo_zoo"  # variants(): PPO's own zoo entry for the env id (or for its latest other version, as the fallback)
+PPO_ZOO = "ppo_zoo"  # a variant's conf: PPO's own zoo entry for the env id (or for its latest other version, as the fallback)
 EVAL_EPISODES = {"own_env": 20}  # the final evaluation's episodes where a suite asks for more than --eval-episodes' 10
 OPTIONS_ENVS = ("FourRooms-v0",)  # suite "options": the option structure of the default entry, variant by variant
 RECOVERY_WINDOW, RECOVERY_SLACK = 50, 1.25  # Four-Rooms recovery after the goal moves (Run.four_rooms_structure)
-FIXED_COSTS = (0.0, 0.001, 0.01, 0.1, 1.0)
 SUITE_ENVS = {
     "table1": tuple(PAPER_EPISODES),
     "table1_tuned": tuple(PAPER_EPISODES),
@@ -105,9 +105,9 @@ SUITE_ENVS = {
     "defaults": DEFAULTS_ENVS,
     "own_env": OWN_ENVS,
 }
-# Figure 1 on Four-Rooms (suite options): the fixed cost it compares with and the slower termination learning rate
+# Figure 1 on Four-Rooms (suite options): the fixed cost it compares with and the slower termination learning rate, in
+# the names of its variants (fixed_0.02, {cost}_tls0.25), which benchmarks/figures.py draws
 FOUR_ROOMS_FIXED_COST, FOUR_ROOMS_SLOW_TERMINATIONS = 0.02, 0.25
-KAPPA_RULES = ("duration", "reselect", "literal")
 PAPER_CONF = "option_critic_paper.yml"  # the paper's protocol, shipped with sb3-options (-conf takes its bare name)
 MAX_EPISODE_STEPS = {"CartPole-v1": 500, "LunarLander-v3": 1000, "FourRooms-v0": 1000}
 # Runs on a VecNormalize entry keep their checkpoints here (SB3's CheckpointCallback with the statistics next to each
@@ -116,101 +116,16 @@ CHECKPOINTS = "checkpoints"
 # PPO's zoo entry for LunarLander collects 16 x 1024 steps a rollout: about 10 updates in the paper's 2000 episodes. On
 # an episode budget it gets the rollout shape (n_envs, n_steps) of the option-critic entry instead; the rest stays the zoo's.
 MATCHED_ROLLOUT = {("ppo", "LunarLander-v3")}
-ENTRY = "entry"  # variants(): the flexible cost as the hyperparameter file's entry configures it
+ENTRY = "entry"  # a variant's flexible: the flexible cost as the hyperparameter file's entry configures it
 DONE = "steps.txt"  # written when an attempt's zoo process returned normally: the steps it trained
 # Sensitivity variants that are the very runs of Table 1 (both run the paper file's CartPole entry, with the same
 # budget, cost and callbacks): trained and stored once, under table1.
 TABLE1_TWINS = {("CartPole-v1", "fixed_0"): "original", ("CartPole-v1", "flexible_duration"): "flexible"}
-# variants(): PPO on the option_critic entry's own hyperparameters (ppo_entry()), written next to the run's attempts
+# a variant's conf: PPO on the option_critic entry's own hyperparameters (ppo_entry()), written next to the run's attempts
 PPO_ENTRY = "ppo_entry"
 
 
-def candidates(*names: str) -> dict[str, dict]:
-    """
-    The variants against the slow or collapsing options that several suites run (a fresh dict each call: Run edits
-    its spec): the shipped entry with OptionCritic's intra-option and normalisation switches.
-    """
-    intra = {"intra_option_policies": True, "intra_option_values": True}
-    params = {
-        # every option's policy learns from each transition (OptionCritic(intra_option_policies=True))
-        "flexible_intra_policies": {"intra_option_policies": True},
-        # and every option's value too
-        "flexible_intra": intra,
-        # the termination loss at the policy loss's scale (OptionCritic(normalize_termination_advantage=True))
-        "flexible_normalized": {"normalize_termination_advantage": True},
-        # all three: what lets LunarLander's 4 options learn as fast as one (its entry since then; suite steps). Set on
-        # top of the entry: where the entry has them already (LunarLander, CartPole; Ant with intra_option_clip "own"
-        # as well since cc8a1a9) this is the shipped entry, not the keys alone
-        "flexible_intra_normalized": {**intra, "normalize_termination_advantage": True},
-        # and PPO's clip on each option's own ratio (OptionCritic(intra_option_clip="own")): with Gaussian policies the
-        # other options' ratios to the option in force are far outside the clip range
-        "flexible_intra_normalized_own": {**intra, "normalize_termination_advantage": True, "intra_option_clip": "own"},
-    }
-    return {name: dict(algo="option_critic", flexible=ENTRY, params=dict(params[name])) for name in names}
-
-
-def with_keys(params: dict | None = None, **spec) -> dict:
-    """The candidate ``flexible_intra_normalized`` (the keys) with ``params`` added to its zoo params and ``spec`` set."""
-    keys = candidates("flexible_intra_normalized")["flexible_intra_normalized"]
-    return {**keys, "params": {**keys["params"], **(params or {})}, **spec}
-
-
-def four_rooms_figure1() -> dict[str, dict]:
-    """
-    The rest of the paper's Figure 1 protocol on Four-Rooms (suite options, whose original and flexible are its other
-    runs): a fixed deliberation cost, and the three costs with the terminations learning at a quarter of the rate.
-    """
-    fixed = f"fixed_{FOUR_ROOMS_FIXED_COST:g}"
-    costs = {"original": (None, {}), "flexible": (ENTRY, {}), fixed: (None, {"deliberation_cost": FOUR_ROOMS_FIXED_COST})}
-    table = {fixed: dict(algo="option_critic", flexible=costs[fixed][0], params=dict(costs[fixed][1]))}
-    for name, (flexible, params) in costs.items():
-        table[f"{name}_tls{FOUR_ROOMS_SLOW_TERMINATIONS:g}"] = dict(
-            algo="option_critic",
-            flexible=flexible,
-            params=dict(params),
-            policy_kwargs={"termination_lr_scale": FOUR_ROOMS_SLOW_TERMINATIONS},
-        )
-    return table
-
-
-#: CartPole-v1's entry had batch_size 64 until the fresh seeds 10-19 chose 128 (table1_tuned, flexible_batch_128): the
-#: variants measured on it keep 64, so that they rerun to their committed numbers
-CARTPOLE_BATCH_64 = {
-    "table1_tuned": ("flexible_intra_normalized", "flexible_clip_lin", "flexible_gamma_0.98_gae_0.8"),
-    "steps": ("flexible_intra_normalized",),
-}
-
-
-#: LunarLander-v3's entry started its terminations at about 0.5 until the paper's protocol chose 0.1 (table1_tuned,
-#: flexible_n_epochs10_termination_init_0.1): the 4-option variants measured on it keep that start (the one-option rows
-#: need no pin: with one option the start changes nothing but the head's own bias, tests/test_option_critic.py)
-LUNARLANDER_TERMINATION_INIT_HALF = {
-    "table1_tuned": (
-        "original", "flexible", "flexible_constant_lr", "flexible_intra_normalized", "flexible_n_epochs10",
-        "original_n_epochs10", "flexible_lr_lin_850k",
-    ),
-    "steps": (
-        "flexible", "flexible_n_epochs5", "flexible_n_epochs10", "flexible_intra_policies", "flexible_intra",
-        "flexible_normalized", "flexible_intra_normalized", "flexible_intra_normalized_own", "flexible_n_epochs10_detached",
-        "flexible_n_epochs10_epsilon_lin", "flexible_n_epochs10_own",
-    ),
-}  # fmt: skip
-
-
 def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
-    """Variant name -> algo and zoo ``-params`` (besides the callbacks); ``env_id`` narrows suite candidates to the
-    files with an entry for it."""
-    table = _variants(suite, env_id)
-    if env_id == "CartPole-v1":
-        for name in CARTPOLE_BATCH_64.get(suite, ()):
-            table[name]["params"] = {"batch_size": 64, **table[name]["params"]}
-    if env_id == "LunarLander-v3":
-        for name in LUNARLANDER_TERMINATION_INIT_HALF.get(suite, ()):
-            table[name]["policy_kwargs"] = {"termination_init": None, **table[name].get("policy_kwargs", {})}
-    return table
-
-
-def suite_variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
     """
     The variants of ``suite`` as its file ``benchmarks/suites/{suite}.yml`` writes them: name -> spec (fresh dicts, which
     ``Run`` edits). A variant names its ``algo`` (``option_critic``, ``ppo``, ``a2c`` or ``random``) and may set:
@@ -263,7 +178,7 @@ def suite_variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
     return table
 
 
-#: What a variant of a suite file may set besides its algo (suite_variants)
+#: What a variant of a suite file may set besides its algo (variants)
 VARIANT_KEYS = (
     "flexible", "params", "policy_kwargs", "cost", "conf", "tuning_file", "steps", "lr_schedule", "separate_networks", "envs",
 )  # fmt: skip
@@ -282,299 +197,6 @@ def _variant_spec(path: Path, name: str, spec: dict) -> dict:
             table["conf"] = str(ROOT / value)
         elif key not in ("algo", "flexible", "params", "envs"):
             table[key] = copy.deepcopy(value)
-    return table
-
-
-def _variants(suite: str, env_id: str | None) -> dict[str, dict]:
-    if suite == "own_env":
-        return {
-            "fallback": dict(algo="option_critic", flexible=ENTRY, params={}),
-            "ppo": dict(algo="ppo", flexible=None, params={}, conf=PPO_ZOO),
-        }
-    if suite == "table1":
-        return {
-            "original": dict(algo="option_critic", flexible=None, params={}, conf=PAPER_CONF),
-            "flexible": dict(algo="option_critic", flexible="duration", params={}, conf=PAPER_CONF),
-            "ppo": dict(algo="ppo", flexible=None, params={}),
-            "a2c": dict(algo="a2c", flexible=None, params={}),
-        }
-    if suite == "table1_tuned":  # flexible=ENTRY: the entry's own DeliberationCostCallback arguments
-        table = {
-            "original": dict(algo="option_critic", flexible=None, params={}),
-            "flexible": dict(algo="option_critic", flexible=ENTRY, params={}),
-            "one_option": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1}),
-            "ppo_entry": dict(algo="ppo", flexible=None, params={}, conf=PPO_ENTRY),
-            # the entry with its learning rate held constant at its initial value (CartPole: the study's trial as is)
-            "flexible_constant_lr": dict(algo="option_critic", flexible=ENTRY, params={}, lr_schedule="constant"),
-            # the keys that keep the options alive (suite steps): both entries have them now; CartPole's rows before that
-            **candidates("flexible_intra_normalized"),
-        }
-        if env_id in (None, "CartPole-v1"):
-            # the entry's clip range decaying linearly to 0 as its learning rate does (PPO's zoo entry: lin_0.2): the
-            # entry's return dips by up to 150 for a few hundred episodes mid-run on most seeds, after reaching 500
-            table["flexible_clip_lin"] = dict(algo="option_critic", flexible=ENTRY, params={"clip_range": "lin_0.1"})
-            # PPO's zoo entry's discount and GAE (the tuned entry's 0.9993 / 0.9993 give advantages over hundreds of
-            # steps, mostly noise once every episode reaches 500, and normalised to unit scale): the dips stayed with
-            # the clip range decaying (seeds 0-1 456.4 / 470.4 against the entry's 462.6 / 470.4)
-            table["flexible_gamma_0.98_gae_0.8"] = dict(
-                algo="option_critic", flexible=ENTRY, params={"gamma": 0.98, "gae_lambda": 0.8}
-            )
-            # a quarter of the gradient steps per rollout (PPO's zoo entry: batch 256, 20 epochs): the dips were worse with
-            # PPO's discount (seeds 0-1 405.5 / 384.2)
-            table["flexible_batch_256"] = dict(algo="option_critic", flexible=ENTRY, params={"batch_size": 256})
-            # half the gradient steps: batch 256 removed the dips but learnt slower at first (seeds 0-1 450.5 / 458.4)
-            table["flexible_batch_128"] = dict(algo="option_critic", flexible=ENTRY, params={"batch_size": 128})
-            # the price of options on that shipped entry: one option, and PPO on its hyperparameters (batch_size pinned,
-            # as the rows above; the one_option and ppo_entry rows ran on the entry before its keys)
-            table["one_option_batch_128"] = dict(
-                algo="option_critic", flexible=ENTRY, params={"num_options": 1, "batch_size": 128}
-            )
-            table["ppo_entry_batch_128"] = dict(algo="ppo", flexible=None, params={"batch_size": 128}, conf=PPO_ENTRY)
-            # ... and the original option-critic (no deliberation cost) on it, for Table 1's flexible-minus-original pair
-            table["original_batch_128"] = dict(algo="option_critic", flexible=None, params={"batch_size": 128})
-        if env_id in (None, "LunarLander-v3"):
-            # the price of options on LunarLander's shipped entry (n_epochs 5 since the study oc-lunarlander-v3-keys,
-            # whose candidate rows are that entry with the flexible cost; the one_option and ppo_entry rows ran with 4)
-            one_option = {"num_options": 1, "n_epochs": 5}
-            table["one_option_n_epochs5"] = dict(algo="option_critic", flexible=ENTRY, params=one_option)
-            table["ppo_entry_n_epochs5"] = dict(algo="ppo", flexible=None, params={"n_epochs": 5}, conf=PPO_ENTRY)
-            # the entry with 10 epochs instead of 5 (the study oc-lunarlander-v3-long's trial 9, one change enqueued:
-            # 187.3 over its 600k steps against the entry's 115.8 as trial 0, on each trial's own seed)
-            table["flexible_n_epochs10"] = dict(algo="option_critic", flexible=ENTRY, params={"n_epochs": 10})
-            # ... the shipped entry since, with one option, and PPO on its hyperparameters (n_epochs pinned likewise)
-            one_option_10 = {"num_options": 1, "n_epochs": 10}
-            table["one_option_n_epochs10"] = dict(algo="option_critic", flexible=ENTRY, params=one_option_10)
-            table["ppo_entry_n_epochs10"] = dict(algo="ppo", flexible=None, params={"n_epochs": 10}, conf=PPO_ENTRY)
-            table["original_n_epochs10"] = dict(algo="option_critic", flexible=None, params={"n_epochs": 10})
-            # the n_epochs-10 entry with its learning rate decaying linearly to 0 (study oc-lunarlander-v3-long, trial
-            # 19, one change enqueued: 194.4 over its 600k steps against 187.3 for trial 9, the entry). Over the
-            # protocol's step cap (2000 episodes x 1000 steps) it would still be at 2/3 when the episodes end; the
-            # entry's 2000 episodes took 598k-807k steps (10 seeds), so the rate decays over 850k steps instead
-            lr_lin = {"n_epochs": 10, "learning_rate": "lin_7e-4"}
-            table["flexible_lr_lin_850k"] = dict(algo="option_critic", flexible=ENTRY, params=lr_lin, steps=850_000)
-            # ... with one option, and PPO on its hyperparameters (the same schedule, the same cap)
-            table["one_option_lr_lin_850k"] = dict(
-                algo="option_critic", flexible=ENTRY, params={**lr_lin, "num_options": 1}, steps=850_000
-            )
-            table["ppo_entry_lr_lin_850k"] = dict(algo="ppo", flexible=None, params=lr_lin, conf=PPO_ENTRY, steps=850_000)
-            # the n_epochs-10 entry with its terminations starting at 0.1 (suite steps' best candidate against the
-            # hovering at 300k steps) on the paper's protocol
-            table["flexible_n_epochs10_termination_init_0.1"] = dict(
-                algo="option_critic", flexible=ENTRY, params={"n_epochs": 10}, policy_kwargs={"termination_init": 0.1}
-            )
-            # ... and the original option-critic on it, for Table 1's flexible-minus-original pair on that entry
-            table["original_n_epochs10_termination_init_0.1"] = dict(
-                algo="option_critic", flexible=None, params={"n_epochs": 10}, policy_kwargs={"termination_init": 0.1}
-            )
-        return table
-    if suite == "steps":
-        table = {
-            "flexible": dict(algo="option_critic", flexible=ENTRY, params={}),
-            "ppo": dict(algo="ppo", flexible=None, params={}),
-            "one_option": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1}),
-            "ppo_entry": dict(algo="ppo", flexible=None, params={}, conf=PPO_ENTRY),
-            # n_epochs pinned at 5, LunarLander's shipped value since the study oc-lunarlander-v3-keys (the rows above
-            # ran with 4): the shipped LunarLander entry, it with one option, and PPO on its hyperparameters
-            "flexible_n_epochs5": dict(algo="option_critic", flexible=ENTRY, params={"n_epochs": 5}),
-            "one_option_n_epochs5": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1, "n_epochs": 5}),
-            "ppo_entry_n_epochs5": dict(algo="ppo", flexible=None, params={"n_epochs": 5}, conf=PPO_ENTRY),
-            # ... and with n_epochs 10, the shipped value since the study oc-lunarlander-v3-long
-            "flexible_n_epochs10": dict(algo="option_critic", flexible=ENTRY, params={"n_epochs": 10}),
-            "one_option_n_epochs10": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1, "n_epochs": 10}),
-            "ppo_entry_n_epochs10": dict(algo="ppo", flexible=None, params={"n_epochs": 10}, conf=PPO_ENTRY),
-            **candidates(
-                "flexible_intra_policies",
-                "flexible_intra",
-                "flexible_normalized",
-                "flexible_intra_normalized",
-                "flexible_intra_normalized_own",
-            ),
-        }
-        if env_id in (None, "CartPole-v1"):
-            # CartPole's entry with half its gradient steps (table1_tuned's flexible_batch_128) at the fixed budget
-            table["flexible_batch_128"] = dict(algo="option_critic", flexible=ENTRY, params={"batch_size": 128})
-        if env_id in (None, "LunarLander-v3"):
-            # its n_epochs-10 entry with the termination head on the policy latent detached: at 300k steps the 4 options
-            # train below one (seeds 0-4), and the termination loss's gradient into the layers the intra-option policies
-            # share is the one part of their update that one option does not have
-            table["flexible_n_epochs10_detached"] = dict(
-                algo="option_critic", flexible=ENTRY, params={"n_epochs": 10}, policy_kwargs={"detach_terminations": True}
-            )
-            # three candidates against the hovering that makes the options' episodes 251-750 longer than one option's,
-            # one change each on the n_epochs-10 entry. The exploration over options decaying linearly to 0 over the
-            # 300k steps (the entry's 0.05 at the start), so that late in the budget a landing is not broken by a
-            # uniform option choice
-            table["flexible_n_epochs10_epsilon_lin"] = dict(
-                algo="option_critic", flexible=ENTRY, params={"n_epochs": 10, "epsilon": "lin_0.05"}
-            )
-            # PPO's clip on each option's own ratio (intra_option_clip "own"): level with the behaviour ratio at n_epochs 4
-            # (flexible_intra_normalized_own), but with 10 epochs the other options' heads go further from where the
-            # behaviour ratio's clip holds them, and the gap to one option grew with the epochs (4: -5.6, 5: -3.8,
-            # 10: -29.0 on seeds 0-4)
-            table["flexible_n_epochs10_own"] = dict(
-                algo="option_critic", flexible=ENTRY, params={"n_epochs": 10, "intra_option_clip": "own"}
-            )
-            # the terminations starting at 0.1 instead of about 0.5, so that early on an option is not ended and
-            # re-chosen (a max over noisy option values) every other step (also in table1_tuned, on the protocol)
-            table["flexible_n_epochs10_termination_init_0.1"] = dict(
-                algo="option_critic", flexible=ENTRY, params={"n_epochs": 10}, policy_kwargs={"termination_init": 0.1}
-            )
-            # ... with the exploration over options decaying as in flexible_n_epochs10_epsilon_lin (the second best
-            # candidate on its own): does it add to the terminations' start?
-            table["flexible_n_epochs10_termination_init_0.1_epsilon_lin"] = dict(
-                algo="option_critic",
-                flexible=ENTRY,
-                params={"n_epochs": 10, "epsilon": "lin_0.05"},
-                policy_kwargs={"termination_init": 0.1},
-            )
-        return table
-    if suite == "defaults":
-        return {
-            "flexible": dict(algo="option_critic", flexible="duration", params={}, conf=DEFAULTS_CONF),
-            "ppo": dict(algo="ppo", flexible=None, params={}, conf=DEFAULTS_CONF),
-            "random": dict(algo="random", flexible=None, params={}, conf=DEFAULTS_CONF),  # uniform actions, no training
-        }
-    if suite == "mujoco":  # the shipped entries at their 1M steps; PPO with the same hyperparameters and network
-        return {
-            "original": dict(algo="option_critic", flexible=None, params={}),
-            "flexible": dict(algo="option_critic", flexible=ENTRY, params={}),
-            "one_option": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1}),
-            "ppo_entry": dict(algo="ppo", flexible=None, params={}, conf=PPO_ENTRY),
-            # one option on ppo_entry's network (Ant: one option was ahead of PPO on every seed, and their networks
-            # were the one difference left, the trunk shared by value and policy against PPO's two copies of it)
-            "one_option_separate_networks": dict(
-                algo="option_critic", flexible=ENTRY, params={"num_options": 1}, separate_networks=True
-            ),
-            # 4 options whose terminations do not learn (termination_coef 0) and start at 0.01, so that options last
-            # about 100 steps as the flexible entry's learnt ones do (141 on HalfCheetah): the flexible entry's options
-            # collapse onto one and still train ~2000 above one option there; this tells the termination gradient into
-            # the policy latent (absent here) from the switching among 4 option heads (present here)
-            "termination_fixed_0.01": dict(
-                algo="option_critic",
-                flexible=ENTRY,
-                params={"termination_coef": 0.0},
-                policy_kwargs={"termination_init": 0.01},
-            ),
-            # the entry with the termination head on the policy latent detached (policy_kwargs detach_terminations):
-            # terminations that do not learn fall below one option (termination_fixed_0.01), so this tells the
-            # termination loss's gradient into the policy network from what the learnt terminations do
-            "flexible_detached_terminations": dict(
-                algo="option_critic", flexible=ENTRY, params={}, policy_kwargs={"detach_terminations": True}
-            ),
-            **candidates("flexible_intra_normalized", "flexible_intra_normalized_own"),
-            # the keys with the terminations starting at 0.1 (LunarLander's entry has both): the keys keep 2-3 options
-            # live in evaluation but learn slower early than the collapsed entry (1570 against 2859 in the second tenth of
-            # the 1M steps on HalfCheetah), whose options switch every ~2 steps at first (beta about 0.5) as the keys' do
-            "flexible_intra_normalized_termination_init_0.1": with_keys(policy_kwargs={"termination_init": 0.1}),
-        }
-    if suite == "candidates":  # each candidate file's entry with its flexible cost, and without a cost (_original)
-        import yaml
-
-        table = {}
-        for path in sorted(TUNING.glob("*.yml")):
-            if env_id is not None and env_id not in yaml.safe_load(path.read_text()):
-                continue
-            table[path.stem] = dict(algo="option_critic", flexible=ENTRY, params={}, conf=str(path))
-            table[f"{path.stem}_original"] = dict(algo="option_critic", flexible=None, params={}, conf=str(path))
-        long_study = TUNING / "oc-lunarlander-v3-long-trial1.yml"
-        if env_id in (None, "LunarLander-v3") and long_study.exists():
-            # its trial decayed the learning rate (lin_) over the trial's 600k steps; on the protocol's step cap (2000
-            # episodes x 1000 steps) the same schedule is still at 3/4 when the 2000 episodes end (seeds 0-1: 59.9 and
-            # 63.7, returns falling back after episode 500 as with a constant rate). Capped at 700k steps, about where
-            # the 2000 episodes end, the rate decays as in the trial (a run that gets there first ends short of them)
-            table["oc-lunarlander-v3-long-trial1_700k"] = dict(
-                algo="option_critic", flexible=ENTRY, params={}, conf=str(long_study), steps=700_000
-            )
-        return table
-    if suite == "options":  # candidates against the option collapse join here, one change each
-        return {
-            "original": dict(algo="option_critic", flexible=None, params={}),
-            "flexible": dict(algo="option_critic", flexible=ENTRY, params={}),
-            # the entry with one option (no choice, no termination): the steps to the goal and the recovery after the
-            # goal moves of a flat agent with the same updates, the bar the options are to beat
-            "one_option": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1}),
-            # every option's value learns from each transition, weighted by its policy's agreement (OptionCritic docs)
-            "flexible_intra_values": dict(algo="option_critic", flexible=ENTRY, params={"intra_option_values": True}),
-            # more exploration over options: an option that runs more often gets its value corrected
-            "flexible_epsilon_0.2": dict(algo="option_critic", flexible=ENTRY, params={"epsilon": 0.2}),
-            # and in between, in reward units at a tenth and a fiftieth of the scale (eta = scale / (1 + kappa)): at 1 the
-            # cost forbids terminating anywhere, in gap units it vanishes; near the gaps, an option would end only where
-            # another is clearly better (the fixed cost of 0.02 is one such point, without the flexible kappa)
-            **{
-                f"flexible_scale_{scale:g}": dict(algo="option_critic", flexible=ENTRY, params={}, cost={"scale": scale})
-                for scale in (0.1, 0.02)
-            },
-            **candidates("flexible_intra_policies", "flexible_intra_normalized"),
-            # terminations starting at 0.1 instead of about 0.5 (policy_kwargs termination_init)
-            "flexible_termination_init_0.1": dict(
-                algo="option_critic", flexible=ENTRY, params={}, policy_kwargs={"termination_init": 0.1}
-            ),
-            # terminations starting lower still: at 0.1 they were higher at the doorways than elsewhere but too low
-            # to end the option there
-            "flexible_termination_init_0.05": dict(
-                algo="option_critic", flexible=ENTRY, params={}, policy_kwargs={"termination_init": 0.05}
-            ),
-            # terminations starting at 0.1 and learning at 4x the rate: at 1x they end higher at the doorways than
-            # elsewhere (ratio median 2.94) but below what ends an option there, so the same signal, followed faster
-            "flexible_termination_init_0.1_tls4": dict(
-                algo="option_critic",
-                flexible=ENTRY,
-                params={},
-                policy_kwargs={"termination_init": 0.1, "termination_lr_scale": 4.0},
-            ),
-            # both: the keys (the best steps to the goal and live options) with the low initial terminations (the best
-            # doorway ratio)
-            "flexible_intra_normalized_termination_init_0.1": with_keys(policy_kwargs={"termination_init": 0.1}),
-            # the keys without the entropy bonus: ent_coef 0.01 keeps the tabular intra-option policies soft, and the
-            # steps to the goal above the optimum (the keys' 24.1 against 15.0)
-            "flexible_intra_normalized_ent_0": with_keys({"ent_coef": 0.0}),
-            # the learning rate at 1e-2 instead of 3e-3, on one option and on the keys without the entropy bonus: one
-            # option reaches the goal in no fewer steps than the options (23.7 against 23.2), its curve still falling at
-            # the goal change, so the entry's updates, not the options, may be what holds the steps above 20
-            "one_option_lr_0.01": dict(algo="option_critic", flexible=ENTRY, params={"num_options": 1, "learning_rate": 0.01}),
-            "flexible_intra_normalized_ent_0_lr_0.01": with_keys({"ent_coef": 0.0, "learning_rate": 0.01}),
-            # the keys at 1e-2 with the entropy bonus kept: without it they reach 18.8 steps but recover in 470 episodes
-            # (deterministic tabular policies adapt slowly), with it at 3e-3 they recover in 227 and the flexible entry
-            # at 1e-2 in 124: one change from the keys without the bonus, towards both targets
-            "flexible_intra_normalized_lr_0.01": with_keys({"learning_rate": 0.01}),
-            # the original option-critic and the default entry at that learning rate: the recovery target is relative
-            # to the original's, so a learning rate is weighed as a default only with both rows on it
-            "original_lr_0.01": dict(algo="option_critic", flexible=None, params={"learning_rate": 0.01}),
-            "flexible_lr_0.01": dict(algo="option_critic", flexible=ENTRY, params={"learning_rate": 0.01}),
-            # at 1e-2 the flexible entry recovers in half the original's episodes (median 124 against 290) but its
-            # terminations do not mark the doorways (ratio 0.85); terminations starting at 0.1 gave the best doorway
-            # ratio at 3e-3 (median 2.94): both on the flexible entry
-            "flexible_lr_0.01_termination_init_0.1": dict(
-                algo="option_critic", flexible=ENTRY, params={"learning_rate": 0.01}, policy_kwargs={"termination_init": 0.1}
-            ),
-            # a Boltzmann policy over options instead of the epsilon-greedy one: options whose values are close run
-            # about as often, so each gets its value corrected (T in value units, at the gaps here: a few hundredths)
-            "flexible_boltzmann_0.05": dict(
-                algo="option_critic", flexible=ENTRY, params={"epsilon": 0.0}, policy_kwargs={"option_temperature": 0.05}
-            ),
-            # a hidden layer of 16 units between the one-hot cells and the heads (policy_kwargs net_arch=[16] instead of
-            # []): every option's policy and termination then read the same 16 features of the 104 cells, so no
-            # option can represent a whole route on its own, as with the tabular heads. The original with it too (the
-            # recovery target is relative to the original's), the bar (one option), and the keys (3 live options on
-            # the tabular heads, where the flexible entry with the hidden layer keeps 1.4 in evaluation)
-            **{
-                f"{name}_hidden_16": dict(
-                    algo="option_critic", flexible=flexible, params=params, policy_kwargs={"net_arch": [16]}
-                )
-                for name, flexible, params in (
-                    ("flexible", ENTRY, {}),
-                    ("original", None, {}),
-                    ("one_option", ENTRY, {"num_options": 1}),
-                )
-            },
-            "flexible_intra_normalized_hidden_16": with_keys(policy_kwargs={"net_arch": [16]}),
-            **four_rooms_figure1(),
-        }
-    table = {
-        f"fixed_{cost:g}": dict(algo="option_critic", flexible=None, params={"deliberation_cost": cost})
-        for cost in FIXED_COSTS
-    }
-    table.update({f"flexible_{rule}": dict(algo="option_critic", flexible=rule, params={}) for rule in KAPPA_RULES})
     return table
 
 

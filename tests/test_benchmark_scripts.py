@@ -426,12 +426,90 @@ def test_zoo_suite_runs_its_job_list_on_local_workers(tmp_path):
         assert "options/FourRooms-v0/original_seed1.json" in again.stdout
 
 
-def test_the_suite_files_give_the_variants_the_code_defines():
+def test_the_suite_files_hold_each_suites_variants(tmp_path):
+    import yaml
+
     zoo_suite = _module("zoo_suite")
+    assert sorted(path.stem for path in zoo_suite.SUITE_FILES.glob("*.yml")) == sorted(zoo_suite.SUITES)
     for suite in zoo_suite.SUITES:
-        for env_id in [*zoo_suite.SUITE_ENVS[suite], None]:
-            # repr: the same names in the same order, and the same keys, values and types (the result files keep reprs)
-            assert repr(zoo_suite.suite_variants(suite, env_id)) == repr(zoo_suite.variants(suite, env_id)), (suite, env_id)
+        data = yaml.safe_load((zoo_suite.SUITE_FILES / f"{suite}.yml").read_text())
+        assert set(data) <= {"variants", "pins", "each_tuning_file"} and data["variants"], suite
+        for name, spec in data["variants"].items():
+            assert spec["algo"] in ("option_critic", "ppo", "a2c", "random"), (suite, name)
+            assert set(spec) <= {"algo", *zoo_suite.VARIANT_KEYS}, (suite, name)
+            assert spec.get("flexible") in (None, zoo_suite.ENTRY, "duration", "reselect", "literal"), (suite, name)
+            assert set(spec.get("envs", [])) <= set(zoo_suite.SUITE_ENVS[suite]), (suite, name)
+        for pin in data.get("pins", []):
+            assert pin["env"] in zoo_suite.SUITE_ENVS[suite] and set(pin) <= {"env", "variants", "params", "policy_kwargs"}
+        for env_id in zoo_suite.SUITE_ENVS[suite]:
+            table = zoo_suite.variants(suite, env_id)  # every pin names a variant of its env
+            assert table or suite == "candidates", (suite, env_id)  # candidates: the files of benchmarks/tuning/ for it
+            for spec in table.values():
+                spec["params"]["edited"] = True  # Run edits its spec: each call gives fresh dicts
+            assert all("edited" not in spec["params"] for spec in zoo_suite.variants(suite, env_id).values())
+
+    # what known variants run, as the code that defined them wrote them
+    entry = dict(algo="option_critic", flexible=zoo_suite.ENTRY)
+    keys = {"intra_option_policies": True, "intra_option_values": True, "normalize_termination_advantage": True}
+    assert zoo_suite.variants("table1", "CartPole-v1")["flexible"] == dict(
+        algo="option_critic", flexible="duration", params={}, conf=zoo_suite.PAPER_CONF
+    )
+    assert zoo_suite.variants("sensitivity", "LunarLander-v3")["fixed_0"] == dict(
+        algo="option_critic", flexible=None, params={"deliberation_cost": 0.0}
+    )
+    assert repr(zoo_suite.variants("sensitivity")["fixed_1"]["params"]) == "{'deliberation_cost': 1.0}"  # a float
+    # pins go under the variant's own settings, on their env only
+    tuned = zoo_suite.variants("table1_tuned", "CartPole-v1")["flexible_intra_normalized"]
+    assert list(tuned["params"].items()) == [("batch_size", 64), *keys.items()]
+    assert zoo_suite.variants("table1_tuned")["flexible_intra_normalized"] == {**entry, "params": keys}
+    assert zoo_suite.variants("table1_tuned", "LunarLander-v3")["flexible_lr_lin_850k"] == {
+        **entry, "params": {"n_epochs": 10, "learning_rate": "lin_7e-4"}, "steps": 850_000,
+        "policy_kwargs": {"termination_init": None},
+    }  # fmt: skip
+    assert "flexible_clip_lin" not in zoo_suite.variants("table1_tuned", "LunarLander-v3")
+    assert zoo_suite.variants("steps", "LunarLander-v3")["flexible_n_epochs10_termination_init_0.1_epsilon_lin"] == {
+        **entry, "params": {"n_epochs": 10, "epsilon": "lin_0.05"}, "policy_kwargs": {"termination_init": 0.1},
+    }  # fmt: skip
+    assert zoo_suite.variants("mujoco", "Ant-v5")["one_option_separate_networks"] == {
+        **entry, "params": {"num_options": 1}, "separate_networks": True,
+    }  # fmt: skip
+    assert zoo_suite.variants("defaults", "Pendulum-v1")["random"] == dict(
+        algo="random", flexible=None, params={}, conf=zoo_suite.DEFAULTS_CONF
+    )
+    assert zoo_suite.variants("own_env", "Hopper-v5") == {
+        "fallback": {**entry, "params": {}},
+        "ppo": dict(algo="ppo", flexible=None, params={}, conf=zoo_suite.PPO_ZOO),
+    }
+    assert zoo_suite.variants("candidates", "LunarLander-v3")["oc-lunarlander-v3-long-trial1_700k"] == {
+        **entry, "params": {}, "conf": str(zoo_suite.TUNING / "oc-lunarlander-v3-long-trial1.yml"), "steps": 700_000,
+    }  # fmt: skip
+    options = zoo_suite.variants("options", "FourRooms-v0")
+    assert options["flexible_boltzmann_0.05"] == {
+        **entry,
+        "params": {"epsilon": 0.0},
+        "policy_kwargs": {"option_temperature": 0.05},
+    }
+    assert options["flexible_scale_0.02"] == {**entry, "params": {}, "cost": {"scale": 0.02}}
+    # the Figure 1 variants that benchmarks/figures.py draws by name
+    fixed, slow = f"fixed_{zoo_suite.FOUR_ROOMS_FIXED_COST:g}", f"_tls{zoo_suite.FOUR_ROOMS_SLOW_TERMINATIONS:g}"
+    assert options[fixed]["params"] == {"deliberation_cost": zoo_suite.FOUR_ROOMS_FIXED_COST}
+    for name in ("original", "flexible", fixed):
+        assert options[name + slow]["policy_kwargs"] == {"termination_lr_scale": zoo_suite.FOUR_ROOMS_SLOW_TERMINATIONS}
+    # the keywords removed from the package left the suites with them
+    assert {"flexible_option_gap", "flexible_diversity_0.05", "flexible_optimistic_1", "flexible_constant_actions"}.isdisjoint(
+        options
+    )
+
+    # a file that sets what no variant takes, or pins a variant it lacks, fails naming it
+    zoo_suite.SUITE_FILES = tmp_path
+    (tmp_path / "options.yml").write_text("variants:\n  odd: {algo: option_critic, param: {n_epochs: 1}}\n")
+    with pytest.raises(ValueError, match="variant 'odd' needs an algo and may set"):
+        zoo_suite.variants("options", "FourRooms-v0")
+    text = "pins:\n  - {env: FourRooms-v0, params: {n_epochs: 1}, variants: [gone]}\nvariants:\n  one: {algo: ppo}\n"
+    (tmp_path / "options.yml").write_text(text)
+    assert zoo_suite.variants("options") == {"one": dict(algo="ppo", flexible=None, params={})}
+    with pytest.raises(ValueError, match="the pin on FourRooms-v0 names 'gone'"):
+        zoo_suite.variants("options", "FourRooms-v0")
 
 
 def test_variants_built_on_the_entry(tmp_path):
@@ -458,7 +536,14 @@ def test_variants_built_on_the_entry(tmp_path):
     # the old start (one option reads none), so that they rerun to their committed numbers
     assert "policy_kwargs" not in zoo_suite.ppo_entry("LunarLander-v3")
     assert entries["LunarLander-v3"]["policy_kwargs"].startswith("dict(termination_init=0.1,")
-    for suite, names in zoo_suite.LUNARLANDER_TERMINATION_INIT_HALF.items():
+    pinned = {
+        suite: pin["variants"]
+        for suite in ("table1_tuned", "steps")
+        for pin in yaml.safe_load((zoo_suite.SUITE_FILES / f"{suite}.yml").read_text())["pins"]
+        if pin["env"] == "LunarLander-v3"
+    }
+    assert pinned["steps"] and pinned["table1_tuned"]
+    for suite, names in pinned.items():
         for name in names:
             before = zoo_suite.Run(suite, "LunarLander-v3", name, 0, 1000, tmp_path, tmp_path).spec["params"]
             assert "termination_init=None" in before["policy_kwargs"], (suite, name)

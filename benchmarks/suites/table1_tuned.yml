@@ -7,9 +7,7 @@ pins:
   # variants measured on it keep 64, so that they rerun to their committed numbers
   - env: CartPole-v1
     params: {batch_size: 64}
-    variants: [
-      flexible_intra_normalized, flexible_clip_lin, flexible_gamma_0.98_gae_0.8
-    ]
+    variants: [flexible_intra_normalized, flexible_clip_lin, flexible_gamma_0.98_gae_0.8]
   # LunarLander-v3's entry started its terminations at about 0.5 until the paper's protocol chose 0.1 (table1_tuned,
   # flexible_n_epochs10_termination_init_0.1): the 4-option variants measured on it keep that start (the one-option
   # rows need no pin: with one option the start changes nothing but the head's own bias, tests/test_option_critic.py)
