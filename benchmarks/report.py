@@ -4,6 +4,7 @@ Regenerate the benchmark tables from the committed raw results (no training):
     python benchmarks/report.py            # writes benchmarks/RESULTS.md and prints it
 """
 
+import functools
 import json
 import sys
 from collections import defaultdict
@@ -924,10 +925,16 @@ def write_block(path: Path, block: str) -> None:
 # -- The paper's claims, and what was tried ------------------------------------------------------------------------
 
 
+@functools.cache
+def _read(results: Path, suite: str, env_id: str) -> tuple[dict, ...]:
+    """The result files of one suite and env under ``results``, read once: the claims and the tried table share them."""
+    return tuple(suite_results(results / "zoo", suite, env_id))
+
+
 def _rows(suite: str, env_id: str) -> dict[str, dict[int, dict]]:
     """variant -> seed -> result of one suite and env."""
     by: dict[str, dict[int, dict]] = defaultdict(dict)
-    for row in suite_results(RESULTS / "zoo", suite, env_id):
+    for row in _read(RESULTS, suite, env_id):
         by[row["variant"]][row["seed"]] = row
     return by
 
