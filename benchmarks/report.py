@@ -1224,9 +1224,9 @@ TRIED = [
 def tried_table() -> list[str]:
     """One row per candidate: what it changes, where, and its effect on the score and on the live options."""
     lines = [
-        "| candidate | what it changes | env, seeds | effect on the score [95% CI] (seeds) | live options in evaluation "
-        "| commit |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| candidate | against | what it changes | env, seeds | effect on the score [95% CI] (seeds) "
+        "| live options in evaluation | commit |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     for tried in TRIED:
         runs = _rows(tried.suite, tried.env)
@@ -1248,7 +1248,8 @@ def tried_table() -> list[str]:
             effect = f"training return {_difference(base, candidate, 'train_average_return', digits, seeds)}"
         live = f"{_mean_of(base, 'eval_live_options', 1, seeds)} → {_mean_of(candidate, 'eval_live_options', 1, seeds)}"
         lines.append(
-            f"| `{tried.variant}` | {tried.changes} | {tried.env}, {_seed_span(seeds)} | {effect} | {live} | {tried.commit} |"
+            f"| `{tried.variant}` | `{tried.base}` | {tried.changes} | {tried.env}, {_seed_span(seeds)} | {effect} | {live} "
+            f"| {tried.commit} |"
         )
     return lines
 
@@ -1277,7 +1278,9 @@ CLAIMS_INTRO = (
     "interval] (number of seeds)."
 )
 TRIED_INTRO = (
-    "Every candidate measured against the configuration it changes, on the seeds both have. The score: the average "
+    "Every candidate measured against the variant it changes (`against`; `flexible` is the env's entry as the suite "
+    "ran it, which each result file records, `python benchmarks/zoo_suite.py --list` describes the others), on the "
+    "seeds both have. The score: the average "
     "training return (higher is better), on Four-Rooms the steps to the goal before it moves (fewer is better) and the "
     "median episodes to recover after it moves; live options in evaluation: the base's mean, then the candidate's. "
     "Commit: the one that committed the candidate's first result (`git show COMMIT`). † marks a keyword whose only "
