@@ -1068,8 +1068,9 @@ def claims_table() -> list[str]:
         ("Figure 5: the flexible cost keeps options from degenerating into one-step actions", _claim_durations(),
          "Supported where the original's options degenerate (HalfCheetah-v5, Four-Rooms: under two steps); on "
          "LunarLander-v3 they do not, and the two are close"),
-        ("(ours) options that stay alive cost nothing against one option", _claim_one_option(),
-         "Supported: the shipped entries are level with or above their one-option version on every environment"),
+        ("(ours) the shipped entries' options cost nothing against one option", _claim_one_option(),
+         "Supported: level with or above their one-option version on every environment (on HalfCheetah-v5 with its "
+         "options collapsed onto one in evaluation)"),
     ]  # fmt: skip
     lines = [
         "| claim | our result | supported? |",
