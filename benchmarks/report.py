@@ -1285,7 +1285,7 @@ TRIED_INTRO = (
     "training return (higher is better), on Four-Rooms the steps to the goal before it moves (fewer is better) and the "
     "median episodes to recover after it moves; live options in evaluation: the base's mean, then the candidate's. "
     "Commit: the one that committed the candidate's first result (`git show COMMIT`). † marks a keyword whose only "
-    "results are the negative ones here: it is not documented on the algorithm page."
+    "results are the negative ones here: removed from the API in 0.2.0 (`option_temperature` stays, undocumented)."
 )
 
 
