@@ -893,9 +893,22 @@ def own_env_rows() -> dict:
             cells[4:4] = ["no entry", "no entry", "no entry"]
             cells.append("not in the paper")
             rows.append("| " + " | ".join(cells) + " |")
-        train = _returns_by_seed(runs)
+        train, final = _returns_by_seed(runs), _returns_by_seed(runs, "eval_mean")
         line = _paired_cell(train.get((env_id, "ppo"), {}), train.get((env_id, "fallback"), {}), 1)
-        summary.append(f"- {env_id} (held out, through the fallback): against PPO's zoo entry {line}")
+        evaluated = _paired_cell(final.get((env_id, "ppo"), {}), final.get((env_id, "fallback"), {}), 1)
+        ours = sorted((row for row in runs if row["variant"] == "fallback"), key=lambda row: row["seed"])
+        details = ""
+        if ours:
+            live = [row["train_live_options"] for row in ours]
+            stochastic = _spread([row["eval_stochastic_mean"] for row in ours], 1)
+            details = (
+                f"; OptionCritic's final evaluation stochastic {stochastic} against deterministic "
+                f"{_spread([row['eval_mean'] for row in ours], 1)}; live options in training {min(live)}-{max(live)}"
+            )
+        summary.append(
+            f"- {env_id} (held out, through the fallback): against PPO's zoo entry {line}, final evaluation {evaluated}"
+            + details
+        )
     episodes = "/".join(sorted({str(len(row["eval_returns"])) for env_id in OWN_ENVS
                                 for row in suite_results(RESULTS / "zoo", OWN_ENV_SUITE, env_id)}))  # fmt: skip
     return {"rows": rows, "summary": summary, "episodes": episodes}
