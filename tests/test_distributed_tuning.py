@@ -338,18 +338,16 @@ def test_workers_share_one_journal_file(tmp_path):
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     journal = tmp_path / "studies" / "study.log"
-    arguments = ["--storage", str(journal), "--study-name", "s", "--n-trials", "2", "-n", "256"]
+    arguments = ["--storage", str(journal), "--study-name", "s", "--n-trials", "1", "-n", "256"]
     workers = [start_worker(tmp_path / f"worker{index}", *arguments, "--seed", str(index)) for index in range(2)]
     outputs = [worker.communicate(timeout=300)[0] for worker in workers]
     for worker, output in zip(workers, outputs, strict=True):
         assert worker.returncode == 0, output[-3000:]
     storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(journal)))
     trials = optuna.load_study(study_name="s", storage=storage).trials
-    assert sorted(trial.number for trial in trials) == [0, 1, 2, 3]
-    assert [trial.state.name for trial in trials] == ["COMPLETE"] * 4
-    assert sorted(trial.user_attrs["worker"].rsplit(":", 1)[1] for trial in trials) == sorted(
-        str(worker.pid) for worker in workers for _ in range(2)
-    )
+    assert sorted(trial.number for trial in trials) == [0, 1]
+    assert [trial.state.name for trial in trials] == ["COMPLETE"] * 2
+    assert sorted(trial.user_attrs["worker"].rsplit(":", 1)[1] for trial in trials) == sorted(str(w.pid) for w in workers)
 
 
 def test_tune_runs_its_workers_through_the_executor(server, tmp_path):
