@@ -186,6 +186,8 @@ def test_results_table_shows_the_held_out_environments_that_have_results(tmp_pat
         for seed, value in enumerate(returns):
             row = dict(suite=report.OWN_ENV_SUITE, env="Acrobot-v1", variant=variant, seed=seed, timesteps=100_352)
             row.update(train_average_return=value, eval_mean=value + 10, eval_std=1.0, eval_returns=[value + 10] * 20)
+            if variant == "fallback":
+                row.update(eval_stochastic_mean=value, train_live_options=seed + 3)
             (folder / f"{variant}_seed{seed}.json").write_text(json.dumps(row))
     report.RESULTS = tmp_path
     rows = [line for line in report.results_table() if line.startswith("| ")]
@@ -193,4 +195,6 @@ def test_results_table_shows_the_held_out_environments_that_have_results(tmp_pat
     assert training.split(" | ")[1:5] == ["100k steps", "average training return", "-85.0 ± 5.0 (2)", "no entry"]
     assert "| -97.5 ± 2.5 (2) | not in the paper |" in training
     assert not any("Pendulum-v1" in line or "Hopper-v5" in line for line in rows)  # no files, no rows
-    assert any("Acrobot-v1 (held out" in line and "+12.5" in line for line in report.results_table())
+    [line] = [line for line in report.results_table() if line.startswith("- Acrobot-v1 (held out")]
+    assert "entry +12.5 [" in line and "final evaluation +12.5 [" in line
+    assert "stochastic -85.0 ± 5.0 (2) against deterministic -75.0 ± 5.0 (2); live options in training 3-4" in line
