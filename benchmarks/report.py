@@ -901,14 +901,8 @@ def own_env_rows() -> dict:
         if ours:
             live = [row["train_live_options"] for row in ours]
             stochastic = _spread([row["eval_stochastic_mean"] for row in ours], 1)
-            details = (
-                f"; OptionCritic's final evaluation stochastic {stochastic} against deterministic "
-                f"{_spread([row['eval_mean'] for row in ours], 1)}; live options in training {min(live)}-{max(live)}"
-            )
-        summary.append(
-            f"- {env_id} (held out, through the fallback): against PPO's zoo entry {line}, final evaluation {evaluated}"
-            + details
-        )
+            details = f"; stochastic evaluation {stochastic}; live options in training {min(live)}-{max(live)}"
+        summary.append(f"- {env_id} (held out): against PPO's zoo entry {line}, final evaluation {evaluated}" + details)
     episodes = "/".join(sorted({str(len(row["eval_returns"])) for env_id in OWN_ENVS
                                 for row in suite_results(RESULTS / "zoo", OWN_ENV_SUITE, env_id)}))  # fmt: skip
     return {"rows": rows, "summary": summary, "episodes": episodes}

@@ -197,4 +197,4 @@ def test_results_table_shows_the_held_out_environments_that_have_results(tmp_pat
     assert not any("Pendulum-v1" in line or "Hopper-v5" in line for line in rows)  # no files, no rows
     [line] = [line for line in report.results_table() if line.startswith("- Acrobot-v1 (held out")]
     assert "entry +12.5 [" in line and "final evaluation +12.5 [" in line
-    assert "stochastic -85.0 ± 5.0 (2) against deterministic -75.0 ± 5.0 (2); live options in training 3-4" in line
+    assert "stochastic evaluation -85.0 ± 5.0 (2); live options in training 3-4" in line
