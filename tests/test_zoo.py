@@ -586,6 +586,18 @@ def test_train_enjoy_continue_plots(tmp_path):
     assert (tmp_path / "train.png").stat().st_size > 1000
 
 
+def test_env_without_an_entry_end_to_end(tmp_path):
+    # the literal command on an env without an option_critic entry: PPO's zoo entry with the option defaults, said so
+    proc = run(["-m", "rl_zoo3.train", "--algo", "option_critic", "--env", "Pendulum-v1", "-f", "logs", "-n", "256",
+                "--eval-freq", "-1", "-params", "n_steps:32", "batch_size:64", "n_epochs:1"], tmp_path)  # fmt: skip
+    assert "Using PPO's hyperparameters for Pendulum-v1 with the option defaults" in proc.stdout
+    run_dir = tmp_path / "logs" / "option_critic" / "Pendulum-v1_1"
+    config = dict(yaml.unsafe_load((run_dir / "Pendulum-v1" / "config.yml").read_text()))
+    assert "use_sde" not in config and (config["n_envs"], config["gamma"], config["n_steps"]) == (4, 0.9, 32)
+    model = OptionCritic.load(run_dir / "Pendulum-v1.zip")
+    assert model.intra_option_policies and model.intra_option_clip == "own" and model.num_timesteps == 256
+
+
 def test_wrapper_without_hook_and_fixed_cost(tmp_path):
     proc = run(["-m", "zoo_plugin.train", "--algo", "option_critic", "--env", "CartPole-v1", "-f", "logs", "-n", "128",
                 "--eval-freq", "-1", *SMALL, "callback:None", "deliberation_cost:0.02"],
