@@ -1,5 +1,4 @@
-# RL Zoo hyperparameters of sb3-options' OptionCritic: one entry per environment of the paper ("A Flexible Approach
-# to Deliberation Cost in the Option-Critic Architecture"), each with the flexible deliberation cost.
+# RL Zoo hyperparameters of OptionCritic, one entry per environment of the paper, each with the flexible cost:
 #
 #   python -m rl_zoo3.train --algo option_critic --env CartPole-v1
 #

@@ -72,3 +72,13 @@ def test_pages_are_short():
     assert len(readme) < 10_000, f"README.md has {len(readme)} characters"
     benchmark = prose((ROOT / "docs" / "benchmark.md").read_text())
     assert len(benchmark) < 30_000, f"docs/benchmark.md has {len(benchmark)} characters of prose"
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "hyperparams").glob("*.yml")), ids=lambda path: path.name)
+def test_yaml_comment_blocks_are_short(path):
+    # an entry's comment says what is tuned and where its numbers are, in a few lines: the measurements are in the docs
+    block, longest = 0, 0
+    for line in path.read_text().splitlines():
+        block = block + 1 if line.lstrip().startswith("#") else 0
+        longest = max(longest, block)
+    assert longest <= 8, f"{path.name}: a comment block of {longest} lines"
