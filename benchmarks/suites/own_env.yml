@@ -4,3 +4,9 @@
 variants:
   fallback: {algo: option_critic, flexible: entry}
   ppo: {algo: ppo, conf: ppo_zoo}
+  # the fallback without the three intra-option keys and the own-ratio clip (OptionCritic's constructor defaults for
+  # them): whether the keys should become the constructor's defaults too
+  fallback_without_keys:
+    algo: option_critic
+    flexible: entry
+    params: {intra_option_policies: false, intra_option_values: false, normalize_termination_advantage: false, intra_option_clip: behaviour}
