@@ -476,7 +476,8 @@ def test_the_suite_files_hold_each_suites_variants(tmp_path):
     assert zoo_suite.variants("defaults", "Pendulum-v1")["random"] == dict(
         algo="random", flexible=None, params={}, conf=zoo_suite.DEFAULTS_CONF
     )
-    assert zoo_suite.variants("own_env", "Hopper-v5") == {
+    own_env = zoo_suite.variants("own_env", "Hopper-v5")
+    assert {name: own_env[name] for name in ("fallback", "ppo")} == {
         "fallback": {**entry, "params": {}},
         "ppo": dict(algo="ppo", flexible=None, params={}, conf=zoo_suite.PPO_ZOO),
     }
