@@ -10,3 +10,5 @@ variants:
     algo: option_critic
     flexible: entry
     params: {intra_option_policies: false, intra_option_values: false, normalize_termination_advantage: false, intra_option_clip: behaviour}
+  # PPO's zoo entry without gSDE (use_sde false), which the fallback leaves out: how much of PPO's lead it explains
+  ppo_without_sde: {algo: ppo, conf: ppo_zoo, params: {use_sde: false}, envs: [Pendulum-v1]}
