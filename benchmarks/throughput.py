@@ -132,8 +132,9 @@ def alternating_chunks(config: dict, env_id: str, chunk_steps: int, chunks: int)
 
 def zoo_model(algo: str, env_id: str, folder: Path) -> tuple[BaseAlgorithm, list]:
     """
-    ``algo`` on ``env_id`` as ``python -m rl_zoo3.train --algo ALGO --env ENV --seed 0`` builds it (PPO with gSDE off,
-    as OptionCritic's fallback entry has it), with the callbacks its entry names.
+    ``algo`` on ``env_id`` as ``python -m rl_zoo3.train --algo ALGO --env ENV --seed 0`` builds it, with the callbacks
+    its entry names; PPO on the zoo's PPO entry that OptionCritic's fallback reads (another version's where the zoo
+    has none for ``env_id``), with gSDE off as the fallback has it.
     """
     import argparse
 
@@ -142,16 +143,23 @@ def zoo_model(algo: str, env_id: str, folder: Path) -> tuple[BaseAlgorithm, list
     import zoo_plugin
 
     zoo_plugin.register()
-    hyperparams = None
+    hyperparams, config = None, None
     if algo == "ppo":
+        import yaml
+
         from zoo_plugin.fallback import ppo_hyperparams, ppo_source
 
         entries = ppo_hyperparams()
         source = ppo_source(env_id, entries)
-        hyperparams = {"use_sde": False} if source is not None and entries[source].get("use_sde") else None
+        if source is None:
+            raise ValueError(f"the zoo's PPO file has no entry for {env_id} (nor for another version of it)")
+        hyperparams = {"use_sde": False} if entries[source].get("use_sde") else None
+        config = folder / "ppo.yml"  # the entry the fallback reads, under this env id (Hopper-v4's for Hopper-v5)
+        config.write_text(yaml.safe_dump({env_id: entries[source]}))
     manager = ExperimentManager(
-        argparse.Namespace(), algo, env_id, str(folder), hyperparams=hyperparams, seed=0, eval_freq=-1, device="cpu"
-    )
+        argparse.Namespace(), algo, env_id, str(folder), hyperparams=hyperparams, seed=0, eval_freq=-1, device="cpu",
+        config=None if config is None else str(config),
+    )  # fmt: skip
     model, _ = manager.setup_experiment()
     return model, manager.callbacks
 
