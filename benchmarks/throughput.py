@@ -147,15 +147,12 @@ def zoo_model(algo: str, env_id: str, folder: Path) -> tuple[BaseAlgorithm, list
     if algo == "ppo":
         import yaml
 
-        from zoo_plugin.fallback import ppo_hyperparams, ppo_source
+        from zoo_plugin.fallback import ppo_zoo_entry
 
-        entries = ppo_hyperparams()
-        source = ppo_source(env_id, entries)
-        if source is None:
-            raise ValueError(f"the zoo's PPO file has no entry for {env_id} (nor for another version of it)")
-        hyperparams = {"use_sde": False} if entries[source].get("use_sde") else None
+        _, entry = ppo_zoo_entry(env_id)
+        hyperparams = {"use_sde": False} if entry.get("use_sde") else None
         config = folder / "ppo.yml"  # the entry the fallback reads, under this env id (Hopper-v4's for Hopper-v5)
-        config.write_text(yaml.safe_dump({env_id: entries[source]}))
+        config.write_text(yaml.safe_dump({env_id: entry}))
     manager = ExperimentManager(
         argparse.Namespace(), algo, env_id, str(folder), hyperparams=hyperparams, seed=0, eval_freq=-1, device="cpu",
         config=None if config is None else str(config),

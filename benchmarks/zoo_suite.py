@@ -66,6 +66,8 @@ from pathlib import Path
 
 import numpy as np
 
+from zoo_plugin.fallback import policy_kwargs_keywords, policy_kwargs_text, ppo_zoo_entry
+
 ROOT = Path(__file__).parents[1]
 RESULTS = Path(__file__).parent / "results" / "zoo"
 RUNS = Path(__file__).parent / "runs" / "zoo"
@@ -234,17 +236,6 @@ def entry_of(env_id: str, conf: str | None) -> dict:
     return entries[env_id]
 
 
-def ppo_zoo_entry(env_id: str) -> tuple[str, dict]:
-    """PPO's zoo entry for ``env_id`` and the env id it is written for (another version where the zoo has no entry)."""
-    from zoo_plugin.fallback import ppo_hyperparams, ppo_source
-
-    entries = ppo_hyperparams()
-    source = ppo_source(env_id, entries)
-    if source is None:
-        raise ValueError(f"the zoo's PPO file has no entry for {env_id} (nor for another version of it)")
-    return source, entries[source]
-
-
 def entry_deliberation_kwargs(env_id: str, conf: str | None) -> dict:
     """The ``DeliberationCostCallback`` arguments of the option_critic entry (``{}`` for the callback's defaults)."""
     entry = entry_of(env_id, conf)
@@ -289,7 +280,7 @@ def separate_networks(policy_kwargs: str) -> str:
     An entry's ``policy_kwargs`` with its shared trunk (``shared_net_arch``) made the first layers of separate policy
     and value networks, as PPO's heads share no layers (SB3 >= 1.8): networks of the same shape, nothing shared.
     """
-    keywords = policy_kwargs_call(policy_kwargs)
+    keywords = policy_kwargs_keywords(policy_kwargs)
     if "shared_net_arch" not in keywords:
         return policy_kwargs
     trunk = literal(keywords["shared_net_arch"])
@@ -297,14 +288,6 @@ def separate_networks(policy_kwargs: str) -> str:
     heads = dict(pi=heads, vf=heads) if isinstance(heads, list) else heads
     folded = {head: list(trunk) + list(heads.get(head, [])) for head in ("pi", "vf")}
     return edit_policy_kwargs(policy_kwargs, drop={"shared_net_arch"}, net_arch=folded)
-
-
-def policy_kwargs_call(text: str) -> dict[str, ast.expr]:
-    """The keywords of an entry's ``policy_kwargs: "dict(...)"`` string, as expressions."""
-    call = ast.parse(text, mode="eval").body
-    if not (isinstance(call, ast.Call) and getattr(call.func, "id", None) == "dict" and not call.args):
-        raise ValueError(f"policy_kwargs must be written dict(key=value, ...), got {text!r}")
-    return {keyword.arg: keyword.value for keyword in call.keywords}
 
 
 def literal(expr: ast.expr):
@@ -316,10 +299,9 @@ def literal(expr: ast.expr):
 
 def edit_policy_kwargs(text: str | None, drop: set[str] = frozenset(), **values) -> str:
     """An entry's ``policy_kwargs`` string without the keys ``drop`` and with ``values`` set (literals)."""
-    keywords = {key: value for key, value in policy_kwargs_call(text or "dict()").items() if key not in drop}
+    keywords = {key: value for key, value in policy_kwargs_keywords(text or "dict()").items() if key not in drop}
     keywords.update({key: ast.parse(repr(value), mode="eval").body for key, value in values.items()})
-    call = ast.Call(func=ast.Name("dict"), args=[], keywords=[ast.keyword(key, value) for key, value in keywords.items()])
-    return ast.unparse(call)
+    return policy_kwargs_text(keywords)
 
 
 def code_version() -> dict:

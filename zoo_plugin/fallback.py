@@ -86,14 +86,28 @@ def ppo_source(env_id: str, ppo_entries: dict[str, dict]) -> str | None:
     return max(versions)[1] if versions else None
 
 
-def _policy_kwargs_keywords(text: str) -> dict[str, ast.expr]:
+def ppo_zoo_entry(env_id: str) -> tuple[str, dict]:
+    """
+    :return: PPO's zoo entry that serves ``env_id`` (:func:`ppo_source`), and the env id it is written for
+    :raises ValueError: where the zoo's PPO file has no entry for ``env_id`` nor for another version of it
+    """
+    entries = ppo_hyperparams()
+    source = ppo_source(env_id, entries)
+    if source is None:
+        raise ValueError(f"the zoo's PPO file has no entry for {env_id} (nor for another version of it)")
+    return source, entries[source]
+
+
+def policy_kwargs_keywords(text: str) -> dict[str, ast.expr]:
+    """The keywords of an entry's ``policy_kwargs: "dict(...)"`` string, as expressions."""
     call = ast.parse(text, mode="eval").body
     if not (isinstance(call, ast.Call) and getattr(call.func, "id", None) == "dict" and not call.args):
         raise ValueError(f"policy_kwargs must be written dict(key=value, ...), got {text!r}")
     return {keyword.arg: keyword.value for keyword in call.keywords}
 
 
-def _policy_kwargs_text(keywords: dict[str, ast.expr]) -> str:
+def policy_kwargs_text(keywords: dict[str, ast.expr]) -> str:
+    """An entry's ``policy_kwargs`` string of these keywords (expressions), in their order."""
     call = ast.Call(func=ast.Name("dict"), args=[], keywords=[ast.keyword(key, value) for key, value in keywords.items()])
     return ast.unparse(call)
 
@@ -104,7 +118,7 @@ def option_settings(default_entry: dict[str, Any]) -> tuple[dict[str, Any], dict
     option keywords of its policy_kwargs (as expressions).
     """
     settings = {key: default_entry[key] for key in (*OPTION_KEYS, "callback") if key in default_entry}
-    policy = _policy_kwargs_keywords(default_entry.get("policy_kwargs", "dict()"))
+    policy = policy_kwargs_keywords(default_entry.get("policy_kwargs", "dict()"))
     return settings, {key: value for key, value in policy.items() if key in POLICY_OPTION_KEYS}
 
 
@@ -132,12 +146,12 @@ def fallback_entry(env_id: str, default_entry: dict[str, Any], ppo_entries: dict
     if ppo_entry.get("callback"):
         dropped.append("callback")  # PPO's own callbacks: the deliberation cost's callback takes their place
     options, policy_options = option_settings(default_entry)
-    policy = _policy_kwargs_keywords(entry.get("policy_kwargs", "dict()"))
+    policy = policy_kwargs_keywords(entry.get("policy_kwargs", "dict()"))
     policy_accepted = set(inspect.signature(OptionCriticPolicy.__init__).parameters)
     dropped += [f"policy_kwargs {key}" for key in policy if key not in policy_accepted]
     policy = {key: value for key, value in policy.items() if key in policy_accepted}
     entry.update(options)
-    entry["policy_kwargs"] = _policy_kwargs_text({**policy, **policy_options})
+    entry["policy_kwargs"] = policy_kwargs_text({**policy, **policy_options})
     named = env_id if source == env_id else f"{source} (the zoo's PPO file has no {env_id} entry)"
     lines = [f"Using PPO's hyperparameters for {named} with the option defaults of option_critic.yml's default entry"]
     if dropped:
