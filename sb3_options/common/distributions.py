@@ -60,7 +60,7 @@ class IntraOptionDistribution:
     def _standardised_log_prob(self, z: th.Tensor) -> th.Tensor:
         """:return: the Gaussian log density of the actions whose standardised values are ``z``, summed over dims"""
         assert self.log_std is not None
-        return (-0.5 * z.pow(2) - self.log_std - 0.5 * np.log(2 * np.pi)).sum(dim=-1)
+        return _gaussian_log_density(z, self.log_std)
 
     def entropy(self) -> th.Tensor:
         if self.discrete:
@@ -157,5 +157,9 @@ def every_option_log_prob(params: th.Tensor, actions: th.Tensor, log_std: th.Ten
     # in the same order (a broadcast's reduction would sum them in another, and move the last bits)
     options = th.arange(num_options, device=params.device).repeat(rows)
     log_std = log_std.index_select(0, options).view(rows, num_options, -1)
-    z = (actions.view(rows, 1, -1) - params) * th.exp(-log_std)
+    return _gaussian_log_density((actions.view(rows, 1, -1) - params) * th.exp(-log_std), log_std)
+
+
+def _gaussian_log_density(z: th.Tensor, log_std: th.Tensor) -> th.Tensor:
+    """:return: the diagonal Gaussian log density of standardised values ``z``, summed over the last dimension"""
     return (-0.5 * z.pow(2) - log_std - 0.5 * np.log(2 * np.pi)).sum(dim=-1)
