@@ -118,13 +118,23 @@ def alternating_chunks(config: dict, env_id: str, chunk_steps: int, chunks: int)
     """
     models = {}
     for key in ("option_critic", "baseline"):
-        models[key] = build(config, key, env_id)
-        models[key].learn(chunk_steps, log_interval=None)
+        models[key] = (build(config, key, env_id), None)
+        models[key][0].learn(chunk_steps, log_interval=None)
+    return timed_chunks(models, chunk_steps, chunks)
+
+
+def timed_chunks(models: dict[str, tuple[BaseAlgorithm, list | None]], chunk_steps: int, chunks: int) -> dict:
+    """
+    Train the models (already warmed up) alternately, ``chunk_steps`` at a time, ``chunks`` times each.
+
+    :param models: Per key (``option_critic``, ``baseline``), the model and the callbacks of its ``learn``
+    :return: Per key, the seconds of each chunk by the wall clock (``wall``) and in CPU time (``cpu``)
+    """
     seconds: dict[str, dict[str, list[float]]] = {key: {"wall": [], "cpu": []} for key in models}
     for _ in range(chunks):
-        for key, model in models.items():
+        for key, (model, callbacks) in models.items():
             wall, cpu = time.perf_counter(), time.process_time()
-            model.learn(chunk_steps, reset_num_timesteps=False, log_interval=None)
+            model.learn(chunk_steps, callback=callbacks, reset_num_timesteps=False, log_interval=None)
             seconds[key]["cpu"].append(time.process_time() - cpu)
             seconds[key]["wall"].append(time.perf_counter() - wall)
     return seconds
@@ -173,14 +183,7 @@ def zoo_chunks(env_id: str, chunks: int, folder: Path) -> tuple[int, dict[str, d
     chunk_steps = rollout * -(-4096 // rollout)
     for model, callbacks in built.values():
         model.learn(chunk_steps, callback=callbacks, log_interval=None)
-    seconds: dict[str, dict[str, list[float]]] = {key: {"wall": [], "cpu": []} for key in built}
-    for _ in range(chunks):
-        for key, (model, callbacks) in built.items():
-            wall, cpu = time.perf_counter(), time.process_time()
-            model.learn(chunk_steps, callback=callbacks, reset_num_timesteps=False, log_interval=None)
-            seconds[key]["cpu"].append(time.process_time() - cpu)
-            seconds[key]["wall"].append(time.perf_counter() - wall)
-    return chunk_steps, seconds, built["option_critic"][0].n_envs
+    return chunk_steps, timed_chunks(built, chunk_steps, chunks), built["option_critic"][0].n_envs
 
 
 def _phase_hooks(model: BaseAlgorithm, is_option_critic: bool) -> dict[str, tuple[object, str]]:
