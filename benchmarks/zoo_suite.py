@@ -972,13 +972,17 @@ def execute(pending: list[dict], args: argparse.Namespace) -> None:
         for job in pending:
             run_job(job, *job_args, progress=progress)
         return
-    import submitit
+    sys.path.insert(0, str(Path(__file__).parent))
+    from executor import make_executor  # the executor benchmarks/tune.py starts its workers with
 
-    executor = submitit.AutoExecutor(folder=args.runs / "submitit", cluster=args.executor)
-    executor.update_parameters(timeout_min=args.timeout_min, name="zoo_suite", cpus_per_task=1)
+    executor = make_executor(
+        args.executor,
+        args.runs / "submitit",
+        name="zoo_suite",
+        timeout_min=args.timeout_min,
+        slurm_partition=args.slurm_partition,
+    )
     if args.executor == "slurm":
-        if args.slurm_partition:
-            executor.update_parameters(slurm_partition=args.slurm_partition)
         submitted = executor.map_array(run_job, pending, *([value] * len(pending) for value in job_args))
         print(f"submitted {len(submitted)} SLURM jobs: {submitted[0].job_id.split('_')[0]}", flush=True)
         return
