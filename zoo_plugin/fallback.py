@@ -20,6 +20,8 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
+from zoo_plugin.module_proxy import ModuleWith
+
 #: OptionCritic's own constructor keywords: the option settings every shipped entry writes in full
 OPTION_KEYS = (
     "num_options",
@@ -159,20 +161,6 @@ def fallback_entry(env_id: str, default_entry: dict[str, Any], ppo_entries: dict
     return entry, lines
 
 
-class _YamlWithEntry:
-    """``yaml`` as rl_zoo3's ExperimentManager sees it while it reads our file: ``safe_load`` adds one entry."""
-
-    def __init__(self, yaml_module: Any, env_id: str, entry: dict[str, Any]):
-        self._yaml, self._env_id, self._entry = yaml_module, env_id, entry
-
-    def safe_load(self, stream: Any) -> Any:
-        loaded = self._yaml.safe_load(stream)
-        return {**loaded, self._env_id: self._entry}
-
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self._yaml, name)
-
-
 @contextlib.contextmanager
 def with_fallback_entry(manager: Any, module: ModuleType) -> Iterator[None]:
     """
@@ -208,7 +196,8 @@ def with_fallback_entry(manager: Any, module: ModuleType) -> Iterator[None]:
     for line in lines:
         print(line)
     previous = module.yaml
-    module.yaml = _YamlWithEntry(yaml, env_id, entry)
+    # yaml as the zoo sees it while it reads our file: safe_load adds the one entry
+    module.yaml = ModuleWith(yaml, safe_load=lambda stream: {**yaml.safe_load(stream), env_id: entry})
     try:
         yield
     finally:

@@ -41,6 +41,8 @@ import optuna
 import sqlalchemy
 from optuna.storages import RDBStorage
 
+from zoo_plugin.module_proxy import ModuleWith
+
 HEARTBEAT_VAR = "SB3_OPTIONS_HEARTBEAT"
 GRACE_VAR = "SB3_OPTIONS_HEARTBEAT_GRACE"
 RETRIES_VAR = "SB3_OPTIONS_TRIAL_RETRIES"
@@ -228,18 +230,6 @@ class MaxTrialsCallback(optuna.study.MaxTrialsCallback):
         super().__call__(study, trial)
 
 
-class _ZooOptuna(ModuleType):
-    """``optuna`` as ``rl_zoo3.exp_manager`` sees it: Optuna itself, but for :func:`create_study`."""
-
-    def __init__(self, module: ModuleType):
-        super().__init__(module.__name__, module.__doc__)
-        self._module = module
-        self.create_study = create_study
-
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self._module, name)
-
-
 def patch_study_creation(module: ModuleType) -> None:
     """
     Make ``rl_zoo3.exp_manager``'s ``-optimize`` create its study through :func:`create_study` and count its trials
@@ -249,7 +239,7 @@ def patch_study_creation(module: ModuleType) -> None:
     """
     if getattr(module, _PATCHED, False) or not isinstance(getattr(module, "optuna", None), ModuleType):
         return
-    module.optuna = _ZooOptuna(module.optuna)
+    module.optuna = ModuleWith(module.optuna, create_study=create_study)  # Optuna itself, but for create_study
     if getattr(module, "MaxTrialsCallback", None) is optuna.study.MaxTrialsCallback:
         module.MaxTrialsCallback = MaxTrialsCallback
     setattr(module, _PATCHED, True)
