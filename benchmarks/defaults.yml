@@ -1,7 +1,7 @@
 # Suite "defaults" of benchmarks/zoo_suite.py: do the defaults learn? Each entry names only the policy and the budget,
 # so the zoo builds OptionCritic (and PPO, from this same file) with their constructor defaults: no normalisation,
-# one env. Pendulum-v1 is the exception: both get the zoo's PPO Pendulum hyperparameters (without gSDE, which
-# OptionCritic does not take), since neither learns Pendulum with the defaults in 100k steps.
+# one env. Pendulum-v1 is the exception: both get the zoo's PPO Pendulum hyperparameters (without gSDE, as when the
+# suite was run), since neither learns Pendulum with the defaults in 100k steps.
 CartPole-v1:
   policy: 'MlpPolicy'
   n_timesteps: 100000

@@ -21,7 +21,7 @@ beside it, and the steps per second are each model's over all its chunks, by the
 
 ``--zoo ENV ...`` builds both models as ``python -m rl_zoo3.train`` does (its envs, normalisation, callbacks): OptionCritic
 on the entry it gets for the env (for an env without an option_critic entry, the fallback built from PPO's zoo entry)
-and PPO on PPO's zoo entry with the same settings (gSDE off where the fallback leaves it out), a chunk being at least
+and PPO on PPO's zoo entry with the same settings (gSDE included where the entry has it), a chunk being at least
 one rollout and its update.
 
 ``--groups-probe`` times the A2C form's update (``train``) of two OptionCritic models in one process, alternating:
@@ -144,7 +144,7 @@ def zoo_model(algo: str, env_id: str, folder: Path) -> tuple[BaseAlgorithm, list
     """
     ``algo`` on ``env_id`` as ``python -m rl_zoo3.train --algo ALGO --env ENV --seed 0`` builds it, with the callbacks
     its entry names; PPO on the zoo's PPO entry that OptionCritic's fallback reads (another version's where the zoo
-    has none for ``env_id``), with gSDE off as the fallback has it.
+    has none for ``env_id``), gSDE included where the entry has it, as the fallback has it.
     """
     import argparse
 
@@ -160,7 +160,6 @@ def zoo_model(algo: str, env_id: str, folder: Path) -> tuple[BaseAlgorithm, list
         from zoo_plugin.fallback import ppo_zoo_entry
 
         _, entry = ppo_zoo_entry(env_id)
-        hyperparams = {"use_sde": False} if entry.get("use_sde") else None
         config = folder / "ppo.yml"  # the entry the fallback reads, under this env id (Hopper-v4's for Hopper-v5)
         config.write_text(yaml.safe_dump({env_id: entry}))
     manager = ExperimentManager(

@@ -249,8 +249,8 @@ def test_yaml_entry_builds(zoo, tmp_path, conf, env_id):
 
 
 def test_env_without_an_entry_trains_on_ppos_entry_with_the_option_defaults(zoo, tmp_path, capsys):
-    # Pendulum-v1 has no option_critic entry: PPO's zoo entry (its rollout, rate, discount) without gSDE, plus the
-    # option settings of our default entry
+    # Pendulum-v1 has no option_critic entry: PPO's zoo entry (its rollout, rate, discount and gSDE), plus the option
+    # settings of our default entry
     import rl_zoo3
 
     ppo = yaml.safe_load((Path(rl_zoo3.__file__).parent / "hyperparams" / "ppo.yml").read_text())["Pendulum-v1"]
@@ -259,9 +259,10 @@ def test_env_without_an_entry_trains_on_ppos_entry_with_the_option_defaults(zoo,
     hyperparams, saved = exp.read_hyperparameters()
     printed = capsys.readouterr().out
     assert "Using PPO's hyperparameters for Pendulum-v1 with the option defaults" in printed
-    assert "Left out of PPO's entry (OptionCritic does not take them): use_sde, sde_sample_freq" in printed
-    assert "use_sde" not in saved and "sde_sample_freq" not in saved  # config.yml shows what ran
-    for key in ("n_envs", "n_timesteps", "n_steps", "learning_rate", "gamma", "gae_lambda", "n_epochs", "ent_coef"):
+    assert "Left out of PPO's entry" not in printed
+    assert (saved["use_sde"], saved["sde_sample_freq"]) == (True, 4)  # config.yml shows what ran
+    keys = ("n_envs", "n_timesteps", "n_steps", "learning_rate", "gamma", "gae_lambda", "n_epochs", "ent_coef", "use_sde")
+    for key in (*keys, "sde_sample_freq"):
         assert hyperparams[key] == ppo[key], key
     for key in OPTION_KEYS:
         assert hyperparams[key] == default[key], key
@@ -270,7 +271,8 @@ def test_env_without_an_entry_trains_on_ppos_entry_with_the_option_defaults(zoo,
     env = exp.create_envs(exp.n_envs, no_log=True)
     try:
         model = OptionCritic(env=env, **hyperparams)
-        assert (model.n_envs, model.n_steps, model.gamma) == (4, 1024, 0.9)
+        assert (model.n_envs, model.n_steps, model.gamma, model.use_sde, model.sde_sample_freq) == (4, 1024, 0.9, True, 4)
+        assert model.policy.use_sde and model.policy.log_std.shape == (4, 64, 1)
         assert model.intra_option_policies and model.intra_option_values and model.normalize_termination_advantage
         assert model.policy.deterministic_terminations == "threshold"
     finally:
@@ -296,8 +298,8 @@ def test_fallback_policy_kwargs_keep_ppos_network_and_add_the_option_keywords():
     entry, lines = fallback_entry("Hopper-v5", default, ppo)
     # the default entry's network is not an option setting: PPO's network stays
     assert entry["policy_kwargs"] == "dict(log_std_init=-2, activation_fn=nn.ReLU, termination_init=0.1)"
-    assert (entry["num_options"], entry["callback"]) == (3, "cb") and "use_sde" not in entry
-    assert lines[1] == "Left out of PPO's entry (OptionCritic does not take them): use_sde, callback, policy_kwargs full_std"
+    assert (entry["num_options"], entry["callback"], entry["use_sde"]) == (3, "cb", True)
+    assert lines[1] == "Left out of PPO's entry (OptionCritic does not take them): callback, policy_kwargs full_std"
     assert fallback_entry("Pusher-v5", default, ppo) == (None, [])
 
 
@@ -593,9 +595,10 @@ def test_env_without_an_entry_end_to_end(tmp_path):
     assert "Using PPO's hyperparameters for Pendulum-v1 with the option defaults" in proc.stdout
     run_dir = tmp_path / "logs" / "option_critic" / "Pendulum-v1_1"
     config = dict(yaml.unsafe_load((run_dir / "Pendulum-v1" / "config.yml").read_text()))
-    assert "use_sde" not in config and (config["n_envs"], config["gamma"], config["n_steps"]) == (4, 0.9, 32)
+    assert (config["use_sde"], config["n_envs"], config["gamma"], config["n_steps"]) == (True, 4, 0.9, 32)
     model = OptionCritic.load(run_dir / "Pendulum-v1.zip")
     assert model.intra_option_policies and model.intra_option_clip == "own" and model.num_timesteps == 256
+    assert model.use_sde and model.sde_sample_freq == 4
 
 
 def test_wrapper_without_hook_and_fixed_cost(tmp_path):

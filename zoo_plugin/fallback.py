@@ -4,7 +4,7 @@ The entry ``option_critic`` trains with on an environment that ``option_critic.y
 The zoo's own PPO file is tuned for far more environments than ours. For an env id without an ``option_critic`` entry,
 the entry is PPO's zoo entry for that id (or, for a versioned id such as ``Hopper-v5`` that PPO names only in another
 version, its entry for the latest version it names, said so): its number of envs, normalisation, rollout, learning rate,
-network and budget. What OptionCritic cannot take (gSDE, policy keywords of SB3's ``ActorCriticPolicy`` only) is
+network, gSDE and budget. What OptionCritic cannot take (policy keywords of SB3's ``ActorCriticPolicy`` only) is
 dropped, with a line that says so, and the option settings of ``option_critic.yml``'s ``default:`` entry are added
 (:data:`OPTION_KEYS`). ``default:`` itself serves only where PPO's file has no entry for the id (PPO's own
 ``default`` and ``atari`` entries are not entries for it). ``-params`` still overrides everything.

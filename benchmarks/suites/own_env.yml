@@ -5,10 +5,14 @@ variants:
   fallback: {algo: option_critic, flexible: entry}
   ppo: {algo: ppo, conf: ppo_zoo}
   # the fallback without the three intra-option keys and the own-ratio clip (OptionCritic's constructor defaults for
-  # them): whether the keys should become the constructor's defaults too
+  # them): whether the keys should become the constructor's defaults too (Pendulum-v1's runs are without gSDE, as
+  # fallback_without_sde's)
   fallback_without_keys:
     algo: option_critic
     flexible: entry
     params: {intra_option_policies: false, intra_option_values: false, normalize_termination_advantage: false, intra_option_clip: behaviour}
-  # PPO's zoo entry without gSDE (use_sde false), which the fallback leaves out: how much of PPO's lead it explains
+  # the fallback without PPO's gSDE (use_sde false), as it was before OptionCritic took gSDE
+  fallback_without_sde: {algo: option_critic, flexible: entry, params: {use_sde: false}, envs: [Pendulum-v1]}
+  # PPO's zoo entry without gSDE (use_sde false), as the fallback was before it took gSDE: how much of PPO's lead it
+  # explains
   ppo_without_sde: {algo: ppo, conf: ppo_zoo, params: {use_sde: false}, envs: [Pendulum-v1]}

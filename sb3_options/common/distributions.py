@@ -15,13 +15,16 @@ class IntraOptionDistribution:
 
     :param params: Logits (Discrete) or means (Box), shape (batch, action_dim)
     :param log_std: Log standard deviations (Box only), shape (batch, action_dim)
+    :param noise: With gSDE (Box only): each row's exploration noise, ``latent_sde @ exploration matrix``, shape
+        (batch, action_dim), which :meth:`sample` adds to the means in place of a fresh draw
     """
 
-    def __init__(self, params: th.Tensor, log_std: th.Tensor | None = None):
+    def __init__(self, params: th.Tensor, log_std: th.Tensor | None = None, noise: th.Tensor | None = None):
         self.log_std = log_std
         if log_std is None:
             self.log_probs = th.log_softmax(params, dim=-1)
         self.params = params
+        self.noise = noise
 
     @property
     def discrete(self) -> bool:
@@ -33,6 +36,8 @@ class IntraOptionDistribution:
             uniform = th.rand_like(self.params).clamp_(min=1e-20)
             return (self.log_probs - (-uniform.log()).log()).argmax(dim=-1)
         assert self.log_std is not None
+        if self.noise is not None:
+            return self.params + self.noise
         return self.params + self.log_std.exp() * th.randn_like(self.params)
 
     def sample_with_log_prob(self) -> tuple[th.Tensor, th.Tensor]:
@@ -40,7 +45,7 @@ class IntraOptionDistribution:
         :return: Actions drawn as :meth:`sample` draws them, and their log probability (for the Gaussian, from the
             standard normal draw itself, which :meth:`log_prob` would recompute from the actions)
         """
-        if self.discrete:
+        if self.discrete or self.noise is not None:
             actions = self.sample()
             return actions, self.log_prob(actions)
         assert self.log_std is not None
@@ -138,7 +143,9 @@ class BernoulliIntraOption:
 AnyIntraOptionDistribution = IntraOptionDistribution | MultiCategoricalIntraOption | BernoulliIntraOption
 
 
-def every_option_log_prob(params: th.Tensor, actions: th.Tensor, log_std: th.Tensor | None = None) -> th.Tensor | None:
+def every_option_log_prob(
+    params: th.Tensor, actions: th.Tensor, log_std: th.Tensor | None = None, latent_sde: th.Tensor | None = None
+) -> th.Tensor:
     """
     ``log pi_w(a_t | s_t)`` of every option ``w`` at once, for Categorical (``log_std`` None) and diagonal Gaussian
     intra-option policies: the values and gradients of :class:`IntraOptionDistribution` built for each option in turn,
@@ -146,18 +153,38 @@ def every_option_log_prob(params: th.Tensor, actions: th.Tensor, log_std: th.Ten
 
     :param params: Logits or means of every option, shape (batch, num_options, dim)
     :param actions: Actions taken, shape (batch,) (Discrete) or (batch, dim) (Box)
-    :param log_std: Log standard deviations of every option, shape (num_options, dim) (Box only)
+    :param log_std: Log standard deviations of every option, shape (num_options, dim) (Box only); with gSDE the
+        log standard deviations of every option's exploration matrix, shape (num_options, latent_dim, dim)
+    :param latent_sde: With gSDE: the detached policy latent, shape (batch, latent_dim)
     :return: Shape (batch, num_options)
     """
     rows, num_options = params.shape[:2]
     if log_std is None:
         index = actions.long().view(rows, 1, 1).expand(rows, num_options, 1)
         return th.log_softmax(params, dim=-1).gather(2, index).squeeze(2)
+    if latent_sde is not None:
+        row_log_std = sde_log_std(latent_sde.unsqueeze(1), log_std.unsqueeze(0))
+        return _gaussian_log_density((actions.view(rows, 1, -1) - params) * th.exp(-row_log_std), row_log_std)
     # each row's log std picked by index_select, as for one option's distribution, so that its gradient sums the rows
     # in the same order (a broadcast's reduction would sum them in another, and move the last bits)
     options = th.arange(num_options, device=params.device).repeat(rows)
     log_std = log_std.index_select(0, options).view(rows, num_options, -1)
     return _gaussian_log_density((actions.view(rows, 1, -1) - params) * th.exp(-log_std), log_std)
+
+
+def sde_log_std(latent_sde: th.Tensor, log_std: th.Tensor) -> th.Tensor:
+    """
+    The log standard deviation of gSDE's actions (Raffin et al. 2022; SB3's ``StateDependentNoiseDistribution`` with
+    ``full_std=True``): the noise ``latent @ E``, ``E_ij ~ N(0, exp(log_std_ij)^2)``, has the variance
+    ``sum_i latent_i^2 exp(log_std_ij)^2`` in each action dimension ``j`` (plus SB3's 1e-6).
+
+    :param latent_sde: Latents, shape (..., latent_dim)
+    :param log_std: Log standard deviations of the exploration matrix, shape (..., latent_dim, dim) (broadcast with
+        the latents' leading dimensions)
+    :return: Shape (..., dim)
+    """
+    variance = th.matmul(latent_sde.pow(2).unsqueeze(-2), th.exp(2.0 * log_std)).squeeze(-2)
+    return 0.5 * th.log(variance + 1e-6)
 
 
 def _gaussian_log_density(z: th.Tensor, log_std: th.Tensor) -> th.Tensor:

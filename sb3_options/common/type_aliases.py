@@ -19,6 +19,8 @@ class OptionHeads(NamedTuple):
     termination_probs: th.Tensor
     #: Categorical logits (Discrete) or Gaussian means (Box), shape (batch, num_options, action_dim)
     action_params: th.Tensor
+    #: With gSDE (``use_sde``): the policy latent, detached, whose noise and variance the Gaussian policies use
+    latent_sde: th.Tensor | None = None
 
 
 class OptionStep(NamedTuple):

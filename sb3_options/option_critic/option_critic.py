@@ -25,7 +25,13 @@ from sb3_options.common.deliberation import DeliberationCostSource, FlexibleDeli
 from sb3_options.common.distributions import every_option_log_prob
 from sb3_options.common.statistics import OptionStatistics
 from sb3_options.common.type_aliases import OptionHeads
-from sb3_options.common.utils import check_finite_float, drop_removed_keywords, gather_options, reject_removed_keywords
+from sb3_options.common.utils import (
+    check_bool,
+    check_finite_float,
+    drop_removed_keywords,
+    gather_options,
+    reject_removed_keywords,
+)
 from sb3_options.option_critic.policies import (
     REMOVED_POLICY_KEYWORDS,
     CnnPolicy,
@@ -154,6 +160,10 @@ class OptionCritic(OnPolicyAlgorithm):
         policy layers that the termination head shares is about 10 times the policy loss's early in training and slows
         learning. The sign of the margin, i.e. where terminating pays, is unchanged (the termination head's own steps
         change little under Adam). ``False``: the margin in return units (option-critic)
+    :param use_sde: Whether to use generalized State Dependent Exploration (gSDE) instead of independent action
+        noise (``Box`` actions only): each option's Gaussian policy explores with the noise of its own exploration
+        matrix (see ``OptionCriticPolicy(use_sde=...)``)
+    :param sde_sample_freq: Sample new gSDE exploration matrices every n steps (-1: only at the start of each rollout)
     :param rollout_buffer_class: Rollout buffer class to use (an ``OptionRolloutBuffer`` by default)
     :param rollout_buffer_kwargs: Keyword arguments to pass to the rollout buffer on creation
     :param stats_window_size: Window size for the rollout logging
@@ -198,6 +208,8 @@ class OptionCritic(OnPolicyAlgorithm):
         intra_option_policies: bool = False,
         intra_option_clip: str = "behaviour",
         normalize_termination_advantage: bool = False,
+        use_sde: bool = False,
+        sde_sample_freq: int = -1,
         rollout_buffer_class: type[RolloutBuffer] | None = None,
         rollout_buffer_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
@@ -211,6 +223,8 @@ class OptionCritic(OnPolicyAlgorithm):
         # Validate before anything is built, so that bad input never reaches torch.
         n_steps = _check_int("n_steps", n_steps, 1)
         n_epochs = _check_int("n_epochs", n_epochs, 1)
+        use_sde = check_bool("use_sde", use_sde)
+        sde_sample_freq = _check_int("sde_sample_freq", sde_sample_freq, -1)
         num_options = _check_int("num_options", num_options, 1)
         if batch_size is not None:
             batch_size = _check_int("batch_size", batch_size, 1)
@@ -242,6 +256,8 @@ class OptionCritic(OnPolicyAlgorithm):
                 "with OptionCritic(epsilon=...) (a float in [0, 1] or a schedule)"
             )
         reject_removed_keywords("OptionCriticPolicy", policy_kwargs, REMOVED_POLICY_KEYWORDS)
+        if "use_sde" in policy_kwargs:
+            raise ValueError(f"policy_kwargs['use_sde']={policy_kwargs['use_sde']!r}: set gSDE with OptionCritic(use_sde=...)")
         if policy_kwargs.get("num_options", num_options) != num_options:
             raise ValueError(
                 f"num_options={num_options} and policy_kwargs['num_options']={policy_kwargs['num_options']} differ: "
@@ -258,8 +274,8 @@ class OptionCritic(OnPolicyAlgorithm):
             ent_coef=ent_coef,
             vf_coef=vf_coef,
             max_grad_norm=max_grad_norm,
-            use_sde=False,
-            sde_sample_freq=-1,
+            use_sde=use_sde,
+            sde_sample_freq=sde_sample_freq,
             rollout_buffer_class=rollout_buffer_class,
             rollout_buffer_kwargs=rollout_buffer_kwargs,
             stats_window_size=stats_window_size,
@@ -388,7 +404,7 @@ class OptionCritic(OnPolicyAlgorithm):
             self.lr_schedule,
             epsilon=self.epsilon(1.0),
             # Not stored in policy_kwargs, so that load(path, policy_kwargs=<the ones given>) compares equal, as in SB3
-            **{**self.policy_kwargs, "num_options": self.num_options},
+            **{**self.policy_kwargs, "num_options": self.num_options, "use_sde": self.use_sde},
         )
         self.policy = self.policy.to(self.device)
         self._maybe_recommend_cpu()
@@ -495,9 +511,14 @@ class OptionCritic(OnPolicyAlgorithm):
         rollout_buffer.reset()
         epsilon = self._checked_epsilon()
         self.policy.epsilon.fill_(epsilon)
+        if self.use_sde:
+            self.policy.reset_noise(env.num_envs)
         callback.on_rollout_start()
 
         while n_steps < n_rollout_steps:
+            if self.use_sde and self.sde_sample_freq > 0 and n_steps % self.sde_sample_freq == 0:
+                # Sample new exploration matrices
+                self.policy.reset_noise(env.num_envs)
             episode_starts = np.asarray(self._last_episode_starts, dtype=bool)
             # inference mode, not SB3's no_grad: the same numbers, without autograd's version counters on every op of
             # the step (the rollout's tensors go to the buffer as numpy copies, never into a graph)
@@ -760,7 +781,7 @@ class OptionCritic(OnPolicyAlgorithm):
         """``log pi_w(a_t | s_t)`` of every option ``w``, shape (batch, num_options)."""
         if self.policy.discrete_actions or self.policy.gaussian_actions:
             log_std = self.policy.log_std if self.policy.gaussian_actions else None
-            return every_option_log_prob(heads.action_params, actions, log_std)
+            return every_option_log_prob(heads.action_params, actions, log_std, heads.latent_sde)
         rows = actions.shape[0]  # MultiDiscrete and MultiBinary actions: one distribution per option
         return th.stack(
             [

@@ -26,6 +26,7 @@ from sb3_options.common.distributions import (
     BernoulliIntraOption,
     IntraOptionDistribution,
     MultiCategoricalIntraOption,
+    sde_log_std,
 )
 from sb3_options.common.type_aliases import OptionEvaluation, OptionHeads, OptionStep
 from sb3_options.common.utils import (
@@ -178,6 +179,10 @@ class OptionCriticPolicy(BasePolicy):
         ``"threshold"`` on its first step; ``predict``'s state is then ``(options, survival)``, the second the
         probability ``prod_k (1 - beta_k)``). ``"sample"``: drawn as in training (seeded by numpy's global generator,
         like the rest of the option draws). Also an attribute, to evaluate a loaded model another way
+    :param use_sde: Generalized state-dependent exploration (gSDE, ``Box`` actions only; set by the algorithm's
+        ``use_sde``): each option explores with the noise ``latent @ E_w`` of its own exploration matrix ``E_w``
+        (resampled by :meth:`reset_noise`) instead of independent draws, and ``log_std`` is that matrix's, shape
+        (num_options, latent_dim, action_dim), as in SB3's ``StateDependentNoiseDistribution(full_std=True)``
     """
 
     def __init__(
@@ -203,8 +208,11 @@ class OptionCriticPolicy(BasePolicy):
         termination_init: float | None = None,
         detach_terminations: bool = False,
         deterministic_terminations: str = "threshold",
+        use_sde: bool = False,
     ):
         check_action_space("OptionCriticPolicy", action_space)
+        if check_bool("use_sde", use_sde) and not isinstance(action_space, spaces.Box):
+            raise ValueError(f"use_sde=True (gSDE) needs Box actions, got the action space {action_space}")
         if isinstance(num_options, bool) or not isinstance(num_options, (int, np.integer)) or num_options < 1:
             raise ValueError(f"num_options must be an integer >= 1, got {num_options!r}")
         if optimizer_kwargs is None:
@@ -257,6 +265,9 @@ class OptionCriticPolicy(BasePolicy):
         self.deterministic_terminations = deterministic_terminations
         self.discrete_actions = isinstance(action_space, spaces.Discrete)
         self.gaussian_actions = isinstance(action_space, spaces.Box)
+        self.use_sde = bool(use_sde)
+        #: gSDE's exploration matrices, shape (n_envs, num_options, latent_dim, action_dim) (:meth:`reset_noise`)
+        self.exploration_matrices: th.Tensor | None = None
         # choices per action dimension (MultiDiscrete only), read by every action_distribution
         self.action_nvec = tuple(int(n) for n in action_space.nvec) if isinstance(action_space, spaces.MultiDiscrete) else None
         # the number of distribution parameters of one option: logits (Discrete, MultiDiscrete, MultiBinary), means (Box)
@@ -292,6 +303,7 @@ class OptionCriticPolicy(BasePolicy):
                 termination_init=self.termination_init,
                 detach_terminations=self.detach_terminations,
                 deterministic_terminations=self.deterministic_terminations,
+                use_sde=self.use_sde,
             )
         )
         return data
@@ -346,7 +358,8 @@ class OptionCriticPolicy(BasePolicy):
         self.termination_net = nn.Linear(latent_pi, self.num_options)
         self.action_net = nn.Linear(latent_pi, self.num_options * self.action_dim)
         if self.gaussian_actions:
-            self.log_std = nn.Parameter(th.full((self.num_options, self.action_dim), float(self.log_std_init)))
+            shape = (self.num_options, latent_pi, self.action_dim) if self.use_sde else (self.num_options, self.action_dim)
+            self.log_std = nn.Parameter(th.full(shape, float(self.log_std_init)))
 
         if self.ortho_init:
             # Same gains as SB3's ActorCriticPolicy: small output layers keep the initial policy close to uniform.
@@ -418,7 +431,32 @@ class OptionCriticPolicy(BasePolicy):
             option_values=self.option_value_net(latent_vf),
             termination_probs=self._termination_probs(latent_pi),
             action_params=self.action_net(latent_pi).view(latent_pi.shape[0], self.num_options, self.action_dim),
+            # as SB3's gSDE without learn_features: the noise scale does not train the layers below it
+            latent_sde=latent_pi.detach() if self.use_sde else None,
         )
+
+    def reset_noise(self, n_envs: int = 1) -> None:
+        """
+        Sample new gSDE exploration matrices, one per env and option, each entry ``N(0, exp(log_std)^2)`` (``use_sde``
+        only; SB3's ``ActorCriticPolicy.reset_noise``).
+
+        :param n_envs: Number of envs (rows of later predictions); a batch of another size uses the first env's
+        """
+        if not self.use_sde:
+            raise ValueError("reset_noise() is only available with gSDE (use_sde=True)")
+        std = th.exp(self.log_std.detach())
+        self.exploration_matrices = th.randn((n_envs, *std.shape), device=std.device) * std
+
+    def _sde_noise(self, latent_sde: th.Tensor, options: th.Tensor) -> th.Tensor:
+        """:return: Each row's gSDE noise ``latent @ E_w`` for its option ``w``, shape (batch, action_dim)"""
+        rows = latent_sde.shape[0]
+        if self.exploration_matrices is None:
+            self.reset_noise(rows)
+        assert self.exploration_matrices is not None
+        matrices = self.exploration_matrices
+        env_index = th.arange(rows, device=latent_sde.device) if matrices.shape[0] == rows else th.zeros_like(options)
+        chosen = matrices[env_index, options.long()]
+        return th.bmm(latent_sde.unsqueeze(1), chosen).squeeze(1)
 
     def continuation_values(self, obs: PyTorchObs, options: np.ndarray | th.Tensor, epsilon: float) -> th.Tensor:
         """
@@ -437,15 +475,24 @@ class OptionCriticPolicy(BasePolicy):
         beta = gather_options(self._termination_probs(latent_pi), options)
         return (1.0 - beta) * gather_options(option_values, options) + beta * self.option_state_value(option_values, epsilon)
 
-    def action_distribution(self, heads: OptionHeads, options: th.Tensor) -> AnyIntraOptionDistribution:
+    def action_distribution(
+        self, heads: OptionHeads, options: th.Tensor, with_noise: bool = False
+    ) -> AnyIntraOptionDistribution:
         """
         :param heads: Output of :meth:`forward_heads`
         :param options: Option of each row, shape (batch,)
+        :param with_noise: With gSDE: give the distribution each row's exploration noise, which its ``sample`` uses
+            (only for drawing actions)
         :return: The intra-option policy of each row's own option
         """
         params = gather_options(heads.action_params, options)
         if self.discrete_actions:
             return IntraOptionDistribution(params)
+        if self.use_sde:
+            assert heads.latent_sde is not None
+            log_std = sde_log_std(heads.latent_sde, self.log_std.index_select(0, options.long()))
+            noise = self._sde_noise(heads.latent_sde, options) if with_noise else None
+            return IntraOptionDistribution(params, log_std, noise)
         if self.gaussian_actions:
             # index_select: its backward is an index_add, cheaper than advanced indexing's accumulating index_put
             return IntraOptionDistribution(params, self.log_std.index_select(0, options.long()))
@@ -581,7 +628,7 @@ class OptionCriticPolicy(BasePolicy):
         else:
             # the heads' own values, picked in numpy where a tensor gather costs ~10 us a step
             values = numpy_to_device(option_values[row_numbers(len(options)), options], device)
-        distribution = self.action_distribution(heads, option_tensor)
+        distribution = self.action_distribution(heads, option_tensor, with_noise=not deterministic)
         if deterministic:
             actions = distribution.mode()
             log_prob = distribution.log_prob(actions)
