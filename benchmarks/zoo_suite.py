@@ -96,6 +96,7 @@ PPO_ZOO = "ppo_zoo"  # a variant's conf: PPO's own zoo entry for the env id (or 
 EVAL_EPISODES = {"own_env": 20}  # the final evaluation's episodes where a suite asks for more than --eval-episodes' 10
 OPTIONS_ENVS = ("FourRooms-v0",)  # suite "options": the option structure of the default entry, variant by variant
 RECOVERY_WINDOW, RECOVERY_SLACK = 50, 1.25  # Four-Rooms recovery after the goal moves (Run.four_rooms_structure)
+ROOM_PURITY_EPISODES = 20  # greedy Four-Rooms episodes (from random starts) that room purity pools
 SUITE_ENVS = {
     "table1": tuple(PAPER_EPISODES),
     "table1_tuned": tuple(PAPER_EPISODES),
@@ -892,6 +893,7 @@ class Run:
         from sb3_options.plots.option_maps import (
             bottleneck_termination_ratio,
             rollout_option_trajectory,
+            room_purity,
             termination_maps_from_model,
         )
 
@@ -901,13 +903,27 @@ class Run:
         trajectory = rollout_option_trajectory(
             model, gym.make("FourRooms-v0", goal=goal, goal_change_episodes=None), deterministic=True, seed=0
         )
+        # the room purity of the live options over greedy episodes from ROOM_PURITY_EPISODES starts
+        trajectories = [trajectory] + [
+            rollout_option_trajectory(
+                model, gym.make("FourRooms-v0", goal=goal, goal_change_episodes=None), deterministic=True, seed=seed
+            )
+            for seed in range(1, ROOM_PURITY_EPISODES)
+        ]
+
+        def rounded(maps: np.ndarray) -> list:
+            return [[[None if np.isnan(p) else round(float(p), 4) for p in row] for row in m] for m in maps]
+
         structure = {
             "eval_goal": list(goal),
             "doorway_termination_ratio": bottleneck_termination_ratio(maps, four_rooms.doorways, live, exclude=[goal]),
             "doorway_termination_ratio_all": bottleneck_termination_ratio(maps, four_rooms.doorways, exclude=[goal]),
-            "termination_maps": [[[None if np.isnan(p) else round(float(p), 4) for p in row] for row in m] for m in maps],
+            "eval_room_purity": room_purity(trajectories, four_rooms.rooms, live),
+            "termination_maps": rounded(maps),
             "greedy_trajectory": [[int(cell[0]), int(cell[1]), int(option)] for cell, option in trajectory],
         }
+        if getattr(model.policy, "interest_functions", False):
+            structure["interest_maps"] = rounded(termination_maps_from_model(model, four_rooms, head="interest"))
         goals = [tuple(row["goal"]) for row in episodes]
         change = next((i for i, g in enumerate(goals) if g != goals[0]), None)
         if change is not None and change >= 100:

@@ -208,3 +208,25 @@ def test_bottleneck_termination_ratio():
         bottleneck_termination_ratio(maps, env.doorways, options=[3])
     with pytest.raises(ValueError, match="bottlenecks must hold"):
         bottleneck_termination_ratio(maps, [DEFAULT_GOAL], exclude=[DEFAULT_GOAL])
+
+
+def test_rooms_are_the_four_regions_the_doorways_join():
+    env = FourRoomsEnv()
+    sizes = sorted(int((env.rooms == room).sum()) for room in range(4))
+    assert env.rooms.max() == 3 and sum(sizes) == len(env.free_cells) - len(env.doorways)
+    assert sizes == [20, 25, 25, 30]
+    assert all(env.rooms[cell] == -1 for cell in env.doorways)
+    assert env.rooms[1, 1] != env.rooms[1, 7] != env.rooms[8, 7] != env.rooms[8, 1]
+
+
+def test_room_purity_is_each_options_share_of_its_most_visited_room():
+    from sb3_options.plots.option_maps import room_purity
+
+    rooms = FourRoomsEnv().rooms
+    door = FourRoomsEnv().doorways[0]
+    first = [((1, 1), 0), ((1, 2), 0), (door, 0), ((1, 7), 1), ((1, 8), 1)]
+    second = [((8, 1), 1), ((2, 7), 1), ((8, 8), 2)]
+    # option 0: two steps in room 0 (the doorway left out); option 1: three in the north-east room, one elsewhere
+    assert room_purity([first, second], rooms, [0, 1]) == pytest.approx((1.0 + 0.75) / 2)
+    assert room_purity([first, second], rooms, [1]) == pytest.approx(0.75)
+    assert np.isnan(room_purity([first], rooms, [3]))

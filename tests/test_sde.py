@@ -22,7 +22,7 @@ def test_one_options_distribution_is_sb3s_state_dependent_noise():
     log_std = th.randn(latent_dim, action_dim, generator=generator) * 0.5
     actions = th.randn(rows, action_dim, generator=generator)
     reference = StateDependentNoiseDistribution(action_dim, full_std=True).proba_distribution(means, log_std, latent)
-    ours = IntraOptionDistribution(means, sde_log_std(latent, log_std.expand(rows, -1, -1)))
+    ours = IntraOptionDistribution(means, sde_log_std(latent, log_std.unsqueeze(0))[:, 0])
     assert th.allclose(ours.log_prob(actions), reference.log_prob(actions), atol=1e-5)
     assert th.allclose(ours.entropy(), reference.entropy(), atol=1e-5)
     # SB3's noise of one exploration matrix: latent @ E
@@ -44,7 +44,7 @@ def test_every_option_log_prob_is_each_options_distribution():
     grads = th.autograd.grad(every.sum(), (params, log_std))
     per_option = th.stack(
         [
-            IntraOptionDistribution(params[:, k], sde_log_std(latent, log_std[k].expand(rows, -1, -1))).log_prob(actions)
+            IntraOptionDistribution(params[:, k], sde_log_std(latent, log_std[k : k + 1])[:, 0]).log_prob(actions)
             for k in range(options)
         ],
         dim=1,

@@ -124,3 +124,11 @@ variants:
     algo: option_critic
     params: {deliberation_cost: 0.02}
     policy_kwargs: {termination_lr_scale: 0.25}
+  # interest functions (Khetarpal et al. 2020, policy_kwargs interest_functions) from a uniform start, with a soft
+  # policy over options for the interest to reweight (Boltzmann at the temperature of flexible_boltzmann_0.05)
+  flexible_interest_boltzmann_0.05:
+    algo: option_critic
+    flexible: entry
+    policy_kwargs: {interest_functions: true, option_temperature: 0.05}
+  # interest functions on the entry's epsilon-greedy choice: the interest can only share out epsilon there
+  flexible_interest: {algo: option_critic, flexible: entry, policy_kwargs: {interest_functions: true}}

@@ -163,8 +163,8 @@ def every_option_log_prob(
         index = actions.long().view(rows, 1, 1).expand(rows, num_options, 1)
         return th.log_softmax(params, dim=-1).gather(2, index).squeeze(2)
     if latent_sde is not None:
-        row_log_std = sde_log_std(latent_sde.unsqueeze(1), log_std.unsqueeze(0))
-        return _gaussian_log_density((actions.view(rows, 1, -1) - params) * th.exp(-row_log_std), row_log_std)
+        every_log_std = sde_log_std(latent_sde, log_std)
+        return _gaussian_log_density((actions.view(rows, 1, -1) - params) * th.exp(-every_log_std), every_log_std)
     # each row's log std picked by index_select, as for one option's distribution, so that its gradient sums the rows
     # in the same order (a broadcast's reduction would sum them in another, and move the last bits)
     options = th.arange(num_options, device=params.device).repeat(rows)
@@ -175,16 +175,18 @@ def every_option_log_prob(
 def sde_log_std(latent_sde: th.Tensor, log_std: th.Tensor) -> th.Tensor:
     """
     The log standard deviation of gSDE's actions (Raffin et al. 2022; SB3's ``StateDependentNoiseDistribution`` with
-    ``full_std=True``): the noise ``latent @ E``, ``E_ij ~ N(0, exp(log_std_ij)^2)``, has the variance
-    ``sum_i latent_i^2 exp(log_std_ij)^2`` in each action dimension ``j`` (plus SB3's 1e-6).
+    ``full_std=True``) under every option: the noise ``latent @ E_w``, ``E_w,ij ~ N(0, exp(log_std_w,ij)^2)``, has the
+    variance ``sum_i latent_i^2 exp(log_std_w,ij)^2`` in each action dimension ``j`` (plus SB3's 1e-6).
 
-    :param latent_sde: Latents, shape (..., latent_dim)
-    :param log_std: Log standard deviations of the exploration matrix, shape (..., latent_dim, dim) (broadcast with
-        the latents' leading dimensions)
-    :return: Shape (..., dim)
+    :param latent_sde: Latents, shape (batch, latent_dim)
+    :param log_std: Log standard deviations of every option's exploration matrix, shape (num_options, latent_dim, dim)
+    :return: Shape (batch, num_options, dim)
     """
-    variance = th.matmul(latent_sde.pow(2).unsqueeze(-2), th.exp(2.0 * log_std)).squeeze(-2)
-    return 0.5 * th.log(variance + 1e-6)
+    num_options, latent_dim, dim = log_std.shape
+    # one matrix product for every option at once (a batched product would copy the matrices for every row)
+    variances = th.exp(2.0 * log_std).transpose(0, 1).reshape(latent_dim, num_options * dim)
+    variance = latent_sde.pow(2) @ variances
+    return 0.5 * th.log(variance + 1e-6).view(-1, num_options, dim)
 
 
 def _gaussian_log_density(z: th.Tensor, log_std: th.Tensor) -> th.Tensor:

@@ -21,6 +21,8 @@ class OptionHeads(NamedTuple):
     action_params: th.Tensor
     #: With gSDE (``use_sde``): the policy latent, detached, whose noise and variance the Gaussian policies use
     latent_sde: th.Tensor | None = None
+    #: With interest functions: ``I_w(s)`` in (0, 1) for every option, shape (batch, num_options)
+    interest: th.Tensor | None = None
 
 
 class OptionStep(NamedTuple):

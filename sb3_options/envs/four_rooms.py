@@ -86,6 +86,34 @@ def bottleneck_cells(wall_mask: np.ndarray) -> list[tuple[int, int]]:
     return cells
 
 
+def room_labels(wall_mask: np.ndarray, doorways: list[tuple[int, int]]) -> np.ndarray:
+    """
+    The rooms of a grid: the connected regions of free cells once the doorways are closed.
+
+    :param wall_mask: Boolean array (H, W), True on walls
+    :param doorways: The cells that join the rooms (``bottleneck_cells``)
+    :return: Int array (H, W): each free cell's room, numbered 0, 1, ... in row-major order of their first cell; -1
+        on walls and doorways
+    """
+    closed = np.asarray(wall_mask, dtype=bool).copy()
+    for row, col in doorways:
+        closed[row, col] = True
+    labels = np.full(closed.shape, -1, dtype=np.int64)
+    room = 0
+    for start in map(tuple, np.argwhere(~closed)):
+        if labels[start] >= 0:
+            continue
+        labels[start], frontier = room, [start]
+        while frontier:
+            row, col = frontier.pop()
+            for next_cell in ((row - 1, col), (row + 1, col), (row, col - 1), (row, col + 1)):
+                if not closed[next_cell] and labels[next_cell] < 0:
+                    labels[next_cell] = room
+                    frontier.append(next_cell)
+        room += 1
+    return labels
+
+
 def _move(wall_mask: np.ndarray, cell: tuple[int, int], action: int) -> tuple[int, int]:
     """Deterministic effect of one move; bumping into a wall (or the grid edge) is a no-op."""
     row, col = cell[0] + int(ACTION_DELTAS[action][0]), cell[1] + int(ACTION_DELTAS[action][1])
@@ -250,6 +278,8 @@ class FourRoomsEnv(gym.Env):
         self._cell_index = {cell: i for i, cell in enumerate(self.free_cells)}
         #: The four doorways, the bottlenecks where options are expected to end (Figure 2 of the paper)
         self.doorways = bottleneck_cells(self.wall_mask)
+        #: Each free cell's room (0-3), -1 on walls and doorways
+        self.rooms = room_labels(self.wall_mask, self.doorways)
 
         if observation_type not in OBSERVATION_TYPES:
             raise ValueError(f"observation_type must be one of {OBSERVATION_TYPES}, got {observation_type!r}")

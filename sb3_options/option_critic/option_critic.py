@@ -108,6 +108,9 @@ class OptionCritic(OnPolicyAlgorithm):
       With ``num_options=1`` there is no termination loss (ending the only option chooses it again): the update is
       PPO's.
       (The code computes it one row of the rollout later, for ``w_{t-1}`` at the stored ``s_t``: ``_termination_loss``.)
+    - interest (with the policy's ``interest_functions``): ``-weight_t sum_w pi_I(w | s_t) stopgrad(Q_Omega(s_t, w))``,
+      the weight ``stopgrad(beta_{w_{t-1}}(s_t))`` (1 at an episode start): where an option is chosen, the interest
+      moves the choice towards the options worth more there (``_interest_loss``).
 
     :param policy: The policy model to use (MlpPolicy, CnnPolicy, MultiInputPolicy, ...)
     :param env: The environment to learn from (if registered in Gym, can be str)
@@ -617,7 +620,7 @@ class OptionCritic(OnPolicyAlgorithm):
         parameters = self._parameters_to_clip()
 
         entropy_losses, pg_losses, value_losses, clip_fractions = [], [], [], []
-        termination_losses, termination_margins = [], []
+        termination_losses, termination_margins, interest_losses = [], [], []
 
         continue_training = True
         # train for n_epochs epochs
@@ -692,12 +695,20 @@ class OptionCritic(OnPolicyAlgorithm):
                     termination_loss, termination_margin = 0.0, 0.0
                     termination_losses.append(0.0)
                 termination_margins.append(termination_margin)
+                interest_loss: th.Tensor | float = 0.0
+                if heads.interest is not None and self.num_options > 1:
+                    # in return units as the termination margin, so normalised with it
+                    interest_loss = self._interest_loss(heads, rollout_data, epsilon)
+                    if self.normalize_termination_advantage and len(advantages) > 1:
+                        interest_loss = interest_loss / advantage_scale
+                    interest_losses.append(interest_loss.item())
 
                 loss = (
                     policy_loss
                     + self.ent_coef * entropy_loss
                     + self.vf_coef * value_loss
                     + self.termination_coef * termination_loss
+                    + interest_loss
                 )
 
                 # Calculate approximate form of reverse KL Divergence for early stopping
@@ -733,6 +744,8 @@ class OptionCritic(OnPolicyAlgorithm):
         self.logger.record("train/value_loss", fmean(value_losses))
         self.logger.record("train/termination_loss", fmean(termination_losses))
         self.logger.record("train/termination_advantage", fmean(termination_margins))
+        if interest_losses:
+            self.logger.record("train/interest_loss", fmean(interest_losses))
         self.logger.record("train/approx_kl", fmean(approx_kl_divs))
         self.logger.record("train/clip_fraction", fmean(clip_fractions))
         self.logger.record("train/loss", loss.item())
@@ -770,12 +783,29 @@ class OptionCritic(OnPolicyAlgorithm):
         masks = rollout_data.termination_masks
         betas = gather_options(heads.termination_probs, previous_options)
         with th.no_grad():
-            state_values = self.policy.option_state_value(heads.option_values, epsilon)
+            state_values = self.policy.option_state_value(heads.option_values, epsilon, heads.interest)
             # detached: gather_options picks by indexing, one op, where the differentiable gather takes four
             in_force = gather_options(heads.option_values.detach(), previous_options)
             margins = (in_force - state_values + rollout_data.termination_etas) * masks
             n_valid = masks.sum().clamp(min=1.0)
         return (betas * margins).sum() / n_valid, (margins.sum() / n_valid).item()
+
+    def _interest_loss(self, heads: OptionHeads, rollout_data: Any, epsilon: float) -> th.Tensor:
+        """
+        The interest functions' policy-gradient term (Khetarpal et al. 2020, the interest function gradient theorem):
+        where an option is chosen at ``s_t``, at an episode start or with the probability ``beta_{w_{t-1}}(s_t)`` that
+        the option in force ends, the interest ascends ``sum_w pi_I(w | s_t) Q_Omega(s_t, w)`` (values and
+        terminations held fixed): options become interested where they are worth more than the choice's average.
+
+        :return: The loss, averaged over the rows
+        """
+        option_values = heads.option_values.detach()
+        with th.no_grad():
+            betas = gather_options(heads.termination_probs.detach(), rollout_data.previous_options.long())
+            # no option was in force at an episode start (masked rows): the choice is certain there
+            weights = th.where(rollout_data.termination_masks > 0, betas, th.ones_like(betas))
+        probs = self.policy.option_choice_probs(option_values, epsilon, heads.interest)
+        return -(weights * (probs * option_values).sum(dim=1)).mean()
 
     def _every_option_log_prob(self, heads: OptionHeads, actions: th.Tensor) -> th.Tensor:
         """``log pi_w(a_t | s_t)`` of every option ``w``, shape (batch, num_options)."""

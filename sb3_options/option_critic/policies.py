@@ -183,6 +183,13 @@ class OptionCriticPolicy(BasePolicy):
         ``use_sde``): each option explores with the noise ``latent @ E_w`` of its own exploration matrix ``E_w``
         (resampled by :meth:`reset_noise`) instead of independent draws, and ``log_std`` is that matrix's, shape
         (num_options, latent_dim, action_dim), as in SB3's ``StateDependentNoiseDistribution(full_std=True)``
+    :param interest_functions: Interest functions (Khetarpal et al. 2020): a head ``I_w(s)`` in (0, 1) per option (a
+        sigmoid on the policy latent, starting at 0.5 everywhere), and options chosen by ``pi_I(w | s)`` proportional
+        to ``I_w(s) pi_Omega(w | s)``, the policy over options above reweighted by the interest (deterministic choices:
+        its mode). ``V_Omega`` is then the value of ``pi_I``, and the algorithm trains the interest by its
+        policy-gradient term (``OptionCritic``'s interest loss). With epsilon-greedy choices the interest can only
+        move the ``epsilon`` share between the non-greedy options: ``option_temperature`` gives it a soft policy
+        to reweight
     """
 
     def __init__(
@@ -209,6 +216,7 @@ class OptionCriticPolicy(BasePolicy):
         detach_terminations: bool = False,
         deterministic_terminations: str = "threshold",
         use_sde: bool = False,
+        interest_functions: bool = False,
     ):
         check_action_space("OptionCriticPolicy", action_space)
         if check_bool("use_sde", use_sde) and not isinstance(action_space, spaces.Box):
@@ -266,6 +274,7 @@ class OptionCriticPolicy(BasePolicy):
         self.discrete_actions = isinstance(action_space, spaces.Discrete)
         self.gaussian_actions = isinstance(action_space, spaces.Box)
         self.use_sde = bool(use_sde)
+        self.interest_functions = check_bool("interest_functions", interest_functions)
         #: gSDE's exploration matrices, shape (n_envs, num_options, latent_dim, action_dim) (:meth:`reset_noise`)
         self.exploration_matrices: th.Tensor | None = None
         # choices per action dimension (MultiDiscrete only), read by every action_distribution
@@ -304,6 +313,7 @@ class OptionCriticPolicy(BasePolicy):
                 detach_terminations=self.detach_terminations,
                 deterministic_terminations=self.deterministic_terminations,
                 use_sde=self.use_sde,
+                interest_functions=self.interest_functions,
             )
         )
         return data
@@ -357,6 +367,9 @@ class OptionCriticPolicy(BasePolicy):
         self.option_value_net = nn.Linear(latent_vf, self.num_options)
         self.termination_net = nn.Linear(latent_pi, self.num_options)
         self.action_net = nn.Linear(latent_pi, self.num_options * self.action_dim)
+        if self.interest_functions:
+            # registered only then, so that the parameters of models without it keep their names and order
+            self.interest_net = nn.Linear(latent_pi, self.num_options)
         if self.gaussian_actions:
             shape = (self.num_options, latent_pi, self.action_dim) if self.use_sde else (self.num_options, self.action_dim)
             self.log_std = nn.Parameter(th.full(shape, float(self.log_std_init)))
@@ -375,6 +388,10 @@ class OptionCriticPolicy(BasePolicy):
                 gains[self.vf_features_extractor] = np.sqrt(2)
             for module, gain in gains.items():
                 module.apply(partial(self.init_weights, gain=gain))
+        if self.interest_functions:
+            # a uniform start: I_w(s) = 0.5 for every option and state, whatever the initialisation of the others
+            nn.init.zeros_(self.interest_net.weight)
+            nn.init.zeros_(self.interest_net.bias)
         if self.termination_init is not None:
             with th.no_grad():
                 self.termination_net.bias.fill_(float(np.log(self.termination_init / (1.0 - self.termination_init))))
@@ -433,6 +450,7 @@ class OptionCriticPolicy(BasePolicy):
             action_params=self.action_net(latent_pi).view(latent_pi.shape[0], self.num_options, self.action_dim),
             # as SB3's gSDE without learn_features: the noise scale does not train the layers below it
             latent_sde=latent_pi.detach() if self.use_sde else None,
+            interest=th.sigmoid(self.interest_net(latent_pi)) if self.interest_functions else None,
         )
 
     def reset_noise(self, n_envs: int = 1) -> None:
@@ -473,7 +491,9 @@ class OptionCriticPolicy(BasePolicy):
         option_values = self.option_value_net(latent_vf)
         options = th.as_tensor(options, device=option_values.device)
         beta = gather_options(self._termination_probs(latent_pi), options)
-        return (1.0 - beta) * gather_options(option_values, options) + beta * self.option_state_value(option_values, epsilon)
+        interest = th.sigmoid(self.interest_net(latent_pi)) if self.interest_functions else None
+        state_values = self.option_state_value(option_values, epsilon, interest)
+        return (1.0 - beta) * gather_options(option_values, options) + beta * state_values
 
     def action_distribution(
         self, heads: OptionHeads, options: th.Tensor, with_noise: bool = False
@@ -490,7 +510,7 @@ class OptionCriticPolicy(BasePolicy):
             return IntraOptionDistribution(params)
         if self.use_sde:
             assert heads.latent_sde is not None
-            log_std = sde_log_std(heads.latent_sde, self.log_std.index_select(0, options.long()))
+            log_std = gather_options(sde_log_std(heads.latent_sde, self.log_std), options)
             noise = self._sde_noise(heads.latent_sde, options) if with_noise else None
             return IntraOptionDistribution(params, log_std, noise)
         if self.gaussian_actions:
@@ -516,15 +536,44 @@ class OptionCriticPolicy(BasePolicy):
         values = gather_options(heads.option_values, options)
         return OptionEvaluation(values, distribution.log_prob(actions), distribution.entropy(), heads)
 
-    def option_state_value(self, option_values: th.Tensor, epsilon: float | th.Tensor) -> th.Tensor:
+    def option_choice_probs(
+        self, option_values: th.Tensor, epsilon: float | th.Tensor, interest: th.Tensor | None = None
+    ) -> th.Tensor:
         """
-        ``V_Omega(s)`` under the policy over options: ``(1 - eps) max_w Q + eps mean_w Q`` (epsilon-greedy), with
-        ``option_temperature`` the softmax-weighted mean of ``Q`` in place of the max.
+        The policy over options: ``(1 - eps) [w = argmax Q] + eps / n`` (epsilon-greedy) or ``(1 - eps) softmax(Q / T)
+        + eps / n`` (``option_temperature``), and with interest functions that times ``I_w(s)``, normalised (``pi_I``).
 
         :param option_values: ``Q_Omega(s, .)``, shape (batch, num_options)
         :param epsilon: Exploration rate of the policy over options
+        :param interest: ``I_w(s)``, shape (batch, num_options), or None
+        :return: Shape (batch, num_options)
+        """
+        if self.option_temperature is None:
+            base = th.nn.functional.one_hot(option_values.argmax(dim=1), self.num_options).to(option_values.dtype)
+        else:
+            gaps = option_values - option_values.amax(dim=1, keepdim=True)
+            base = th.softmax(gaps / self.option_temperature, dim=1)
+        probs = th.lerp(base, th.full_like(base, 1.0 / self.num_options), epsilon)
+        if interest is None:
+            return probs
+        weighted = probs * interest
+        return weighted / weighted.sum(dim=1, keepdim=True)
+
+    def option_state_value(
+        self, option_values: th.Tensor, epsilon: float | th.Tensor, interest: th.Tensor | None = None
+    ) -> th.Tensor:
+        """
+        ``V_Omega(s)`` under the policy over options: ``(1 - eps) max_w Q + eps mean_w Q`` (epsilon-greedy), with
+        ``option_temperature`` the softmax-weighted mean of ``Q`` in place of the max; with interest functions the
+        mean of ``Q`` under ``pi_I`` (:meth:`option_choice_probs`).
+
+        :param option_values: ``Q_Omega(s, .)``, shape (batch, num_options)
+        :param epsilon: Exploration rate of the policy over options
+        :param interest: ``I_w(s)``, shape (batch, num_options), or None
         :return: Shape (batch,)
         """
+        if interest is not None:
+            return (self.option_choice_probs(option_values, epsilon, interest) * option_values).sum(dim=1)
         if self.option_temperature is None:
             # amax, unlike max, computes no indices
             best = option_values.amax(dim=1)
@@ -544,6 +593,7 @@ class OptionCriticPolicy(BasePolicy):
         epsilon: float,
         deterministic: bool = False,
         survival: np.ndarray | None = None,
+        interest: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """
         Termination draw for the option in force, then a new choice (epsilon-greedy, or epsilon-soft over the
@@ -561,6 +611,8 @@ class OptionCriticPolicy(BasePolicy):
         :param deterministic: Greedy option choice, and terminations by ``deterministic_terminations``
         :param survival: With ``deterministic_terminations="median"``: the probability, before this step, that each
             env's option would still be running since it was chosen (``None``: it was chosen at the previous step)
+        :param interest: With interest functions: ``I_w(s)`` at the current observations, shape (batch, num_options);
+            new options are then drawn from ``pi_I`` (deterministic: its mode, with ``epsilon``)
         :return: The options in force at the current observations, whether the previous option terminated, and the
             termination probability of the previous option
         """
@@ -577,10 +629,15 @@ class OptionCriticPolicy(BasePolicy):
                 terminations = (1.0 - beta) * (1.0 if survival is None else survival) < 0.5
             else:
                 terminations = np.random.random(batch) < beta
-            choices = option_values.argmax(axis=1)
+            uniform = None
         else:
             uniform = np.random.random((2, batch))
             terminations = uniform[0] < beta
+        if interest is not None:
+            choices = self._interest_choices(option_values, interest, epsilon, None if uniform is None else uniform[1])
+        elif uniform is None:
+            choices = option_values.argmax(axis=1)
+        else:
             explore = uniform[1] < epsilon
             if self.option_temperature is None:
                 preferred = option_values.argmax(axis=1)
@@ -593,6 +650,26 @@ class OptionCriticPolicy(BasePolicy):
         terminations &= ~starts
         options = np.where(starts | terminations, choices, previous_options)
         return options, terminations, beta
+
+    def _interest_choices(
+        self, option_values: np.ndarray, interest: np.ndarray, epsilon: float, uniform: np.ndarray | None
+    ) -> np.ndarray:
+        """
+        :return: Options drawn from ``pi_I`` (:meth:`option_choice_probs`, in numpy) by inverting its cumulative at the
+            ``uniform`` draws, or its mode where ``uniform`` is None
+        """
+        batch, num_options = option_values.shape
+        if self.option_temperature is None:
+            base = np.zeros_like(option_values)
+            base[row_numbers(batch), option_values.argmax(axis=1)] = 1.0
+        else:
+            gaps = np.exp((option_values - option_values.max(axis=1, keepdims=True)) / self.option_temperature)
+            base = gaps / gaps.sum(axis=1, keepdims=True)
+        probs = ((1.0 - epsilon) * base + epsilon / num_options) * interest
+        if uniform is None:
+            return probs.argmax(axis=1)
+        cumulative = probs.cumsum(axis=1)
+        return np.minimum((cumulative < uniform[:, None] * cumulative[:, -1:]).sum(axis=1), num_options - 1)
 
     def _act(
         self,
@@ -619,6 +696,7 @@ class OptionCriticPolicy(BasePolicy):
             epsilon,
             deterministic,
             survival,
+            None if heads.interest is None else heads.interest.numpy(force=True),
         )
         # The device of the heads: the policy's ``device`` property walks every parameter, on every step
         device = heads.option_values.device
@@ -651,7 +729,10 @@ class OptionCriticPolicy(BasePolicy):
         """
         if deterministic:
             heads = self.forward_heads(obs)
-            options = heads.option_values.argmax(dim=1)
+            if heads.interest is None:
+                options = heads.option_values.argmax(dim=1)
+            else:
+                options = self.option_choice_probs(heads.option_values, self.epsilon, heads.interest).argmax(dim=1)
             distribution = self.action_distribution(heads, options)
             actions = distribution.mode()
             values, log_prob = gather_options(heads.option_values, options), distribution.log_prob(actions)
@@ -743,6 +824,17 @@ class OptionCriticPolicy(BasePolicy):
         obs_tensor, _ = self.obs_to_tensor(observation)
         with th.no_grad():
             return self.forward_heads(obs_tensor).termination_probs.cpu().numpy()
+
+    def interest(self, observation: np.ndarray | dict[str, np.ndarray]) -> np.ndarray:
+        """
+        :param observation: A batch of observations
+        :return: ``I_w(s)`` for every option, shape (batch, num_options) (``interest_functions`` only)
+        """
+        if not self.interest_functions:
+            raise ValueError("interest() needs a policy built with interest_functions=True")
+        obs_tensor, _ = self.obs_to_tensor(observation)
+        with th.no_grad():
+            return self.forward_heads(obs_tensor).interest.cpu().numpy()  # type: ignore[union-attr]
 
     def option_values(self, observation: np.ndarray | dict[str, np.ndarray]) -> np.ndarray:
         """

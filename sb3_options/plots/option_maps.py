@@ -66,7 +66,7 @@ def _style_grid_axes(ax: "Axes", shape: tuple[int, int]) -> None:
     ax.set_aspect("equal")
 
 
-def termination_maps_from_model(model: Any, env: Any) -> np.ndarray:
+def termination_maps_from_model(model: Any, env: Any, head: str = "termination_probabilities") -> np.ndarray:
     """
     Termination probability of every option in every free cell of a grid env.
 
@@ -74,21 +74,43 @@ def termination_maps_from_model(model: Any, env: Any) -> np.ndarray:
         observation batch ``(B, *obs_shape)`` and returns an array ``(B, num_options)`` of termination probabilities.
     :param env: A (possibly wrapped) grid env; its unwrapped version must expose ``free_cells``, ``wall_mask``
         and ``obs_for_cell``.
+    :param head: The policy method mapped: ``"termination_probabilities"``, or ``"interest"`` for the interest
+        functions' ``I_w(s)``
     :return: Array (num_options, H, W) with the termination probability of each option, NaN on walls.
     """
     grid_env = _unwrap(env)
     free_cells = list(grid_env.free_cells)
     wall_mask = np.asarray(grid_env.wall_mask, dtype=bool)
     obs_batch = np.stack([np.asarray(grid_env.obs_for_cell(cell)) for cell in free_cells])
-    probs = _to_numpy(model.policy.termination_probabilities(obs_batch))
+    probs = _to_numpy(getattr(model.policy, head)(obs_batch))
     if probs.ndim != 2 or probs.shape[0] != len(free_cells):
-        raise ValueError(
-            f"termination_probabilities must return an array of shape ({len(free_cells)}, num_options), got {probs.shape}"
-        )
+        raise ValueError(f"{head} must return an array of shape ({len(free_cells)}, num_options), got {probs.shape}")
     maps = np.full((probs.shape[1], *wall_mask.shape), np.nan)
     rows, cols = np.array(free_cells).T
     maps[:, rows, cols] = probs.T
     return maps
+
+
+def room_purity(
+    trajectories: Sequence[Sequence[tuple[tuple[int, int], int]]], rooms: np.ndarray, options: Sequence[int]
+) -> float:
+    """
+    How much each option keeps to one room: for each of ``options``, the share of its steps outside the doorways that
+    fall in the room it visits most, averaged over the options (1: every option stays in one room).
+
+    :param trajectories: Episodes as :func:`rollout_option_trajectory` returns them, ``(cell, option)`` per step
+    :param rooms: Each cell's room, -1 on walls and doorways (``FourRoomsEnv().rooms``)
+    :param options: The options to score (e.g. the live ones); an option with no step in a room is left out
+    :return: The mean share; NaN when no option of ``options`` took a step in a room
+    """
+    rooms = np.asarray(rooms)
+    counts: dict[int, np.ndarray] = {}
+    for trajectory in trajectories:
+        for (row, col), option in trajectory:
+            if rooms[row, col] >= 0 and option in options:
+                counts.setdefault(int(option), np.zeros(int(rooms.max()) + 1))[rooms[row, col]] += 1
+    shares = [visits.max() / visits.sum() for visits in counts.values()]
+    return float(np.mean(shares)) if shares else float("nan")
 
 
 def bottleneck_termination_ratio(
