@@ -70,16 +70,19 @@ class ModePolicy:
             if self.mode in ("threshold", "median"):
                 policy.deterministic_terminations = self.mode
             survival = None if self.survival is None else np.where(starts, 1.0, self.survival)
+            interest = None if heads.interest is None else heads.interest.numpy(force=True)
             options, terminations, beta = policy.select_options(
-                values, betas, previous, starts, float(policy.epsilon), greedy_options, survival
+                values, betas, previous, starts, float(policy.epsilon), greedy_options, survival, interest
             )
             policy.deterministic_terminations = rule
             # the median rule's survival: the probability that the option would still run since it was chosen
             kept = ~(starts | terminations)
             self.survival = np.where(kept, (1.0 if survival is None else survival) * (1.0 - beta), 1.0)
             self.options = options
-            distribution = policy.action_distribution(heads, th.as_tensor(options, device=heads.option_values.device))
             sampled = self.mode in ("stochastic", "greedy_options_sampled_actions")
+            # with gSDE, sampled actions use the exploration matrices as predict's do
+            option_tensor = th.as_tensor(options, device=heads.option_values.device)
+            distribution = policy.action_distribution(heads, option_tensor, with_noise=sampled)
             actions = (distribution.sample() if sampled else distribution.mode()).cpu().numpy()
         if isinstance(policy.action_space, spaces.Box):
             actions = np.clip(
