@@ -9,6 +9,7 @@ The paper's figures from the committed raw results (no training), written to ben
 - ``figure5_switches.png``: option changes per training episode, LunarLander-v3 and HalfCheetah-v5;
 - ``sensitivity.png``: score and mean option duration against the deliberation cost (suite sensitivity);
 - ``figure2_four_rooms.png``: where the options end on Four-Rooms, every seed of the entry's variants (suite options);
+- ``figure2_interest.png``: where the options are interested on Four-Rooms, every seed of the interest variants;
 - ``steps_budget.png``: training return against timesteps at the fixed step budget, the shipped entries and their
   baselines (suite steps).
 
@@ -312,13 +313,70 @@ def figure2(results: Path, out: Path) -> Path | None:
     return out / "figure2_four_rooms.png"
 
 
+def figure2_interest(results: Path, out: Path) -> Path | None:
+    """
+    The interest functions' maps on Four-Rooms, beside Figure 2's terminations: one panel per (variant, seed) of the
+    options suite's interest variants, each cell coloured by the live option most interested in it (its shade the
+    interest), with the greedy trajectory in the colour of its option and the run's room purity.
+    """
+    from matplotlib.colors import to_rgb
+
+    from sb3_options.common.statistics import LIVE_SHARE
+    from sb3_options.envs.four_rooms import FourRoomsEnv
+
+    rows = [row for row in suite_results(results / "zoo", "options", "FourRooms-v0") if "interest_maps" in row]
+    if not rows:
+        return None
+    variants = sorted({row["variant"] for row in rows})
+    seeds = sorted({row["seed"] for row in rows})
+    wall_mask = FourRoomsEnv().wall_mask
+    fig, axes = plt.subplots(
+        len(variants), len(seeds), figsize=(1.6 * len(seeds) + 1.0, 1.8 * len(variants) + 0.6), squeeze=False,
+        layout="constrained",
+    )  # fmt: skip
+    option_colors = plt.get_cmap("tab10")
+    for i, variant in enumerate(variants):
+        by_seed = {row["seed"]: row for row in rows if row["variant"] == variant}
+        for j, seed in enumerate(seeds):
+            ax = axes[i, j]
+            ax.set_xticks([])
+            ax.set_yticks([])
+            row = by_seed.get(seed)
+            if row is None:
+                ax.set_visible(False)
+                continue
+            interest = np.array([[[np.nan if p is None else p for p in line] for line in m] for m in row["interest_maps"]])
+            shares = np.array(row["eval_option_shares"])
+            live = [k for k, share in enumerate(shares) if share >= LIVE_SHARE] or [int(shares.argmax())]
+            picked = np.nan_to_num(interest[live], nan=-1.0)
+            best = np.array(live)[picked.argmax(axis=0)]
+            image = np.ones((*wall_mask.shape, 3))
+            for (r, c), k in np.ndenumerate(best):
+                if not wall_mask[r, c]:
+                    level = float(interest[k, r, c])
+                    image[r, c] = 1.0 - level * (1.0 - np.array(to_rgb(option_colors(k % 10))))
+            image[wall_mask] = to_rgb("gold")
+            ax.imshow(image, interpolation="nearest")
+            path = np.array(row["greedy_trajectory"])
+            for (r0, c0, k), (r1, c1, _) in zip(path[:-1], path[1:], strict=True):
+                ax.plot([c0, c1], [r0, r1], color=option_colors(k % 10), linewidth=1.5)
+            ax.scatter([row["eval_goal"][1]], [row["eval_goal"][0]], marker="*", color="red", s=40, zorder=3)
+            ax.set_title(f"seed {seed}: {len(live)} live, purity {row.get('eval_room_purity', float('nan')):.2f}", fontsize=7)
+            if j == 0:
+                ax.set_ylabel(variant, fontsize=7)
+    fig.suptitle("Four-Rooms: the live option most interested in each cell (shade: its interest), greedy path", fontsize=9)
+    fig.savefig(out / "figure2_interest.png", dpi=110)
+    plt.close(fig)
+    return out / "figure2_interest.png"
+
+
 def make_all(results: Path = RESULTS) -> list[Path]:
     """Write every figure whose results exist; return their paths."""
     out = results / "figures"
     out.mkdir(parents=True, exist_ok=True)
     return [
         path
-        for make in (figure1, figure2, figure3, figure4, figure5, sensitivity, steps_budget)
+        for make in (figure1, figure2, figure2_interest, figure3, figure4, figure5, sensitivity, steps_budget)
         if (path := make(results, out)) is not None
     ]
 

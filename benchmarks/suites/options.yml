@@ -132,3 +132,6 @@ variants:
     policy_kwargs: {interest_functions: true, option_temperature: 0.05}
   # interest functions on the entry's epsilon-greedy choice: the interest can only share out epsilon there
   flexible_interest: {algo: option_critic, flexible: entry, policy_kwargs: {interest_functions: true}}
+  # the option-weighted multi-update (Klissarov & Precup 2021; OptionCritic(option_weighted_updates=eta)): every option
+  # learns from each transition weighted by the probability that it is the option in force, mixing probability 0.5
+  flexible_option_weighted_0.5: {algo: option_critic, flexible: entry, params: {option_weighted_updates: 0.5}}

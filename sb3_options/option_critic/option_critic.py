@@ -163,6 +163,13 @@ class OptionCritic(OnPolicyAlgorithm):
         policy layers that the termination head shares is about 10 times the policy loss's early in training and slows
         learning. The sign of the margin, i.e. where terminating pays, is unchanged (the termination head's own steps
         change little under Adam). ``False``: the margin in return units (option-critic)
+    :param option_weighted_updates: The option-weighted multi-update of Klissarov & Precup ("Flexible Option Learning",
+        2021), as the mixing probability ``eta`` in [0, 1]: every option ``w`` learns its policy and value from each
+        transition with the weight ``eta * P(w | s_t, w_{t-1}) * min(1, pi_{w, old}(a_t | s_t) / pi_{w_t, old}(a_t | s_t))
+        + (1 - eta) [w = w_t]``, ``P(w | s, w') = beta_{w'}(s) pi(w | s) + (1 - beta_{w'}(s)) [w = w']`` the probability
+        that ``w`` is the option in force at ``s`` (the policy over options ``pi`` at an episode start); each option's
+        PPO ratio is to its own policy before the update. ``None`` (default): off. Replaces ``intra_option_policies``
+        and ``intra_option_values``, whose weights are the likelihood ratio alone
     :param use_sde: Whether to use generalized State Dependent Exploration (gSDE) instead of independent action
         noise (``Box`` actions only): each option's Gaussian policy explores with the noise of its own exploration
         matrix (see ``OptionCriticPolicy(use_sde=...)``)
@@ -211,6 +218,7 @@ class OptionCritic(OnPolicyAlgorithm):
         intra_option_policies: bool = False,
         intra_option_clip: str = "behaviour",
         normalize_termination_advantage: bool = False,
+        option_weighted_updates: float | None = None,
         use_sde: bool = False,
         sde_sample_freq: int = -1,
         rollout_buffer_class: type[RolloutBuffer] | None = None,
@@ -309,6 +317,16 @@ class OptionCritic(OnPolicyAlgorithm):
         self.intra_option_clip = intra_option_clip
         self._check_intra_option_clip()
         self.normalize_termination_advantage = bool(normalize_termination_advantage)
+        if option_weighted_updates is not None:
+            option_weighted_updates = check_finite_float("option_weighted_updates", option_weighted_updates, 0.0, 1.0)
+            if self.intra_option_policies or self.intra_option_values:
+                raise ValueError(
+                    f"option_weighted_updates={option_weighted_updates:g} weighs every option's policy and value update "
+                    "itself: set intra_option_policies=False and intra_option_values=False with it"
+                )
+            if clip_range_vf is not None:
+                raise ValueError("option_weighted_updates does not take clip_range_vf: set clip_range_vf=None with it")
+        self.option_weighted_updates = option_weighted_updates
         #: Flexible deliberation-cost state (kappa, eta per env), kept here by DeliberationCostCallback so that it is
         #: saved with the model and a resumed run continues where it stopped.
         self.deliberation: FlexibleDeliberationCost | None = None
@@ -605,7 +623,7 @@ class OptionCritic(OnPolicyAlgorithm):
         with the option terms (the termination loss, and the values and policies of the other options with
         ``intra_option_values`` and ``intra_option_policies``).
         """
-        if self.intra_option_policies and self.intra_option_clip == "own":
+        if (self.intra_option_policies and self.intra_option_clip == "own") or self.option_weighted_updates is not None:
             # every option's probability of the actions taken, before this update changes the policy
             self.rollout_buffer.old_option_log_probs = self._rollout_option_log_probs()
         # Switch to train mode (this affects batch norm / dropout)
@@ -646,7 +664,15 @@ class OptionCritic(OnPolicyAlgorithm):
                 ratio = th.exp(log_ratio)
 
                 every_log_prob = None  # log pi_w(a_t | s_t) of every option w, when some loss needs it
-                if self.intra_option_policies:
+                option_weights = None  # the option-weighted multi-update's weights of every option
+                if self.option_weighted_updates is not None:
+                    every_log_prob = self._every_option_log_prob(heads, rollout_data.actions)
+                    option_weights = self._option_weights(heads, rollout_data, options, epsilon)
+                    policy_loss = self._intra_option_policy_loss(
+                        every_log_prob, rollout_data.old_log_prob, options, advantages, clip_range,
+                        rollout_data.old_option_log_probs, option_weights,
+                    )  # fmt: skip
+                elif self.intra_option_policies:
                     every_log_prob = self._every_option_log_prob(heads, rollout_data.actions)
                     policy_loss = self._intra_option_policy_loss(
                         every_log_prob, rollout_data.old_log_prob, options, advantages, clip_range,
@@ -673,7 +699,11 @@ class OptionCritic(OnPolicyAlgorithm):
                         values - rollout_data.old_values, -clip_range_vf, clip_range_vf
                     )
                 # Value loss of the option in force, using the TD(gae_lambda) target
-                value_loss = F.mse_loss(rollout_data.returns, values_pred)
+                if option_weights is None:
+                    value_loss = F.mse_loss(rollout_data.returns, values_pred)
+                else:
+                    errors = (rollout_data.returns.unsqueeze(1) - heads.option_values).pow(2)
+                    value_loss = (option_weights * errors).sum(dim=1).mean()
                 if self.intra_option_values:
                     value_loss = value_loss + self._other_options_value_loss(
                         heads, rollout_data, options, log_prob, every_log_prob
@@ -831,10 +861,11 @@ class OptionCritic(OnPolicyAlgorithm):
         advantages: th.Tensor,
         clip_range: float | None,
         old_option_log_probs: th.Tensor | None = None,
+        option_weights: th.Tensor | None = None,
     ) -> th.Tensor:
         """
         PPO's surrogate for every option on each transition, normalised by the options' agreement weights (see
-        ``intra_option_policies`` and ``intra_option_clip``).
+        ``intra_option_policies`` and ``intra_option_clip``), or weighted by ``option_weights``.
 
         Without ``old_option_log_probs`` (``intra_option_clip="behaviour"``): ``-sum_w min(r_w A, clip(r_w) A) /
         sum_w rho_w`` with ``r_w = pi_w(a | s) / pi_{w_t, old}(a | s)`` and ``rho_w = min(1, pi_w(a | s) / pi_{w_t}(a | s))``
@@ -848,6 +879,8 @@ class OptionCritic(OnPolicyAlgorithm):
         :param clip_range: PPO's clip range (None: the plain policy gradient, A2OC)
         :param old_option_log_probs: ``log pi_{w, old}(a_t | s_t)`` of every option before the update, shape
             (batch, num_options); the option in force takes ``old_log_prob``, so that its term is PPO's exactly
+        :param option_weights: With ``option_weighted_updates``: each option's weight (:meth:`_option_weights`, needs
+            ``old_option_log_probs``), ``-sum_w weight_w min(q_w A, clip(q_w) A)`` without normalisation
         """
         in_force = options.view(-1, 1)
         if old_option_log_probs is None:
@@ -856,7 +889,10 @@ class OptionCritic(OnPolicyAlgorithm):
                 weights = th.exp(log_probs - log_probs.gather(1, in_force)).clamp(max=1.0)
         else:
             old = old_option_log_probs.detach().scatter(1, in_force, old_log_prob.detach().view(-1, 1))
-            weights = th.exp(old - old_log_prob.detach().unsqueeze(1)).clamp(max=1.0)
+            if option_weights is None:
+                weights = th.exp(old - old_log_prob.detach().unsqueeze(1)).clamp(max=1.0)
+            else:
+                weights = option_weights.detach()
             # where an option's weight underflows to 0 its term is 0: keep its ratio finite (0 * inf is NaN), and bound
             # the others' (an option's tail density can move by more than exp(88) in one update)
             log_ratios = th.where(weights > 0, log_probs - old, th.zeros_like(log_probs)).clamp(max=20.0)
@@ -867,7 +903,35 @@ class OptionCritic(OnPolicyAlgorithm):
             surrogate = th.min(surrogate, advantages * th.clamp(ratios, 1 - clip_range, 1 + clip_range))
         if old_option_log_probs is not None:
             surrogate = weights * surrogate
+        if option_weights is not None:
+            return -surrogate.sum(dim=1).mean()
         return -(surrogate.sum(dim=1) / weights.sum(dim=1)).mean()
+
+    def _option_weights(self, heads: OptionHeads, rollout_data: Any, options: th.Tensor, epsilon: float) -> th.Tensor:
+        """
+        The option-weighted multi-update's weight of every option on each transition (see ``option_weighted_updates``).
+
+        :return: Shape (batch, num_options), constant
+        """
+        assert self.option_weighted_updates is not None and rollout_data.old_option_log_probs is not None
+        with th.no_grad():
+            interest = None if heads.interest is None else heads.interest.detach()
+            choice = self.policy.option_choice_probs(heads.option_values.detach(), epsilon, interest)
+            previous = rollout_data.previous_options.long()
+            # an episode start has no option in force: the choice is certain there
+            beta = th.where(
+                rollout_data.termination_masks > 0,
+                gather_options(heads.termination_probs.detach(), previous),
+                th.ones_like(rollout_data.termination_masks),
+            ).unsqueeze(1)
+            stays = F.one_hot(previous, self.num_options).to(choice.dtype)
+            in_force = beta * choice + (1.0 - beta) * stays
+            old_log_prob = rollout_data.old_log_prob.view(-1, 1)
+            old = rollout_data.old_option_log_probs.scatter(1, options.view(-1, 1), old_log_prob)
+            likelihood = th.exp(old - old_log_prob).clamp(max=1.0)
+            own = F.one_hot(options, self.num_options).to(choice.dtype)
+            mixing = self.option_weighted_updates
+            return mixing * in_force * likelihood + (1.0 - mixing) * own
 
     def _rollout_option_log_probs(self) -> np.ndarray:
         """
