@@ -589,6 +589,52 @@ def options_table() -> list[str]:
     return lines + [""]
 
 
+#: The Four-Rooms targets of options that specialise, each (result key, what it is, the bar, higher is better)
+SPECIALISATION_TARGETS = (
+    ("eval_live_options", "live options in evaluation", 3.0, True),
+    ("eval_room_purity", "room purity", 0.7, True),
+    ("doorway_termination_ratio", "doorway ratio (median)", 2.0, True),
+    ("train_steps_before_change", "steps to the goal before it moves", 20.0, False),
+    ("train_recovery_episodes", "recovery episodes (median)", 111.0, False),
+)
+
+
+def specialisation_table() -> list[str]:
+    """Four-Rooms runs with the room purity: the option-structure numbers against the targets of options that specialise."""
+    runs = _rows("options", "FourRooms-v0")
+    variants = [variant for variant, by_seed in runs.items() if any("eval_room_purity" in row for row in by_seed.values())]
+    if not variants:
+        return []
+    header = " | ".join(
+        f"{label} (target {'>=' if higher else '<='} {bar:g})" for _, label, bar, higher in SPECIALISATION_TARGETS
+    )
+    lines = [
+        "## Options that specialise (Four-Rooms)",
+        "",
+        "The Four-Rooms variants whose result files have the room purity (for each live option, the share of its "
+        "non-doorway greedy steps in its most visited room, over 20 greedy episodes; mean over the live options) "
+        "against the targets of options that divide the work by room. Mean over seeds, medians where named; the "
+        "interest maps are drawn in `figures/figure2_interest.png`.",
+        "",
+        f"| variant | seeds | {header} |",
+        "| --- | --- |" + " --- |" * len(SPECIALISATION_TARGETS),
+    ]
+    for variant in sorted(variants):
+        group = sorted(runs[variant].values(), key=lambda row: row["seed"])
+        cells = [f"`{variant}`", _seed_span([row["seed"] for row in group])]
+        for key, label, _, _ in SPECIALISATION_TARGETS:
+            values = [row.get(key) for row in group]
+            values = [v for v in values if v is not None and np.isfinite(v)]
+            if not values:
+                cells.append("never" if key == "train_recovery_episodes" else "-")
+            elif "median" in label:
+                cells.append(f"{np.median(values):.2f}" if key != "train_recovery_episodes" else f"{np.median(values):.0f}")
+            else:
+                cells.append(_mean_std(values, 2))
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines + [""]
+
+
 def termination_rules_table() -> list[str]:
     """Every option-critic result evaluated under each ``deterministic_terminations`` rule: return and live options."""
     rows = [
@@ -1273,6 +1319,8 @@ TRIED = [
           "options that repeat one action (`constant_actions=True` †)", "78d5d9e"),
     Tried("options", "FourRooms-v0", "original_constant_actions", "original",
           "options that repeat one action, original option-critic (`constant_actions=True` †)", "78d5d9e"),
+    Tried("options", "FourRooms-v0", "flexible_interest_boltzmann_0.05", "flexible_boltzmann_0.05",
+          "interest functions (`interest_functions=True`) on the Boltzmann choice", "COMMIT_INTEREST"),
 ]  # fmt: skip
 
 
@@ -1355,6 +1403,7 @@ def main(argv: list[str] | None = None) -> None:
     lines += ["## What was tried", "", TRIED_INTRO, "", *tried_table(), ""]
     shown = [variant for suite, env_id, variant in sorted(shown_runs()) if (suite, env_id) == ("steps", "LunarLander-v3")]
     lines += table1() + table1_shipped() + steps_table() + lunarlander_step_blocks_table(variants=shown) + options_table()
+    lines += specialisation_table()
     lines += runs_table("mujoco") + termination_rules_table() + sensitivity_tables() + defaults_suite_table()
     lines += own_env_table() + throughput_table() + throughput_breakdown_table() + reruns_table()
     OUT.write_text("\n".join(lines))

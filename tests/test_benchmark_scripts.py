@@ -672,3 +672,23 @@ def test_throughput_groups_probe_times_both_optimizer_layouts():
     assert row["median_us_saved_per_update"] == pytest.approx(
         np.median(np.subtract(row["us_per_update"]["two groups"], row["us_per_update"]["one group"])), abs=0.1
     )
+
+
+def test_specialisation_table_scores_the_runs_with_a_room_purity(tmp_path):
+    report = _module("report")
+    folder = tmp_path / "zoo" / "options" / "FourRooms-v0"
+    folder.mkdir(parents=True)
+    base = dict(suite="options", env="FourRooms-v0", algo="option_critic", eval_mean=1.0, eval_returns=[1.0])
+    for seed, (live, purity, ratio, recovery) in enumerate([(1, 0.3, 0.8, 150), (3, 0.9, 2.5, None), (2, 0.6, 1.5, 90)]):
+        row = dict(base, variant="flexible_interest", seed=seed, eval_live_options=live, eval_room_purity=purity,
+                   doorway_termination_ratio=ratio, train_steps_before_change=20.0 + seed,
+                   train_recovery_episodes=recovery)  # fmt: skip
+        (folder / f"flexible_interest_seed{seed}.json").write_text(json.dumps(row))
+    (folder / "flexible_seed0.json").write_text(json.dumps(dict(base, variant="flexible", seed=0, eval_live_options=1)))
+    report.RESULTS = tmp_path
+    rows = [line for line in report.specialisation_table() if line.startswith("| `")]
+    assert len(rows) == 1  # the run without a purity is not a row
+    cells = rows[0].strip("| ").split(" | ")
+    assert cells[:2] == ["`flexible_interest`", "0-2 (3)"]
+    assert cells[2].startswith("2.00") and cells[3].startswith("0.60") and cells[4] == "1.50"
+    assert cells[5].startswith("21.00") and cells[6] == "120"  # the median of the runs that recovered
