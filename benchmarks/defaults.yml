@@ -17,3 +17,6 @@ Pendulum-v1:
   gamma: 0.9
   n_epochs: 10
   learning_rate: !!float 1e-3
+Acrobot-v1:
+  policy: 'MlpPolicy'
+  n_timesteps: 100352  # 49 rollouts of 2048 steps

@@ -28,10 +28,11 @@ variant as in the zoo's hyperparameter files; a new candidate is a new entry the
   header; an env runs the files that have an entry for it), with the flexible cost (variant = the file's name) and
   without a cost (``{name}_original``), on the budget of the env's other results: the paper's episodes on CartPole-v1
   and LunarLander-v3 (Table 1's protocol), 1M steps on HalfCheetah-v5 and Ant-v5.
-- ``defaults``: do the defaults learn? ``benchmarks/defaults.yml`` names only the policy and the budget (CartPole-v1
-  100k steps, HalfCheetah-v5 200k; Pendulum-v1 100k with the zoo's PPO hyperparameters for both), so the zoo builds
-  OptionCritic (``flexible``: with ``DeliberationCostCallback()``) and PPO with their constructor defaults;
-  ``random`` evaluates uniform actions (nothing trained).
+- ``defaults``: do the defaults learn? ``benchmarks/defaults.yml`` names only the policy and the budget (Acrobot-v1
+  and CartPole-v1 100k steps, HalfCheetah-v5 200k; Pendulum-v1 100k with the zoo's PPO hyperparameters for both), so
+  the zoo builds OptionCritic (``flexible``: with ``DeliberationCostCallback()``; ``flexible_keys`` with the three
+  intra-option keys on top) and PPO with their constructor defaults; ``random`` evaluates uniform actions (nothing
+  trained).
 - ``sensitivity`` (the default ``option_critic.yml``; for CartPole-v1 and LunarLander-v3 the paper file, whose entries
   are what the defaults were when the study ran): fixed deliberation costs 0 (the original option-critic),
   0.001, 0.01, 0.1 and 1 against the flexible cost with each kappa rule (duration, reselect, literal), on a step
@@ -87,7 +88,7 @@ TUNING = Path(__file__).parent / "tuning"
 # suite "defaults": OptionCritic and PPO with their constructor defaults (benchmarks/defaults.yml), and a random policy
 DEFAULTS_CONF = str(Path(__file__).parent / "defaults.yml")
 SUITE_FILES = Path(__file__).parent / "suites"  # the variants of each suite, one file each (variants)
-DEFAULTS_ENVS = ("CartPole-v1", "HalfCheetah-v5", "Pendulum-v1")
+DEFAULTS_ENVS = ("CartPole-v1", "HalfCheetah-v5", "Pendulum-v1", "Acrobot-v1")
 SUITES = ("table1", "table1_tuned", "steps", "sensitivity", "options", "mujoco", "candidates", "defaults", "own_env")
 # suite "own_env": environments that option_critic.yml has no entry for (nothing tuned on them), on PPO's zoo budget:
 # OptionCritic through the zoo plugin's fallback entry (PPO's entry with the option defaults) against PPO's zoo entry

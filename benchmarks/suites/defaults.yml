@@ -4,5 +4,12 @@
 variants:
   flexible: {algo: option_critic, flexible: duration, conf: benchmarks/defaults.yml}
   ppo: {algo: ppo, conf: benchmarks/defaults.yml}
+  # the constructor's defaults with the three intra-option keys and the own-ratio clip (the fallback's option settings):
+  # whether the keys should be the constructor's defaults
+  flexible_keys:
+    algo: option_critic
+    flexible: duration
+    conf: benchmarks/defaults.yml
+    params: {intra_option_policies: true, intra_option_values: true, normalize_termination_advantage: true, intra_option_clip: own}
   # uniform actions, no training
   random: {algo: random, conf: benchmarks/defaults.yml}
