@@ -143,7 +143,9 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
       ``tuning_file``: a file of benchmarks/tuning/ as its conf (the variant exists where the file does);
     - ``steps``: a step cap; ``lr_schedule: constant``; ``separate_networks: true`` (the entry's trunk copied into each
       head, PPO's network shape);
-    - ``envs``: the envs of the suite it runs on (all when absent); ``env_id`` narrows the table to them.
+    - ``envs``: the envs of the suite it runs on (all when absent); ``env_id`` narrows the table to them;
+    - ``callbacks``: more zoo callbacks (``{class path: kwargs}``), after the harness's own; benchmarks/ is on the
+      training process's path, so that a benchmark-only callback (``seeded_interest.SeededRoomInterest``) is found.
 
     ``pins`` set ``params`` or ``policy_kwargs`` under a list of variants on one env (the entry's settings from before it
     changed, for the variants measured on it); ``each_tuning_file`` gives variants for each file of benchmarks/tuning/
@@ -185,6 +187,7 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
 #: What a variant of a suite file may set besides its algo (variants)
 VARIANT_KEYS = (
     "flexible", "params", "policy_kwargs", "cost", "conf", "tuning_file", "steps", "lr_schedule", "separate_networks", "envs",
+    "callbacks",
 )  # fmt: skip
 
 
@@ -609,7 +612,7 @@ class Run:
             per_env = -(-remaining_episodes // n_envs)
             stop = "stable_baselines3.common.callbacks.StopTrainingOnMaxEpisodes"
             callbacks.append({stop: {"max_episodes": per_env}})
-        return callbacks
+        return callbacks + list(self.spec.get("callbacks", []))
 
     def train(self) -> None:
         episodes, steps_done, checkpoint, complete = self.history()
@@ -652,7 +655,10 @@ class Run:
             command += ["-params", *(f"{key}:{value!r}" for key, value in params.items())]
         print(f"[{time.strftime('%X')}] {self.suite} {self.env_id} {self.variant} seed {self.seed}: "
               f"{steps_done} steps, {len(episodes)} episodes done", flush=True)  # fmt: skip
-        subprocess.run(command, check=True, cwd=attempt, env={**os.environ, "PYTHONWARNINGS": "ignore::DeprecationWarning"})
+        env = {**os.environ, "PYTHONWARNINGS": "ignore::DeprecationWarning"}
+        if self.spec.get("callbacks"):  # benchmark-only callbacks live in this folder
+            env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(Path(__file__).parent), os.environ.get("PYTHONPATH")]))
+        subprocess.run(command, check=True, cwd=attempt, env=env)
         final = self.save_path(attempt) / f"{self.env_id}.zip"
         (attempt / DONE).write_text(str(load(self.spec["algo"], final).num_timesteps))  # the attempt ended normally
 
