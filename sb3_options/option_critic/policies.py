@@ -438,6 +438,10 @@ class OptionCriticPolicy(BasePolicy):
     def _termination_probs(self, latent_pi: th.Tensor) -> th.Tensor:
         return th.sigmoid(self.termination_net(latent_pi.detach() if self.detach_terminations else latent_pi))
 
+    def _interest(self, latent_pi: th.Tensor) -> th.Tensor | None:
+        """:return: ``I_w(s)`` of every option (interest functions only, else None)"""
+        return th.sigmoid(self.interest_net(latent_pi)) if self.interest_functions else None
+
     def forward_heads(self, obs: PyTorchObs) -> OptionHeads:
         """
         :param obs: Batch of observations
@@ -450,7 +454,7 @@ class OptionCriticPolicy(BasePolicy):
             action_params=self.action_net(latent_pi).view(latent_pi.shape[0], self.num_options, self.action_dim),
             # as SB3's gSDE without learn_features: the noise scale does not train the layers below it
             latent_sde=latent_pi.detach() if self.use_sde else None,
-            interest=th.sigmoid(self.interest_net(latent_pi)) if self.interest_functions else None,
+            interest=self._interest(latent_pi),
         )
 
     def reset_noise(self, n_envs: int = 1) -> None:
@@ -491,7 +495,7 @@ class OptionCriticPolicy(BasePolicy):
         option_values = self.option_value_net(latent_vf)
         options = th.as_tensor(options, device=option_values.device)
         beta = gather_options(self._termination_probs(latent_pi), options)
-        interest = th.sigmoid(self.interest_net(latent_pi)) if self.interest_functions else None
+        interest = self._interest(latent_pi)
         state_values = self.option_state_value(option_values, epsilon, interest)
         return (1.0 - beta) * gather_options(option_values, options) + beta * state_values
 
