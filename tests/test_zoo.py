@@ -632,3 +632,17 @@ def test_missing_dependency_names_the_extra(tmp_path):
     assert proc.stdout.count("DependencyNotInstalled") == 2, proc.stdout
     assert 'pip install "sb3-options[mujoco]"' in proc.stdout
     assert 'pip install "sb3-options[box2d]"' in proc.stdout
+
+
+def test_interest_functions_and_gsde_through_the_zoo(tmp_path):
+    # the new keywords as a user passes them to the zoo, on short budgets: the saved models carry them
+    policy = "policy_kwargs:dict(net_arch=[], ortho_init=False, interest_functions=True, option_temperature=0.1)"
+    proc = run(["-m", "rl_zoo3.train", "--algo", "option_critic", "--env", "FourRooms-v0", "-f", "logs", "-n", "256",
+                "--eval-freq", "-1", "--seed", "0", "-params", "n_steps:64", policy], tmp_path)  # fmt: skip
+    assert "interest_loss" in proc.stdout
+    model = OptionCritic.load(tmp_path / "logs" / "option_critic" / "FourRooms-v0_1" / "FourRooms-v0.zip")
+    assert model.policy.interest_functions and model.policy.interest_net.weight.abs().sum() > 0
+    run(["-m", "rl_zoo3.train", "--algo", "option_critic", "--env", "Pendulum-v1", "-f", "logs", "-n", "128", "--eval-freq",
+         "-1", "-params", "n_steps:32", "batch_size:64", "n_epochs:1", "sde_sample_freq:8"], tmp_path)  # fmt: skip
+    model = OptionCritic.load(tmp_path / "logs" / "option_critic" / "Pendulum-v1_1" / "Pendulum-v1.zip")
+    assert model.use_sde and model.sde_sample_freq == 8 and model.policy.log_std.dim() == 3
