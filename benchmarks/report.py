@@ -1147,6 +1147,24 @@ def _claim_one_option() -> str:
     return "shipped entry minus num_options=1, average training return: " + "; ".join(cells)
 
 
+def _claim_specialisation(variants: tuple[str, ...]) -> str:
+    runs = _rows("options", "FourRooms-v0")
+    cells = []
+    for variant in variants:
+        if not runs[variant]:
+            continue
+        ratios = [row["doorway_termination_ratio"] for row in runs[variant].values() if several_options(row)]
+        ratios = [ratio for ratio in ratios if np.isfinite(ratio)]
+        doorways = f"doorway ratio median {np.median(ratios):.2f}" if ratios else "no doorway ratio (one live option)"
+        cells.append(
+            f"`{variant}` ({len(runs[variant])} seeds): {_mean_of(runs[variant], 'eval_live_options')} live options in "
+            f"evaluation, room purity {_mean_of(runs[variant], 'eval_room_purity', 2)}, {doorways}, steps to goal "
+            f"{_mean_of(runs[variant], 'train_steps_before_change')}, recovery median "
+            f"{_median_recovery(runs[variant]).split(' (')[0]}"
+        )
+    return "; ".join(cells)
+
+
 def claims_table() -> list[str]:
     """The paper's claims one by one: the claim, what the committed runs give, and whether that supports it."""
     (paper, shipped) = _claim_table1()[0]
@@ -1168,6 +1186,10 @@ def claims_table() -> list[str]:
         ("Figure 5: the flexible cost keeps options from degenerating into one-step actions", _claim_durations(),
          "Supported where the original's options degenerate (HalfCheetah-v5, Four-Rooms: under two steps); on "
          "LunarLander-v3 they do not, and the two are close"),
+        ("(Khetarpal et al. 2020) interest functions make options local: on Four-Rooms, options that divide the rooms",
+         _claim_specialisation(("flexible_interest_boltzmann_0.05", "flexible_interest_boltzmann_0.05_seeded")),
+         "Not supported from a uniform start: the interest follows the option values, so one option's interest rises "
+         "everywhere and it runs every greedy episode (one live option on every seed, room purity below the 0.7 target)"),
         ("(ours) the shipped entries' options cost nothing against one option", _claim_one_option(),
          "Supported: level with or above their one-option version on every environment (on HalfCheetah-v5 with its "
          "options collapsed onto one in evaluation)"),
@@ -1320,7 +1342,7 @@ TRIED = [
     Tried("options", "FourRooms-v0", "original_constant_actions", "original",
           "options that repeat one action, original option-critic (`constant_actions=True` †)", "78d5d9e"),
     Tried("options", "FourRooms-v0", "flexible_interest_boltzmann_0.05", "flexible_boltzmann_0.05",
-          "interest functions (`interest_functions=True`) on the Boltzmann choice", "COMMIT_INTEREST"),
+          "interest functions (`interest_functions=True`) on the Boltzmann choice", "60b75d9"),
 ]  # fmt: skip
 
 
