@@ -363,7 +363,7 @@ def figure2_interest(results: Path, out: Path) -> Path | None:
             ax.scatter([row["eval_goal"][1]], [row["eval_goal"][0]], marker="*", color="red", s=40, zorder=3)
             ax.set_title(f"seed {seed}: {len(live)} live, purity {row.get('eval_room_purity', float('nan')):.2f}", fontsize=7)
             if j == 0:
-                ax.set_ylabel(variant, fontsize=7)
+                ax.set_ylabel(variant.replace("_", " ").replace("interest ", "interest\n"), fontsize=7)
     fig.suptitle("Four-Rooms: the live option most interested in each cell (shade: its interest), greedy path", fontsize=9)
     fig.savefig(out / "figure2_interest.png", dpi=110)
     plt.close(fig)

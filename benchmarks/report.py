@@ -1188,8 +1188,10 @@ def claims_table() -> list[str]:
          "LunarLander-v3 they do not, and the two are close"),
         ("(Khetarpal et al. 2020) interest functions make options local: on Four-Rooms, options that divide the rooms",
          _claim_specialisation(("flexible_interest_boltzmann_0.05", "flexible_interest_boltzmann_0.05_seeded")),
-         "Not supported from a uniform start: the interest follows the option values, so one option's interest rises "
-         "everywhere and it runs every greedy episode (one live option on every seed, room purity below the 0.7 target)"),
+         "Not supported: from a uniform start the interest follows the option values, so one option's interest rises "
+         "everywhere and it runs every greedy episode (one live option on every seed); seeded by room the options keep "
+         "more of their rooms (purity above 0.7 on the mean, 1.5 live options), but one option still runs each greedy "
+         "episode, with no hand-over at the doorways"),
         ("(ours) the shipped entries' options cost nothing against one option", _claim_one_option(),
          "Supported: level with or above their one-option version on every environment (on HalfCheetah-v5 with its "
          "options collapsed onto one in evaluation)"),
@@ -1343,6 +1345,8 @@ TRIED = [
           "options that repeat one action, original option-critic (`constant_actions=True` †)", "78d5d9e"),
     Tried("options", "FourRooms-v0", "flexible_interest_boltzmann_0.05", "flexible_boltzmann_0.05",
           "interest functions (`interest_functions=True`) on the Boltzmann choice", "60b75d9"),
+    Tried("options", "FourRooms-v0", "flexible_interest_boltzmann_0.05_seeded", "flexible_interest_boltzmann_0.05",
+          "the interest seeded by room (0.9 in the option's room, 0.1 elsewhere) instead of 0.5 everywhere", "5af8b1c"),
 ]  # fmt: skip
 
 
