@@ -1155,12 +1155,12 @@ def _claim_specialisation(variants: tuple[str, ...]) -> str:
             continue
         ratios = [row["doorway_termination_ratio"] for row in runs[variant].values() if several_options(row)]
         ratios = [ratio for ratio in ratios if np.isfinite(ratio)]
-        doorways = f"doorway ratio median {np.median(ratios):.2f}" if ratios else "no doorway ratio (one live option)"
+        doorways = f"{np.median(ratios):.2f}" if ratios else "-"
         cells.append(
-            f"`{variant}` ({len(runs[variant])} seeds): {_mean_of(runs[variant], 'eval_live_options')} live options in "
-            f"evaluation, room purity {_mean_of(runs[variant], 'eval_room_purity', 2)}, {doorways}, steps to goal "
-            f"{_mean_of(runs[variant], 'train_steps_before_change')}, recovery median "
-            f"{_median_recovery(runs[variant]).split(' (')[0]}"
+            f"`{variant}` ({len(runs[variant])}): live {_mean_of(runs[variant], 'eval_live_options')}, purity "
+            f"{_mean_of(runs[variant], 'eval_room_purity', 2)}, doorway {doorways}, steps "
+            f"{_mean_of(runs[variant], 'train_steps_before_change')}, "
+            f"recovery {_median_recovery(runs[variant]).split(' (')[0]}"
         )
     return "; ".join(cells)
 
@@ -1187,11 +1187,10 @@ def claims_table() -> list[str]:
          "Supported where the original's options degenerate (HalfCheetah-v5, Four-Rooms: under two steps); on "
          "LunarLander-v3 they do not, and the two are close"),
         ("(Khetarpal et al. 2020) interest functions make options local: on Four-Rooms, options that divide the rooms",
-         _claim_specialisation(("flexible_interest_boltzmann_0.05", "flexible_interest_boltzmann_0.05_seeded")),
-         "Not supported: from a uniform start the interest follows the option values, so one option's interest rises "
-         "everywhere and it runs every greedy episode (one live option on every seed); seeded by room the options keep "
-         "more of their rooms (purity above 0.7 on the mean, 1.5 live options), but one option still runs each greedy "
-         "episode, with no hand-over at the doorways"),
+         "(live options, room purity, doorway ratio median, steps to goal, recovery median) "
+         + _claim_specialisation(("flexible_interest_boltzmann_0.05", "flexible_interest_boltzmann_0.05_seeded")),
+         "Not supported: from a uniform start one option's interest rises everywhere; seeded by room, the options keep "
+         "more of their rooms, but one option still runs each greedy episode, with no hand-over at the doorways"),
         ("(ours) the shipped entries' options cost nothing against one option", _claim_one_option(),
          "Supported: level with or above their one-option version on every environment (on HalfCheetah-v5 with its "
          "options collapsed onto one in evaluation)"),
