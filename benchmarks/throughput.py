@@ -70,6 +70,9 @@ def configs(optimizer_loop: bool = False) -> dict[str, dict]:
     :return: Per form (``a2c``, ``ppo``): the number of envs and the (class, keyword arguments) of each model
     """
     loop = dict(foreach=False) if optimizer_loop else {}
+    # the option-critic update these results measure: without the intra-option keys (the constructor's defaults
+    # before 0.3.0)
+    plain = dict(intra_option_policies=False, intra_option_values=False, normalize_termination_advantage=False)
     oc_a2c_kwargs = dict(optimizer_class=RMSPROP["optimizer_class"], optimizer_kwargs={**RMSPROP["optimizer_kwargs"], **loop})
     oc_ppo_kwargs = dict(optimizer_kwargs=dict(eps=1e-5, **loop)) if optimizer_loop else {}
     return {
@@ -80,6 +83,7 @@ def configs(optimizer_loop: bool = False) -> dict[str, dict]:
                 OptionCritic,
                 dict(
                     **A2C_MATCH,
+                    **plain,
                     gae_lambda=1.0,
                     n_epochs=1,
                     batch_size=None,
@@ -93,7 +97,7 @@ def configs(optimizer_loop: bool = False) -> dict[str, dict]:
             "baseline": (PPO, dict(n_steps=2048, batch_size=64, n_epochs=10, policy_kwargs=NET)),
             "option_critic": (
                 OptionCritic,
-                dict(n_steps=2048, batch_size=64, n_epochs=10, policy_kwargs=dict(**NET, **oc_ppo_kwargs)),
+                dict(n_steps=2048, batch_size=64, n_epochs=10, **plain, policy_kwargs=dict(**NET, **oc_ppo_kwargs)),
             ),
         },
     }

@@ -30,9 +30,9 @@ variant as in the zoo's hyperparameter files; a new candidate is a new entry the
   and LunarLander-v3 (Table 1's protocol), 1M steps on HalfCheetah-v5 and Ant-v5.
 - ``defaults``: do the defaults learn? ``benchmarks/defaults.yml`` names only the policy and the budget (Acrobot-v1
   and CartPole-v1 100k steps, HalfCheetah-v5 200k; Pendulum-v1 100k with the zoo's PPO hyperparameters for both), so
-  the zoo builds OptionCritic (``flexible``: with ``DeliberationCostCallback()``; ``flexible_keys`` with the three
-  intra-option keys on top) and PPO with their constructor defaults; ``random`` evaluates uniform actions (nothing
-  trained).
+  the zoo builds OptionCritic (``flexible``: with ``DeliberationCostCallback()``; ``flexible_without_keys`` with the
+  three intra-option keys off, ``flexible_keys`` with them written out) and PPO with their constructor defaults;
+  ``random`` evaluates uniform actions (nothing trained).
 - ``sensitivity`` (the default ``option_critic.yml``; for CartPole-v1 and LunarLander-v3 the paper file, whose entries
   are what the defaults were when the study ran): fixed deliberation costs 0 (the original option-critic),
   0.001, 0.01, 0.1 and 1 against the flexible cost with each kappa rule (duration, reselect, literal), on a step

@@ -10,7 +10,7 @@ from sb3_options.option_critic import OptionCritic
 register_envs()
 filter_mujoco_warnings()
 
-__version__ = "0.2.0"
+__version__ = "0.3.0"
 
 __all__ = [
     "DeliberationCostCallback",

@@ -32,6 +32,10 @@ def make_tabular_model(**kwargs) -> OptionCritic:
         max_grad_norm=1e6,
         learning_rate=0.5,
         policy_kwargs=dict(net_arch=[], ortho_init=False, optimizer_class=th.optim.SGD, optimizer_kwargs={}),
+        # the option-critic of the papers, whose gradients the tests write out
+        intra_option_policies=False,
+        intra_option_values=False,
+        normalize_termination_advantage=False,
     )
     params.update(kwargs)
     return OptionCritic("MlpPolicy", IdentityEnv(3), seed=0, **params)
@@ -586,8 +590,16 @@ def test_intra_option_clip_is_checked(tmp_path):
     with pytest.raises(ValueError, match=r"intra_option_clip must be one of \('behaviour', 'own'\), got 'mine'"):
         OptionCritic("MlpPolicy", "CartPole-v1", intra_option_policies=True, intra_option_clip="mine")
     with pytest.raises(ValueError, match="intra_option_clip='own' needs intra_option_policies=True"):
-        OptionCritic("MlpPolicy", "CartPole-v1", intra_option_clip="own")
-    OptionCritic("MlpPolicy", "CartPole-v1", n_steps=16, batch_size=16).save(tmp_path / "model")
+        OptionCritic("MlpPolicy", "CartPole-v1", intra_option_policies=False, intra_option_clip="own")
+    # the defaults: the keys on, with the own-ratio clip; off with the option-weighted multi-update, or when asked
+    model = OptionCritic("MlpPolicy", "CartPole-v1", n_steps=16, batch_size=16)
+    assert (model.intra_option_policies, model.intra_option_values, model.intra_option_clip) == (True, True, "own")
+    assert model.normalize_termination_advantage
+    weighted = OptionCritic("MlpPolicy", "CartPole-v1", option_weighted_updates=0.5)
+    assert not weighted.intra_option_policies and not weighted.intra_option_values
+    assert weighted.intra_option_clip == "behaviour"
+    assert OptionCritic("MlpPolicy", "CartPole-v1", intra_option_policies=False).intra_option_clip == "behaviour"
+    OptionCritic("MlpPolicy", "CartPole-v1", n_steps=16, batch_size=16, intra_option_policies=False).save(tmp_path / "model")
     with pytest.raises(ValueError, match="intra_option_clip='own' needs intra_option_policies=True"):
         OptionCritic.load(tmp_path / "model", intra_option_clip="own")
     loaded = OptionCritic.load(tmp_path / "model", intra_option_policies=True, intra_option_clip="own")

@@ -40,7 +40,8 @@ def test_mixing_zero_is_the_option_critic_update_of_the_option_in_force():
         model.learn(64)
         return [p.detach().clone() for p in model.policy.parameters()]
 
-    for weighted, plain in zip(trained(option_weighted_updates=0.0), trained(), strict=True):
+    plain_update = dict(intra_option_policies=False, intra_option_values=False)
+    for weighted, plain in zip(trained(option_weighted_updates=0.0), trained(**plain_update), strict=True):
         assert th.allclose(weighted, plain, atol=1e-5)
 
 

@@ -280,4 +280,4 @@ def test_the_version_is_the_packages():
     import sb3_options
 
     pyproject = (Path(__file__).parents[1] / "pyproject.toml").read_text()
-    assert re.search(r'^version = "(.*)"$', pyproject, re.MULTILINE).group(1) == sb3_options.__version__ == "0.2.0"
+    assert re.search(r'^version = "(.*)"$', pyproject, re.MULTILINE).group(1) == sb3_options.__version__ == "0.3.0"

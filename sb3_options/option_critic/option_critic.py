@@ -139,7 +139,8 @@ class OptionCritic(OnPolicyAlgorithm):
         transition, weighted by how likely its policy was to take the action, relative to the option that took it
         (clipped at 1): an approximate intra-option value update (Sutton, Precup & Singh 1999), so that the values of
         options that seldom run are corrected instead of staying at their initial estimate, where the greedy policy
-        over options never picks them. ``False``: only the option in force learns its value (option-critic)
+        over options never picks them. ``False``: only the option in force learns its value (option-critic). ``None``
+        (default): on, unless ``option_weighted_updates`` weighs the values itself
     :param intra_option_policies: Also update the intra-option policy of every option from each transition, not only
         the option that took the action: every option ``w`` gets PPO's clipped surrogate with the ratio
         ``pi_w(a_t | s_t) / pi_{w_t, old}(a_t | s_t)`` (the importance weight of off-option data) and the same advantage,
@@ -147,7 +148,8 @@ class OptionCritic(OnPolicyAlgorithm):
         the loss is the option-critic one where the other options disagree and the mean over options where they agree
         (one option: PPO's loss exactly). Approximate (the advantage is that of the option in force): it spends every
         transition on every option whose policy would have taken the action, so that several options do not each learn
-        from a fraction of the data. ``False``: only the option in force updates its policy (option-critic)
+        from a fraction of the data. ``False``: only the option in force updates its policy (option-critic). ``None``
+        (default): on, unless ``option_weighted_updates`` weighs the policies itself
     :param intra_option_clip: With ``intra_option_policies``, which ratio PPO's clip bounds for an option ``w`` that did
         not take the action. ``"behaviour"``: ``pi_w / pi_{w_t, old}`` as above, which for another option can be far from
         1 before any update (with Gaussian policies by orders of magnitude): an option that prefers the action more than
@@ -156,13 +158,13 @@ class OptionCritic(OnPolicyAlgorithm):
         PPO clips it, weighted by the constant ``rho_w = min(1, pi_{w, old} / pi_{w_t, old})`` and normalised by the
         sum of those weights; the option in force has PPO's per-sample term (PPO's loss exactly with one option). The
         old probabilities of every option are computed once per update, before it changes the policy (one more
-        forward pass over the rollout)
+        forward pass over the rollout). ``None`` (default): ``"own"`` with ``intra_option_policies``, else ``"behaviour"``
     :param normalize_termination_advantage: Divide the termination loss by the standard deviation of the mini-batch's
         advantages (the scale ``normalize_advantage`` divides the policy's advantages by). The margin
         ``Q - V + eta`` is in return units while the policy loss is normalised; on LunarLander its gradient on the
         policy layers that the termination head shares is about 10 times the policy loss's early in training and slows
         learning. The sign of the margin, i.e. where terminating pays, is unchanged (the termination head's own steps
-        change little under Adam). ``False``: the margin in return units (option-critic)
+        change little under Adam). ``False``: the margin in return units (option-critic). True by default
     :param option_weighted_updates: The option-weighted multi-update of Klissarov & Precup ("Flexible Option Learning",
         2021), as the mixing probability ``eta`` in [0, 1]: every option ``w`` learns its policy and value from each
         transition with the weight ``eta * P(w | s_t, w_{t-1}) * min(1, pi_{w, old}(a_t | s_t) / pi_{w_t, old}(a_t | s_t))
@@ -214,10 +216,10 @@ class OptionCritic(OnPolicyAlgorithm):
         epsilon: float | Schedule = 0.05,
         deliberation_cost: float = 0.0,
         target_kl: float | None = None,
-        intra_option_values: bool = False,
-        intra_option_policies: bool = False,
-        intra_option_clip: str = "behaviour",
-        normalize_termination_advantage: bool = False,
+        intra_option_values: bool | None = None,
+        intra_option_policies: bool | None = None,
+        intra_option_clip: str | None = None,
+        normalize_termination_advantage: bool = True,
         option_weighted_updates: float | None = None,
         use_sde: bool = False,
         sde_sample_freq: int = -1,
@@ -304,6 +306,14 @@ class OptionCritic(OnPolicyAlgorithm):
         self.num_options = num_options
         self.deliberation_cost = float(deliberation_cost)
         self.target_kl = target_kl
+        # the keys are on by default (suite defaults: the constructor learns with them where it does not without), and
+        # off where the option-weighted multi-update takes their place
+        if intra_option_values is None:
+            intra_option_values = option_weighted_updates is None
+        if intra_option_policies is None:
+            intra_option_policies = option_weighted_updates is None
+        if intra_option_clip is None:
+            intra_option_clip = "own" if intra_option_policies else "behaviour"
         flags = dict(
             intra_option_values=intra_option_values,
             intra_option_policies=intra_option_policies,
@@ -888,7 +898,9 @@ class OptionCritic(OnPolicyAlgorithm):
             with th.no_grad():
                 weights = th.exp(log_probs - log_probs.gather(1, in_force)).clamp(max=1.0)
         else:
-            old = old_option_log_probs.detach().scatter(1, in_force, old_log_prob.detach().view(-1, 1))
+            # (the buffer's probabilities are float32; a float64 action space gives float64 log probabilities)
+            old_in_force = old_log_prob.detach().view(-1, 1).to(old_option_log_probs.dtype)
+            old = old_option_log_probs.detach().scatter(1, in_force, old_in_force)
             if option_weights is None:
                 weights = th.exp(old - old_log_prob.detach().unsqueeze(1)).clamp(max=1.0)
             else:
@@ -926,7 +938,7 @@ class OptionCritic(OnPolicyAlgorithm):
             ).unsqueeze(1)
             stays = F.one_hot(previous, self.num_options).to(choice.dtype)
             in_force = beta * choice + (1.0 - beta) * stays
-            old_log_prob = rollout_data.old_log_prob.view(-1, 1)
+            old_log_prob = rollout_data.old_log_prob.view(-1, 1).to(rollout_data.old_option_log_probs.dtype)
             old = rollout_data.old_option_log_probs.scatter(1, options.view(-1, 1), old_log_prob)
             likelihood = th.exp(old - old_log_prob).clamp(max=1.0)
             own = F.one_hot(options, self.num_options).to(choice.dtype)
