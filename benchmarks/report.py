@@ -1191,6 +1191,11 @@ def claims_table() -> list[str]:
          + _claim_specialisation(("flexible_interest_boltzmann_0.05", "flexible_interest_boltzmann_0.05_seeded")),
          "Not supported: from a uniform start one option's interest rises everywhere; seeded by room, the options keep "
          "more of their rooms, but one option still runs each greedy episode, with no hand-over at the doorways"),
+        ("(Klissarov & Precup 2021) the option-weighted multi-update: options that all learn, and specialise",
+         "(live options, room purity, doorway ratio median, steps to goal, recovery median) "
+         + _claim_specialisation(("flexible_option_weighted_0.5", "flexible")),
+         "Not supported at mixing 0.5 on Four-Rooms: level with the entry on live options and steps to the goal, slower "
+         "to recover on the median, one option each greedy episode"),
         ("(ours) the shipped entries' options cost nothing against one option", _claim_one_option(),
          "Supported: level with or above their one-option version on every environment (on HalfCheetah-v5 with its "
          "options collapsed onto one in evaluation)"),
@@ -1346,6 +1351,8 @@ TRIED = [
           "interest functions (`interest_functions=True`) on the Boltzmann choice", "60b75d9"),
     Tried("options", "FourRooms-v0", "flexible_interest_boltzmann_0.05_seeded", "flexible_interest_boltzmann_0.05",
           "the interest seeded by room (0.9 in the option's room, 0.1 elsewhere) instead of 0.5 everywhere", "5af8b1c"),
+    Tried("options", "FourRooms-v0", "flexible_option_weighted_0.5", "flexible",
+          "the option-weighted multi-update (`option_weighted_updates=0.5`)", "21a65b5"),
 ]  # fmt: skip
 
 
