@@ -251,6 +251,52 @@ def sensitivity(results: Path, out: Path) -> Path | None:
     return save(fig, out / "sensitivity.png")
 
 
+def _grid(maps: list) -> np.ndarray:
+    """A result file's per-option maps (None on walls) as an array (num_options, H, W), NaN on walls."""
+    return np.array([[[np.nan if p is None else p for p in line] for line in m] for m in maps])
+
+
+def _four_rooms_panels(rows: list[dict], variants: list[str], seeds: list[int], width: float, draw, label=str):
+    """
+    One Four-Rooms panel per (variant, seed), as Figure 2 and its interest maps draw them: ``draw(ax, row, live,
+    colors)`` paints the cells and returns (what it drew, the title's end), then the greedy trajectory in the colour of
+    its option and the goal go on top.
+
+    :param width: Extra figure width (inches) beside the panels
+    :param label: The row label of a variant
+    :return: The figure, its axes, and what the last ``draw`` drew
+    """
+    from sb3_options.common.statistics import LIVE_SHARE
+
+    fig, axes = plt.subplots(
+        len(variants), len(seeds), figsize=(1.6 * len(seeds) + width, 1.8 * len(variants) + 0.6), squeeze=False,
+        layout="constrained",
+    )  # fmt: skip
+    drawn = None
+    option_colors = plt.get_cmap("tab10")
+    for i, variant in enumerate(variants):
+        by_seed = {row["seed"]: row for row in rows if row["variant"] == variant}
+        for j, seed in enumerate(seeds):
+            ax = axes[i, j]
+            ax.set_xticks([])
+            ax.set_yticks([])
+            row = by_seed.get(seed)
+            if row is None:
+                ax.set_visible(False)
+                continue
+            shares = np.array(row["eval_option_shares"])
+            live = [k for k, share in enumerate(shares) if share >= LIVE_SHARE] or [int(shares.argmax())]
+            drawn, title = draw(ax, row, live, option_colors)
+            path = np.array(row["greedy_trajectory"])
+            for (r0, c0, k), (r1, c1, _) in zip(path[:-1], path[1:], strict=True):
+                ax.plot([c0, c1], [r0, r1], color=option_colors(k % 10), linewidth=1.5)
+            ax.scatter([row["eval_goal"][1]], [row["eval_goal"][0]], marker="*", color="red", s=40, zorder=3)
+            ax.set_title(f"seed {seed}: {len(live)} live, {title}", fontsize=7)
+            if j == 0:
+                ax.set_ylabel(label(variant), fontsize=7)
+    return fig, axes, drawn
+
+
 def figure2(results: Path, out: Path) -> Path | None:
     """
     One panel per (variant, seed): the mean termination probability of the options live in evaluation, cell by cell,
@@ -259,7 +305,6 @@ def figure2(results: Path, out: Path) -> Path | None:
     """
     from matplotlib.colors import ListedColormap
 
-    from sb3_options.common.statistics import LIVE_SHARE
     from sb3_options.envs.four_rooms import FourRoomsEnv
 
     rows = suite_results(results / "zoo", "options", "FourRooms-v0")
@@ -275,35 +320,14 @@ def figure2(results: Path, out: Path) -> Path | None:
     variants = sorted((v for v, count in seed_counts.items() if count >= full), key=lambda v: (v != "original", v))
     seeds = sorted(set.intersection(*({row["seed"] for row in rows if row["variant"] == v} for v in variants)))
     wall_mask = FourRoomsEnv().wall_mask
-    fig, axes = plt.subplots(
-        len(variants), len(seeds), figsize=(1.6 * len(seeds) + 1.5, 1.8 * len(variants) + 0.6), squeeze=False,
-        layout="constrained",
-    )  # fmt: skip
-    image = None
-    option_colors = plt.get_cmap("tab10")
-    for i, variant in enumerate(variants):
-        by_seed = {row["seed"]: row for row in rows if row["variant"] == variant}
-        for j, seed in enumerate(seeds):
-            ax = axes[i, j]
-            ax.set_xticks([])
-            ax.set_yticks([])
-            row = by_seed.get(seed)
-            if row is None:
-                ax.set_visible(False)
-                continue
-            maps = np.array([[[np.nan if p is None else p for p in line] for line in m] for m in row["termination_maps"]])
-            shares = np.array(row["eval_option_shares"])
-            live = [k for k, share in enumerate(shares) if share >= LIVE_SHARE] or [int(shares.argmax())]
-            image = ax.imshow(maps[live].mean(axis=0), cmap="Blues", vmin=0.0, vmax=1.0, interpolation="nearest")
-            ax.imshow(np.ma.masked_where(~wall_mask, wall_mask), cmap=ListedColormap(["gold"]), interpolation="nearest")
-            path = np.array(row["greedy_trajectory"])
-            for (r0, c0, k), (r1, c1, _) in zip(path[:-1], path[1:], strict=True):
-                ax.plot([c0, c1], [r0, r1], color=option_colors(k % 10), linewidth=1.5)
-            ax.scatter([row["eval_goal"][1]], [row["eval_goal"][0]], marker="*", color="red", s=40, zorder=3)
-            ratio = row["doorway_termination_ratio"]
-            ax.set_title(f"seed {seed}: {len(live)} live, x{ratio:.1f}", fontsize=7)
-            if j == 0:
-                ax.set_ylabel(variant, fontsize=7)
+
+    def terminations(ax, row: dict, live: list[int], _colors) -> tuple:
+        image = ax.imshow(_grid(row["termination_maps"])[live].mean(axis=0), cmap="Blues", vmin=0.0, vmax=1.0,
+                          interpolation="nearest")  # fmt: skip
+        ax.imshow(np.ma.masked_where(~wall_mask, wall_mask), cmap=ListedColormap(["gold"]), interpolation="nearest")
+        return image, f"x{row['doorway_termination_ratio']:.1f}"
+
+    fig, axes, image = _four_rooms_panels(rows, variants, seeds, 1.5, terminations)
     title = "Four-Rooms: mean termination probability of the live options (x: doorway ratio), greedy path by option"
     fig.suptitle(title, fontsize=9)
     if image is not None:
@@ -321,49 +345,28 @@ def figure2_interest(results: Path, out: Path) -> Path | None:
     """
     from matplotlib.colors import to_rgb
 
-    from sb3_options.common.statistics import LIVE_SHARE
     from sb3_options.envs.four_rooms import FourRoomsEnv
 
     rows = [row for row in suite_results(results / "zoo", "options", "FourRooms-v0") if "interest_maps" in row]
     if not rows:
         return None
-    variants = sorted({row["variant"] for row in rows})
-    seeds = sorted({row["seed"] for row in rows})
     wall_mask = FourRoomsEnv().wall_mask
-    fig, axes = plt.subplots(
-        len(variants), len(seeds), figsize=(1.6 * len(seeds) + 1.0, 1.8 * len(variants) + 0.6), squeeze=False,
-        layout="constrained",
-    )  # fmt: skip
-    option_colors = plt.get_cmap("tab10")
-    for i, variant in enumerate(variants):
-        by_seed = {row["seed"]: row for row in rows if row["variant"] == variant}
-        for j, seed in enumerate(seeds):
-            ax = axes[i, j]
-            ax.set_xticks([])
-            ax.set_yticks([])
-            row = by_seed.get(seed)
-            if row is None:
-                ax.set_visible(False)
-                continue
-            interest = np.array([[[np.nan if p is None else p for p in line] for line in m] for m in row["interest_maps"]])
-            shares = np.array(row["eval_option_shares"])
-            live = [k for k, share in enumerate(shares) if share >= LIVE_SHARE] or [int(shares.argmax())]
-            picked = np.nan_to_num(interest[live], nan=-1.0)
-            best = np.array(live)[picked.argmax(axis=0)]
-            image = np.ones((*wall_mask.shape, 3))
-            for (r, c), k in np.ndenumerate(best):
-                if not wall_mask[r, c]:
-                    level = float(interest[k, r, c])
-                    image[r, c] = 1.0 - level * (1.0 - np.array(to_rgb(option_colors(k % 10))))
-            image[wall_mask] = to_rgb("gold")
-            ax.imshow(image, interpolation="nearest")
-            path = np.array(row["greedy_trajectory"])
-            for (r0, c0, k), (r1, c1, _) in zip(path[:-1], path[1:], strict=True):
-                ax.plot([c0, c1], [r0, r1], color=option_colors(k % 10), linewidth=1.5)
-            ax.scatter([row["eval_goal"][1]], [row["eval_goal"][0]], marker="*", color="red", s=40, zorder=3)
-            ax.set_title(f"seed {seed}: {len(live)} live, purity {row.get('eval_room_purity', float('nan')):.2f}", fontsize=7)
-            if j == 0:
-                ax.set_ylabel(variant.replace("_", " ").replace("interest ", "interest\n"), fontsize=7)
+
+    def interests(ax, row: dict, live: list[int], option_colors) -> tuple:
+        interest = _grid(row["interest_maps"])
+        best = np.array(live)[np.nan_to_num(interest[live], nan=-1.0).argmax(axis=0)]
+        image = np.ones((*wall_mask.shape, 3))
+        for (r, c), k in np.ndenumerate(best):
+            if not wall_mask[r, c]:
+                level = float(interest[k, r, c])
+                image[r, c] = 1.0 - level * (1.0 - np.array(to_rgb(option_colors(k % 10))))
+        image[wall_mask] = to_rgb("gold")
+        return ax.imshow(image, interpolation="nearest"), f"purity {row.get('eval_room_purity', float('nan')):.2f}"
+
+    variants, seeds = sorted({row["variant"] for row in rows}), sorted({row["seed"] for row in rows})
+    fig, _, _ = _four_rooms_panels(
+        rows, variants, seeds, 1.0, interests, label=lambda v: v.replace("_", " ").replace("interest ", "interest\n")
+    )
     fig.suptitle("Four-Rooms: the live option most interested in each cell (shade: its interest), greedy path", fontsize=9)
     fig.savefig(out / "figure2_interest.png", dpi=110)
     plt.close(fig)

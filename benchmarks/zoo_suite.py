@@ -907,16 +907,14 @@ class Run:
         goal = tuple(four_rooms.goal)
         maps = termination_maps_from_model(model, four_rooms)
         live = [k for k, share in enumerate(option_structure(eval_option_steps)["shares"]) if share >= LIVE_SHARE]
-        trajectory = rollout_option_trajectory(
-            model, gym.make("FourRooms-v0", goal=goal, goal_change_episodes=None), deterministic=True, seed=0
-        )
-        # the room purity of the live options over greedy episodes from ROOM_PURITY_EPISODES starts
-        trajectories = [trajectory] + [
+        # greedy episodes from ROOM_PURITY_EPISODES starts, for the room purity of the live options; the first is drawn
+        trajectories = [
             rollout_option_trajectory(
                 model, gym.make("FourRooms-v0", goal=goal, goal_change_episodes=None), deterministic=True, seed=seed
             )
-            for seed in range(1, ROOM_PURITY_EPISODES)
+            for seed in range(ROOM_PURITY_EPISODES)
         ]
+        trajectory = trajectories[0]
 
         def rounded(maps: np.ndarray) -> list:
             return [[[None if np.isnan(p) else round(float(p), 4) for p in row] for row in m] for m in maps]

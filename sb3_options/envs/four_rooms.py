@@ -101,16 +101,10 @@ def room_labels(wall_mask: np.ndarray, doorways: list[tuple[int, int]]) -> np.nd
     labels = np.full(closed.shape, -1, dtype=np.int64)
     room = 0
     for start in map(tuple, np.argwhere(~closed)):
-        if labels[start] >= 0:
-            continue
-        labels[start], frontier = room, [start]
-        while frontier:
-            row, col = frontier.pop()
-            for next_cell in ((row - 1, col), (row + 1, col), (row, col - 1), (row, col + 1)):
-                if not closed[next_cell] and labels[next_cell] < 0:
-                    labels[next_cell] = room
-                    frontier.append(next_cell)
-        room += 1
+        if labels[start] < 0:
+            # the cells a walk from ``start`` reaches with the doorways closed: its room
+            labels[np.isfinite(bfs_distances(closed, start))] = room
+            room += 1
     return labels
 
 

@@ -675,18 +675,13 @@ class OptionCritic(OnPolicyAlgorithm):
 
                 every_log_prob = None  # log pi_w(a_t | s_t) of every option w, when some loss needs it
                 option_weights = None  # the option-weighted multi-update's weights of every option
-                if self.option_weighted_updates is not None:
+                if self.intra_option_policies or self.option_weighted_updates is not None:
                     every_log_prob = self._every_option_log_prob(heads, rollout_data.actions)
-                    option_weights = self._option_weights(heads, rollout_data, options, epsilon)
+                    if self.option_weighted_updates is not None:
+                        option_weights = self._option_weights(heads, rollout_data, options, epsilon)
                     policy_loss = self._intra_option_policy_loss(
                         every_log_prob, rollout_data.old_log_prob, options, advantages, clip_range,
                         rollout_data.old_option_log_probs, option_weights,
-                    )  # fmt: skip
-                elif self.intra_option_policies:
-                    every_log_prob = self._every_option_log_prob(heads, rollout_data.actions)
-                    policy_loss = self._intra_option_policy_loss(
-                        every_log_prob, rollout_data.old_log_prob, options, advantages, clip_range,
-                        rollout_data.old_option_log_probs,
                     )  # fmt: skip
                 elif clip_range is None:  # A2OC: the plain policy gradient
                     policy_loss = -(advantages * ratio).mean()
@@ -840,12 +835,19 @@ class OptionCritic(OnPolicyAlgorithm):
         :return: The loss, averaged over the rows
         """
         option_values = heads.option_values.detach()
-        with th.no_grad():
-            betas = gather_options(heads.termination_probs.detach(), rollout_data.previous_options.long())
-            # no option was in force at an episode start (masked rows): the choice is certain there
-            weights = th.where(rollout_data.termination_masks > 0, betas, th.ones_like(betas))
+        weights = self._choice_probability(heads, rollout_data)
         probs = self.policy.option_choice_probs(option_values, epsilon, heads.interest)
         return -(weights * (probs * option_values).sum(dim=1)).mean()
+
+    @staticmethod
+    def _choice_probability(heads: OptionHeads, rollout_data: Any) -> th.Tensor:
+        """
+        :return: The probability that an option is chosen at each row's ``s_t``: ``beta_{w_{t-1}}(s_t)`` of the option in
+            force before it, 1 at an episode start (a masked row, where no option was in force); constant, shape (batch,)
+        """
+        with th.no_grad():
+            betas = gather_options(heads.termination_probs.detach(), rollout_data.previous_options.long())
+            return th.where(rollout_data.termination_masks > 0, betas, th.ones_like(betas))
 
     def _every_option_log_prob(self, heads: OptionHeads, actions: th.Tensor) -> th.Tensor:
         """``log pi_w(a_t | s_t)`` of every option ``w``, shape (batch, num_options)."""
@@ -898,9 +900,7 @@ class OptionCritic(OnPolicyAlgorithm):
             with th.no_grad():
                 weights = th.exp(log_probs - log_probs.gather(1, in_force)).clamp(max=1.0)
         else:
-            # (the buffer's probabilities are float32; a float64 action space gives float64 log probabilities)
-            old_in_force = old_log_prob.detach().view(-1, 1).to(old_option_log_probs.dtype)
-            old = old_option_log_probs.detach().scatter(1, in_force, old_in_force)
+            old = OptionCritic._old_log_probs(old_option_log_probs, old_log_prob, options)
             if option_weights is None:
                 weights = th.exp(old - old_log_prob.detach().unsqueeze(1)).clamp(max=1.0)
             else:
@@ -919,6 +919,16 @@ class OptionCritic(OnPolicyAlgorithm):
             return -surrogate.sum(dim=1).mean()
         return -(surrogate.sum(dim=1) / weights.sum(dim=1)).mean()
 
+    @staticmethod
+    def _old_log_probs(old_option_log_probs: th.Tensor, old_log_prob: th.Tensor, options: th.Tensor) -> th.Tensor:
+        """
+        :return: ``log pi_{w, old}(a_t | s_t)`` of every option before the update, the option in force's from the
+            rollout (``old_log_prob``), so that its term is PPO's exactly; constant, shape (batch, num_options)
+        """
+        # (the buffer's probabilities are float32; a float64 action space gives float64 log probabilities)
+        in_force = old_log_prob.detach().view(-1, 1).to(old_option_log_probs.dtype)
+        return old_option_log_probs.detach().scatter(1, options.view(-1, 1), in_force)
+
     def _option_weights(self, heads: OptionHeads, rollout_data: Any, options: th.Tensor, epsilon: float) -> th.Tensor:
         """
         The option-weighted multi-update's weight of every option on each transition (see ``option_weighted_updates``).
@@ -929,18 +939,11 @@ class OptionCritic(OnPolicyAlgorithm):
         with th.no_grad():
             interest = None if heads.interest is None else heads.interest.detach()
             choice = self.policy.option_choice_probs(heads.option_values.detach(), epsilon, interest)
-            previous = rollout_data.previous_options.long()
-            # an episode start has no option in force: the choice is certain there
-            beta = th.where(
-                rollout_data.termination_masks > 0,
-                gather_options(heads.termination_probs.detach(), previous),
-                th.ones_like(rollout_data.termination_masks),
-            ).unsqueeze(1)
-            stays = F.one_hot(previous, self.num_options).to(choice.dtype)
+            beta = self._choice_probability(heads, rollout_data).unsqueeze(1)
+            stays = F.one_hot(rollout_data.previous_options.long(), self.num_options).to(choice.dtype)
             in_force = beta * choice + (1.0 - beta) * stays
-            old_log_prob = rollout_data.old_log_prob.view(-1, 1).to(rollout_data.old_option_log_probs.dtype)
-            old = rollout_data.old_option_log_probs.scatter(1, options.view(-1, 1), old_log_prob)
-            likelihood = th.exp(old - old_log_prob).clamp(max=1.0)
+            old = self._old_log_probs(rollout_data.old_option_log_probs, rollout_data.old_log_prob, options)
+            likelihood = th.exp(old - old.gather(1, options.view(-1, 1))).clamp(max=1.0)
             own = F.one_hot(options, self.num_options).to(choice.dtype)
             mixing = self.option_weighted_updates
             return mixing * in_force * likelihood + (1.0 - mixing) * own

@@ -820,14 +820,18 @@ class OptionCriticPolicy(BasePolicy):
         chosen = starts | step.terminations
         return actions, (options, np.where(chosen, 1.0, survival * (1.0 - step.previous_betas)))
 
+    def _head(self, observation: np.ndarray | dict[str, np.ndarray], name: str) -> np.ndarray:
+        """:return: The head ``name`` of :class:`OptionHeads` at a batch of observations, in numpy"""
+        obs_tensor, _ = self.obs_to_tensor(observation)
+        with th.no_grad():
+            return getattr(self.forward_heads(obs_tensor), name).cpu().numpy()
+
     def termination_probabilities(self, observation: np.ndarray | dict[str, np.ndarray]) -> np.ndarray:
         """
         :param observation: A batch of observations
         :return: ``beta_w(s)`` for every option, shape (batch, num_options)
         """
-        obs_tensor, _ = self.obs_to_tensor(observation)
-        with th.no_grad():
-            return self.forward_heads(obs_tensor).termination_probs.cpu().numpy()
+        return self._head(observation, "termination_probs")
 
     def interest(self, observation: np.ndarray | dict[str, np.ndarray]) -> np.ndarray:
         """
@@ -836,18 +840,14 @@ class OptionCriticPolicy(BasePolicy):
         """
         if not self.interest_functions:
             raise ValueError("interest() needs a policy built with interest_functions=True")
-        obs_tensor, _ = self.obs_to_tensor(observation)
-        with th.no_grad():
-            return self.forward_heads(obs_tensor).interest.cpu().numpy()  # type: ignore[union-attr]
+        return self._head(observation, "interest")
 
     def option_values(self, observation: np.ndarray | dict[str, np.ndarray]) -> np.ndarray:
         """
         :param observation: A batch of observations
         :return: ``Q_Omega(s, w)`` for every option, shape (batch, num_options)
         """
-        obs_tensor, _ = self.obs_to_tensor(observation)
-        with th.no_grad():
-            return self.forward_heads(obs_tensor).option_values.cpu().numpy()
+        return self._head(observation, "option_values")
 
 
 class OptionCriticCnnPolicy(OptionCriticPolicy):
