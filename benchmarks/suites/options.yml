@@ -142,3 +142,18 @@ variants:
     flexible: entry
     policy_kwargs: {interest_functions: true, option_temperature: 0.05}
     callbacks: [{seeded_interest.SeededRoomInterest: {high: 0.9, low: 0.1}}]
+  # the flexible cost at a fiftieth of its scale under the interest functions: at scale 1 no option ends anywhere (one
+  # option runs each greedy episode whatever its interest), at 0.02 options end often (flexible_scale_0.02) and the
+  # choice that follows, weighted by the interest, can hand over to the option interested in the next room
+  flexible_interest_boltzmann_0.05_seeded_scale_0.02:
+    algo: option_critic
+    flexible: entry
+    cost: {scale: 0.02}
+    policy_kwargs: {interest_functions: true, option_temperature: 0.05}
+    callbacks: [{seeded_interest.SeededRoomInterest: {high: 0.9, low: 0.1}}]
+  # the same from the uniform start, where the interest has to find the rooms itself
+  flexible_interest_boltzmann_0.05_scale_0.02:
+    algo: option_critic
+    flexible: entry
+    cost: {scale: 0.02}
+    policy_kwargs: {interest_functions: true, option_temperature: 0.05}
