@@ -1191,6 +1191,13 @@ def claims_table() -> list[str]:
          + _claim_specialisation(("flexible_interest_boltzmann_0.05", "flexible_interest_boltzmann_0.05_seeded")),
          "Not supported: from a uniform start one option's interest rises everywhere; seeded by room, the options keep "
          "more of their rooms, but one option still runs each greedy episode, with no hand-over at the doorways"),
+        ("(ours) under interest functions, a cost that lets options end (0.02 of the flexible cost) gives hand-overs "
+         "at the doorways",
+         "(the same numbers) "
+         + _claim_specialisation(("flexible_interest_boltzmann_0.05_scale_0.02",
+                                  "flexible_interest_boltzmann_0.05_seeded_scale_0.02")),
+         "Not supported: more than one option runs in a greedy episode, but they hand over away from the doorways "
+         "(ratio below 1) and mix the rooms (purity below the scale-1 runs')"),
         ("(Klissarov & Precup 2021) the option-weighted multi-update: options that all learn, and specialise",
          "(live options, room purity, doorway ratio median, steps to goal, recovery median) "
          + _claim_specialisation(("flexible_option_weighted_0.5", "flexible")),
@@ -1353,6 +1360,11 @@ TRIED = [
           "the interest seeded by room (0.9 in the option's room, 0.1 elsewhere) instead of 0.5 everywhere", "5af8b1c"),
     Tried("options", "FourRooms-v0", "flexible_option_weighted_0.5", "flexible",
           "the option-weighted multi-update (`option_weighted_updates=0.5`)", "21a65b5"),
+    Tried("options", "FourRooms-v0", "flexible_interest_boltzmann_0.05_scale_0.02", "flexible_interest_boltzmann_0.05",
+          "the flexible cost at 0.02 of its scale under the interest functions", "7ce8db9"),
+    Tried("options", "FourRooms-v0", "flexible_interest_boltzmann_0.05_seeded_scale_0.02",
+          "flexible_interest_boltzmann_0.05_seeded", "the flexible cost at 0.02 of its scale under the seeded interest",
+          "7ce8db9"),
 ]  # fmt: skip
 
 
