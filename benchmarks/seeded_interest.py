@@ -1,9 +1,10 @@
 """
 A benchmark-only start for the interest functions on Four-Rooms: each option's interest seeded high in one room and low
 elsewhere (option ``k`` in room ``k``, the doorways at 0.5), as the stored runs of Khetarpal et al.'s tabular code start,
-then learned as usual. It measures what a seeded start changes against the uniform start that
-``OptionCriticPolicy(interest_functions=True)`` has; the zoo's ``callback`` list names it (``benchmarks/suites/options.yml``,
-``callbacks``), and ``zoo_suite.py`` puts this folder on the training process's path.
+then learned as usual, or held there (``frozen``: fixed initiation preferences by room). It measures what a seeded
+start changes against the uniform start that ``OptionCriticPolicy(interest_functions=True)`` has; the zoo's
+``callback`` list names it (``benchmarks/suites/options.yml``, ``callbacks``), and ``zoo_suite.py`` puts this folder on
+the training process's path.
 """
 
 import numpy as np
@@ -15,15 +16,19 @@ class SeededRoomInterest(BaseCallback):
     """
     :param high: Initial interest of each option in its own room
     :param low: Initial interest of each option in the other rooms
+    :param frozen: Hold the interest at its seeded values (no interest learning), so that what the interest loss
+        does to the rooms is told apart from what the terminations do at the doorways
     """
 
-    def __init__(self, high: float = 0.9, low: float = 0.1, verbose: int = 0):
+    def __init__(self, high: float = 0.9, low: float = 0.1, frozen: bool = False, verbose: int = 0):
         super().__init__(verbose)
         if not 0.0 < low < 1.0 or not 0.0 < high < 1.0:
             raise ValueError(f"high and low must be probabilities in (0, 1), got high={high} and low={low}")
-        self.high, self.low = float(high), float(low)
+        self.high, self.low, self.frozen = float(high), float(low), bool(frozen)
 
     def _on_training_start(self) -> None:
+        if self.frozen:  # Adam skips parameters without gradients; a resumed run is held too
+            self.model.policy.interest_net.requires_grad_(False)
         if self.model.num_timesteps > 0:  # a resumed run keeps what it learned
             return
         from sb3_options.envs.four_rooms import FourRoomsEnv

@@ -151,6 +151,14 @@ variants:
     cost: {scale: 0.02}
     policy_kwargs: {interest_functions: true, option_temperature: 0.05}
     callbacks: [{seeded_interest.SeededRoomInterest: {high: 0.9, low: 0.1}}]
+  # the seeded interest held at its start (no interest learning) with the cost at 0.02: whether the options hand over
+  # at the doorways when the interest cannot spread, so that the interest loss and the terminations are told apart
+  flexible_interest_boltzmann_0.05_seeded_frozen_scale_0.02:
+    algo: option_critic
+    flexible: entry
+    cost: {scale: 0.02}
+    policy_kwargs: {interest_functions: true, option_temperature: 0.05}
+    callbacks: [{seeded_interest.SeededRoomInterest: {high: 0.9, low: 0.1, frozen: true}}]
   # the same from the uniform start, where the interest has to find the rooms itself
   flexible_interest_boltzmann_0.05_scale_0.02:
     algo: option_critic
