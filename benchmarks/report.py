@@ -1058,7 +1058,9 @@ def _median_recovery(runs: dict[int, dict], seeds: Collection[int] | None = None
 
 
 def _mean_of(runs: dict[int, dict], key: str, digits: int = 1, seeds: Collection[int] | None = None) -> str:
+    # NaN where a run has nothing to score (a room purity with no live option in a room): left out, as in the tables
     values = [row[key] for seed, row in runs.items() if (seeds is None or seed in seeds) and row.get(key) is not None]
+    values = [value for value in values if not (isinstance(value, float) and np.isnan(value))]
     return f"{np.mean(values):.{digits}f}" if values else "-"
 
 
