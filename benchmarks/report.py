@@ -1200,6 +1200,12 @@ def claims_table() -> list[str]:
                                   "flexible_interest_boltzmann_0.05_seeded_scale_0.02")),
          "Not supported: more than one option runs in a greedy episode, but they hand over away from the doorways "
          "(ratio below 1) and mix the rooms (purity below the scale-1 runs')"),
+        ("(ours) the learned interest is what mixes the rooms: held at its seeded start, options keep to their rooms",
+         "(the same numbers) "
+         + _claim_specialisation(("flexible_interest_boltzmann_0.05_seeded_frozen_scale_0.02",
+                                  "flexible_interest_boltzmann_0.05_seeded_scale_0.02")),
+         "Supported: held, the interest keeps each option to its room and more options live, with fewer steps to the "
+         "goal; the terminations still do not fall at the doorways, and recovery is no faster"),
         ("(Klissarov & Precup 2021) the option-weighted multi-update: options that all learn, and specialise",
          "(live options, room purity, doorway ratio median, steps to goal, recovery median) "
          + _claim_specialisation(("flexible_option_weighted_0.5", "flexible")),
@@ -1367,6 +1373,9 @@ TRIED = [
     Tried("options", "FourRooms-v0", "flexible_interest_boltzmann_0.05_seeded_scale_0.02",
           "flexible_interest_boltzmann_0.05_seeded", "the flexible cost at 0.02 of its scale under the seeded interest",
           "7ce8db9"),
+    Tried("options", "FourRooms-v0", "flexible_interest_boltzmann_0.05_seeded_frozen_scale_0.02",
+          "flexible_interest_boltzmann_0.05_seeded_scale_0.02", "the seeded interest held at its start (not learned)",
+          "e2d190e"),
 ]  # fmt: skip
 
 
