@@ -159,6 +159,14 @@ variants:
     cost: {scale: 0.02}
     policy_kwargs: {interest_functions: true, option_temperature: 0.05}
     callbacks: [{seeded_interest.SeededRoomInterest: {high: 0.9, low: 0.1, frozen: true}}]
+  # the held room interest with the cost at 0.2: options that last longer than at 0.02 and still end, to see whether
+  # the terminations move to the doorways once each option keeps to its room
+  flexible_interest_boltzmann_0.05_seeded_frozen_scale_0.2:
+    algo: option_critic
+    flexible: entry
+    cost: {scale: 0.2}
+    policy_kwargs: {interest_functions: true, option_temperature: 0.05}
+    callbacks: [{seeded_interest.SeededRoomInterest: {high: 0.9, low: 0.1, frozen: true}}]
   # the same from the uniform start, where the interest has to find the rooms itself
   flexible_interest_boltzmann_0.05_scale_0.02:
     algo: option_critic
