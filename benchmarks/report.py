@@ -1376,6 +1376,9 @@ TRIED = [
     Tried("options", "FourRooms-v0", "flexible_interest_boltzmann_0.05_seeded_frozen_scale_0.02",
           "flexible_interest_boltzmann_0.05_seeded_scale_0.02", "the seeded interest held at its start (not learned)",
           "e2d190e"),
+    Tried("options", "FourRooms-v0", "flexible_interest_boltzmann_0.05_seeded_frozen_scale_0.2",
+          "flexible_interest_boltzmann_0.05_seeded_frozen_scale_0.02", "the cost at 0.2 of its scale instead of 0.02",
+          "b38f464"),
 ]  # fmt: skip
 
 
