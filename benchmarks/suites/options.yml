@@ -135,6 +135,8 @@ variants:
   # the option-weighted multi-update (Klissarov & Precup 2021; OptionCritic(option_weighted_updates=eta)): every option
   # learns from each transition weighted by the probability that it is the option in force, mixing probability 0.5
   flexible_option_weighted_0.5: {algo: option_critic, flexible: entry, params: {option_weighted_updates: 0.5}}
+  # the same at mixing 0.9: the option-weighted update on nine transitions in ten, the in-force update on the rest
+  flexible_option_weighted_0.9: {algo: option_critic, flexible: entry, params: {option_weighted_updates: 0.9}}
   # the interest functions of flexible_interest_boltzmann_0.05 from a seeded start instead of the uniform one: each
   # option's interest 0.9 in one room and 0.1 in the others (benchmarks/seeded_interest.py), then learned
   flexible_interest_boltzmann_0.05_seeded:
