@@ -589,8 +589,8 @@ def options_table() -> list[str]:
     return lines + [""]
 
 
-#: The Four-Rooms targets of options that specialise, each (result key, what it is, the bar, higher is better)
-SPECIALISATION_TARGETS = (
+#: The Four-Rooms criteria of options that specialise, each (result key, what it is, the bar, higher is better)
+SPECIALISATION_CRITERIA = (
     ("eval_live_options", "live options in evaluation", 3.0, True),
     ("eval_room_purity", "room purity", 0.7, True),
     ("doorway_termination_ratio", "doorway ratio (median)", 2.0, True),
@@ -600,29 +600,29 @@ SPECIALISATION_TARGETS = (
 
 
 def specialisation_table() -> list[str]:
-    """Four-Rooms runs with the room purity: the option-structure numbers against the targets of options that specialise."""
+    """Four-Rooms runs with the room purity: the option-structure numbers against the criteria of options that specialise."""
     runs = _rows("options", "FourRooms-v0")
     variants = [variant for variant, by_seed in runs.items() if any("eval_room_purity" in row for row in by_seed.values())]
     if not variants:
         return []
     header = " | ".join(
-        f"{label} (target {'>=' if higher else '<='} {bar:g})" for _, label, bar, higher in SPECIALISATION_TARGETS
+        f"{label} (criterion {'>=' if higher else '<='} {bar:g})" for _, label, bar, higher in SPECIALISATION_CRITERIA
     )
     lines = [
         "## Options that specialise (Four-Rooms)",
         "",
         "The Four-Rooms variants whose result files have the room purity (for each live option, the share of its "
         "non-doorway greedy steps in its most visited room, over 20 greedy episodes; mean over the live options) "
-        "against the targets of options that divide the work by room. Mean over seeds, medians where named; the "
+        "against the criteria of options that divide the work by room. Mean over seeds, medians where named; the "
         "interest maps are drawn in `figures/figure2_interest.png`.",
         "",
         f"| variant | seeds | {header} |",
-        "| --- | --- |" + " --- |" * len(SPECIALISATION_TARGETS),
+        "| --- | --- |" + " --- |" * len(SPECIALISATION_CRITERIA),
     ]
     for variant in sorted(variants):
         group = sorted(runs[variant].values(), key=lambda row: row["seed"])
         cells = [f"`{variant}`", _seed_span([row["seed"] for row in group])]
-        for key, label, _, _ in SPECIALISATION_TARGETS:
+        for key, label, _, _ in SPECIALISATION_CRITERIA:
             values = [row.get(key) for row in group]
             values = [v for v in values if v is not None and np.isfinite(v)]
             if not values:
@@ -1208,9 +1208,9 @@ def claims_table() -> list[str]:
          "goal; the terminations still do not fall at the doorways, and recovery is no faster"),
         ("(Klissarov & Precup 2021) the option-weighted multi-update: options that all learn, and specialise",
          "(live options, room purity, doorway ratio median, steps to goal, recovery median) "
-         + _claim_specialisation(("flexible_option_weighted_0.5", "flexible")),
-         "Not supported at mixing 0.5 on Four-Rooms: level with the entry on live options and steps to the goal, slower "
-         "to recover on the median, one option each greedy episode"),
+         + _claim_specialisation(("flexible_option_weighted_0.5", "flexible_option_weighted_0.9")),
+         "Not supported on Four-Rooms: one option each greedy episode at either mixing, as with the entry; at 0.9 the "
+         "options recover faster after the goal moves than the entry's, and take more steps before it on the mean"),
         ("(ours) the shipped entries' options cost nothing against one option", _claim_one_option(),
          "Supported: level with or above their one-option version on every environment (on HalfCheetah-v5 with its "
          "options collapsed onto one in evaluation)"),
@@ -1368,6 +1368,8 @@ TRIED = [
           "the interest seeded by room (0.9 in the option's room, 0.1 elsewhere) instead of 0.5 everywhere", "5af8b1c"),
     Tried("options", "FourRooms-v0", "flexible_option_weighted_0.5", "flexible",
           "the option-weighted multi-update (`option_weighted_updates=0.5`)", "21a65b5"),
+    Tried("options", "FourRooms-v0", "flexible_option_weighted_0.9", "flexible",
+          "the option-weighted multi-update at mixing 0.9 (`option_weighted_updates=0.9`)", "e4936c0"),
     Tried("options", "FourRooms-v0", "flexible_interest_boltzmann_0.05_scale_0.02", "flexible_interest_boltzmann_0.05",
           "the flexible cost at 0.02 of its scale under the interest functions", "7ce8db9"),
     Tried("options", "FourRooms-v0", "flexible_interest_boltzmann_0.05_seeded_scale_0.02",

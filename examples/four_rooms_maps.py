@@ -37,7 +37,8 @@ th.set_num_threads(1)
 env_kwargs = dict(goal_change_episodes=None)
 env = make_vec_env("FourRooms-v0", n_envs=1, seed=0, env_kwargs=env_kwargs)
 
-# Tabular heads (no hidden layer over one-hot observations), the settings of hyperparams/option_critic.yml
+# Tabular heads (no hidden layer over one-hot observations), the rollout and learning rate of the FourRooms-v0 entry;
+# the intra-option keys stay at the constructor's defaults (the entry sets them to false)
 model = OptionCritic(
     "MlpPolicy",
     env,
