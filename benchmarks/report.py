@@ -1210,7 +1210,8 @@ def claims_table() -> list[str]:
          "(live options, room purity, doorway ratio median, steps to goal, recovery median) "
          + _claim_specialisation(("flexible_option_weighted_0.5", "flexible_option_weighted_0.9")),
          "Not supported on Four-Rooms: one option each greedy episode at either mixing, as with the entry; at 0.9 the "
-         "options recover faster after the goal moves than the entry's, and take more steps before it on the mean"),
+         "median recovery of 20 seeds is faster than the entry's but slower on seeds 10-19 alone, and the steps to the "
+         "goal are more on the mean"),
         ("(ours) the shipped entries' options cost nothing against one option", _claim_one_option(),
          "Supported: level with or above their one-option version on every environment (on HalfCheetah-v5 with its "
          "options collapsed onto one in evaluation)"),
