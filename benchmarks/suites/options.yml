@@ -137,6 +137,13 @@ variants:
   flexible_option_weighted_0.5: {algo: option_critic, flexible: entry, params: {option_weighted_updates: 0.5}}
   # the same at mixing 0.9: the option-weighted update on nine transitions in ten, the in-force update on the rest
   flexible_option_weighted_0.9: {algo: option_critic, flexible: entry, params: {option_weighted_updates: 0.9}}
+  # mixing 0.9 with the flexible cost at 0.02 of its scale: options that end often, so that the update's weight on
+  # the option that would take over has hand-overs to learn from
+  flexible_option_weighted_0.9_scale_0.02:
+    algo: option_critic
+    flexible: entry
+    cost: {scale: 0.02}
+    params: {option_weighted_updates: 0.9}
   # the interest functions of flexible_interest_boltzmann_0.05 from a seeded start instead of the uniform one: each
   # option's interest 0.9 in one room and 0.1 in the others (benchmarks/seeded_interest.py), then learned
   flexible_interest_boltzmann_0.05_seeded:
