@@ -182,3 +182,11 @@ variants:
     flexible: entry
     cost: {scale: 0.02}
     policy_kwargs: {interest_functions: true, option_temperature: 0.05}
+  # the same with the interest learning at a quarter of the other heads' pace (benchmarks/interest_rate.py): whether
+  # interest that follows the values more slowly lets the values divide the rooms first
+  flexible_interest_boltzmann_0.05_scale_0.02_slow_interest_0.25:
+    algo: option_critic
+    flexible: entry
+    cost: {scale: 0.02}
+    policy_kwargs: {interest_functions: true, option_temperature: 0.05}
+    callbacks: [{interest_rate.SlowInterest: {scale: 0.25}}]
