@@ -692,3 +692,55 @@ def test_specialisation_table_scores_the_runs_with_a_room_purity(tmp_path):
     assert cells[:2] == ["`flexible_interest`", "0-2 (3)"]
     assert cells[2].startswith("2.00") and cells[3].startswith("0.60") and cells[4] == "1.50"
     assert cells[5].startswith("21.00") and cells[6] == "120"  # the median of the runs that recovered
+
+
+def _four_rooms_interest_model():
+    import gymnasium as gym
+
+    from sb3_options import OptionCritic
+
+    env = gym.make("FourRooms-v0", observation_type="onehot")
+    policy_kwargs = dict(net_arch=[], interest_functions=True, option_temperature=0.05)
+    return OptionCritic("MlpPolicy", env, n_steps=64, batch_size=32, n_epochs=2, policy_kwargs=policy_kwargs, seed=0)
+
+
+def test_seeded_room_interest_starts_by_room_and_frozen_holds_it():
+    import torch as th
+
+    seeded_interest = _module("seeded_interest")
+    model = _four_rooms_interest_model()
+    callback = seeded_interest.SeededRoomInterest(high=0.9, low=0.1, frozen=True)
+    model.learn(64, callback=callback)
+    start = model.policy.interest_net.weight.detach().clone()
+    # 0.9 for the option of a cell's room, 0.1 for the others, 0.5 for all at the doorways
+    assert th.sigmoid(start).round(decimals=4).unique().tolist() == pytest.approx([0.1, 0.5, 0.9])
+    model.learn(256, callback=callback, reset_num_timesteps=False)
+    assert th.equal(model.policy.interest_net.weight, start)
+    learned = _four_rooms_interest_model()
+    learned.learn(320, callback=seeded_interest.SeededRoomInterest(high=0.9, low=0.1))
+    assert not th.equal(learned.policy.interest_net.weight, start)
+    with pytest.raises(ValueError, match="high and low"):
+        seeded_interest.SeededRoomInterest(high=1.0)
+
+
+def test_slow_interest_moves_the_logits_less_and_folds_its_factor_into_the_saved_head(tmp_path):
+    import torch as th
+
+    from sb3_options import OptionCritic
+
+    interest_rate = _module("interest_rate")
+    slow, plain = _four_rooms_interest_model(), _four_rooms_interest_model()
+    slow.learn(640, callback=interest_rate.SlowInterest(scale=0.1))
+    plain.learn(640)
+    assert not slow.policy.interest_net._forward_hooks  # the factor is in the weights, not in a hook
+    cells = th.eye(slow.policy.interest_net.in_features)
+    with th.no_grad():
+        moved_slow = slow.policy.interest_net(cells).abs().max()
+        moved_plain = plain.policy.interest_net(cells).abs().max()
+    assert 0 < moved_slow < 0.3 * moved_plain
+    slow.save(tmp_path / "slow")
+    loaded = OptionCritic.load(tmp_path / "slow", device="cpu")
+    with th.no_grad():
+        assert th.equal(loaded.policy.interest_net(cells), slow.policy.interest_net(cells))
+    with pytest.raises(ValueError, match="scale"):
+        interest_rate.SlowInterest(scale=0.0)
