@@ -144,6 +144,12 @@ variants:
     flexible: entry
     cost: {scale: 0.02}
     params: {option_weighted_updates: 0.9}
+  # the same at mixing 1: the option-weighted update on every transition
+  flexible_option_weighted_1.0_scale_0.02:
+    algo: option_critic
+    flexible: entry
+    cost: {scale: 0.02}
+    params: {option_weighted_updates: 1.0}
   # the interest functions of flexible_interest_boltzmann_0.05 from a seeded start instead of the uniform one: each
   # option's interest 0.9 in one room and 0.1 in the others (benchmarks/seeded_interest.py), then learned
   flexible_interest_boltzmann_0.05_seeded:
