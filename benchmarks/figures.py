@@ -23,6 +23,7 @@ import collections
 import csv
 import json
 import sys
+import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -363,9 +364,11 @@ def figure2_interest(results: Path, out: Path) -> Path | None:
         image[wall_mask] = to_rgb("gold")
         return ax.imshow(image, interpolation="nearest"), f"purity {row.get('eval_room_purity', float('nan')):.2f}"
 
-    variants, seeds = sorted({row["variant"] for row in rows}), sorted({row["seed"] for row in rows})
+    variants = sorted({row["variant"] for row in rows})
+    # the seeds every variant has, so that the grid has no empty panels where one variant ran more seeds
+    seeds = sorted(set.intersection(*({row["seed"] for row in rows if row["variant"] == v} for v in variants)))
     fig, _, _ = _four_rooms_panels(
-        rows, variants, seeds, 1.0, interests, label=lambda v: v.replace("_", " ").replace("interest ", "interest\n")
+        rows, variants, seeds, 1.0, interests, label=lambda v: textwrap.fill(v.replace("_", " "), 24)
     )
     fig.suptitle("Four-Rooms: the live option most interested in each cell (shade: its interest), greedy path", fontsize=9)
     fig.savefig(out / "figure2_interest.png", dpi=110)
