@@ -1375,6 +1375,8 @@ TRIED = [
           "the flexible cost at 0.02 of its scale under the multi-update at mixing 0.9", "df1d0d4"),
     Tried("options", "FourRooms-v0", "flexible_option_weighted_0.9_scale_0.02", "flexible_scale_0.02",
           "the multi-update at mixing 0.9 under the flexible cost at 0.02 of its scale", "df1d0d4"),
+    Tried("options", "FourRooms-v0", "flexible_option_weighted_1.0_scale_0.02", "flexible_option_weighted_0.9_scale_0.02",
+          "mixing 1 instead of 0.9 (the option-weighted update on every transition)", "e353e84"),
     Tried("options", "FourRooms-v0", "flexible_interest_boltzmann_0.05_scale_0.02", "flexible_interest_boltzmann_0.05",
           "the flexible cost at 0.02 of its scale under the interest functions", "7ce8db9"),
     Tried("options", "FourRooms-v0", "flexible_interest_boltzmann_0.05_scale_0.02_slow_interest_0.25",
