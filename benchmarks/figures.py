@@ -267,7 +267,7 @@ def _four_rooms_panels(rows: list[dict], variants: list[str], seeds: list[int], 
     :param label: The row label of a variant
     :return: The figure, its axes, and what the last ``draw`` drew
     """
-    from sb3_options.common.statistics import LIVE_SHARE
+    from sb3_options.common.statistics import live_options
 
     fig, axes = plt.subplots(
         len(variants), len(seeds), figsize=(1.6 * len(seeds) + width, 1.8 * len(variants) + 0.6), squeeze=False,
@@ -286,7 +286,7 @@ def _four_rooms_panels(rows: list[dict], variants: list[str], seeds: list[int], 
                 ax.set_visible(False)
                 continue
             shares = np.array(row["eval_option_shares"])
-            live = [k for k, share in enumerate(shares) if share >= LIVE_SHARE] or [int(shares.argmax())]
+            live = live_options(shares) or [int(shares.argmax())]
             drawn, title = draw(ax, row, live, option_colors)
             path = np.array(row["greedy_trajectory"])
             for (r0, c0, k), (r1, c1, _) in zip(path[:-1], path[1:], strict=True):

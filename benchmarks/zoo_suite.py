@@ -896,13 +896,13 @@ class Run:
         """
         import gymnasium as gym
 
-        from sb3_options.common.statistics import LIVE_SHARE, option_structure
+        from sb3_options.common.statistics import live_options, option_structure
         from sb3_options.envs.option_structure import greedy_trajectories
         from sb3_options.plots.option_maps import bottleneck_termination_ratio, room_purity, termination_maps_from_model
 
         goal = tuple(four_rooms.goal)
         maps = termination_maps_from_model(model, four_rooms)
-        live = [k for k, share in enumerate(option_structure(eval_option_steps)["shares"]) if share >= LIVE_SHARE]
+        live = live_options(option_structure(eval_option_steps)["shares"])
         # greedy episodes from ROOM_PURITY_EPISODES starts, for the room purity of the live options; the first is drawn
         trajectories = greedy_trajectories(
             model, gym.make("FourRooms-v0", goal=goal, goal_change_episodes=None), ROOM_PURITY_EPISODES

@@ -8,6 +8,14 @@ import numpy as np
 LIVE_SHARE = 0.1
 
 
+def live_options(shares: np.ndarray | list[float]) -> list[int]:
+    """
+    :param shares: Each option's share of the steps, shape (num_options,)
+    :return: The live options (at least :data:`LIVE_SHARE` of the steps), in order
+    """
+    return [k for k, share in enumerate(shares) if share >= LIVE_SHARE]
+
+
 def option_structure(step_counts: np.ndarray) -> dict[str, float | list[float]]:
     """
     How the steps are spread over the options.
@@ -23,7 +31,7 @@ def option_structure(step_counts: np.ndarray) -> dict[str, float | list[float]]:
     nonzero = shares[shares > 0]
     # + 0.0: one option with every step gives -0.0
     entropy = float(-(nonzero * np.log(nonzero)).sum() / np.log(len(counts))) + 0.0 if len(counts) > 1 else 0.0
-    return {"shares": shares.tolist(), "entropy": entropy, "live_options": int((shares >= LIVE_SHARE).sum())}
+    return {"shares": shares.tolist(), "entropy": entropy, "live_options": len(live_options(shares))}
 
 
 class OptionStatistics:

@@ -7,7 +7,7 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecNormalize
 
-from sb3_options.common.statistics import LIVE_SHARE, option_structure
+from sb3_options.common.statistics import live_options, option_structure
 from sb3_options.envs.four_rooms import FourRoomsEnv
 from sb3_options.plots.option_maps import (
     bottleneck_termination_ratio,
@@ -57,7 +57,7 @@ def four_rooms_option_structure(
             steps[option] += 1
     structure = option_structure(steps)
     if live is None:
-        live = [k for k, share in enumerate(structure["shares"]) if share >= LIVE_SHARE]
+        live = live_options(structure["shares"])
     maps = termination_maps_from_model(model, grid)
     return {
         "live_options": int(structure["live_options"]),
