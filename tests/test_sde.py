@@ -119,3 +119,18 @@ def test_gsde_needs_box_actions():
         OptionCritic("MlpPolicy", "Pendulum-v1", use_sde="yes")
     with pytest.raises(ValueError, match=r"OptionCritic\(use_sde=...\)"):
         OptionCritic("MlpPolicy", "Pendulum-v1", policy_kwargs=dict(use_sde=True))
+
+
+def test_heads_carry_every_options_log_std_once_for_both_log_probabilities():
+    policy = OptionCriticPolicy(
+        gym.spaces.Box(-1, 1, (3,)), gym.spaces.Box(-1, 1, (2,)), lambda _: 1e-3, num_options=3, use_sde=True
+    )
+    obs = th.as_tensor(np.random.default_rng(1).uniform(-1, 1, (8, 3)), dtype=th.float32)
+    actions = th.as_tensor(np.random.default_rng(2).normal(size=(8, 2)), dtype=th.float32)
+    options = th.tensor([0, 1, 2, 0, 1, 2, 0, 1])
+    heads = policy.forward_heads(obs)
+    assert th.equal(heads.sde_log_std, sde_log_std(heads.latent_sde, policy.log_std))
+    every = every_option_log_prob(heads.action_params, actions, policy.log_std, heads.latent_sde, heads.sde_log_std)
+    in_force = policy.action_distribution(heads, options).log_prob(actions)
+    # the option in force's distribution and every option's log probabilities agree to the bit
+    assert th.equal(every.gather(1, options.view(-1, 1)).squeeze(1), in_force)

@@ -144,7 +144,11 @@ AnyIntraOptionDistribution = IntraOptionDistribution | MultiCategoricalIntraOpti
 
 
 def every_option_log_prob(
-    params: th.Tensor, actions: th.Tensor, log_std: th.Tensor | None = None, latent_sde: th.Tensor | None = None
+    params: th.Tensor,
+    actions: th.Tensor,
+    log_std: th.Tensor | None = None,
+    latent_sde: th.Tensor | None = None,
+    every_sde_log_std: th.Tensor | None = None,
 ) -> th.Tensor:
     """
     ``log pi_w(a_t | s_t)`` of every option ``w`` at once, for Categorical (``log_std`` None) and diagonal Gaussian
@@ -156,6 +160,7 @@ def every_option_log_prob(
     :param log_std: Log standard deviations of every option, shape (num_options, dim) (Box only); with gSDE the
         log standard deviations of every option's exploration matrix, shape (num_options, latent_dim, dim)
     :param latent_sde: With gSDE: the detached policy latent, shape (batch, latent_dim)
+    :param every_sde_log_std: With gSDE: :func:`sde_log_std` of ``latent_sde`` and ``log_std`` if computed already
     :return: Shape (batch, num_options)
     """
     rows, num_options = params.shape[:2]
@@ -163,7 +168,7 @@ def every_option_log_prob(
         index = actions.long().view(rows, 1, 1).expand(rows, num_options, 1)
         return th.log_softmax(params, dim=-1).gather(2, index).squeeze(2)
     if latent_sde is not None:
-        every_log_std = sde_log_std(latent_sde, log_std)
+        every_log_std = sde_log_std(latent_sde, log_std) if every_sde_log_std is None else every_sde_log_std
         return _gaussian_log_density((actions.view(rows, 1, -1) - params) * th.exp(-every_log_std), every_log_std)
     # each row's log std picked by index_select, as for one option's distribution, so that its gradient sums the rows
     # in the same order (a broadcast's reduction would sum them in another, and move the last bits)

@@ -23,6 +23,8 @@ class OptionHeads(NamedTuple):
     latent_sde: th.Tensor | None = None
     #: With interest functions: ``I_w(s)`` in (0, 1) for every option, shape (batch, num_options)
     interest: th.Tensor | None = None
+    #: With gSDE: the log standard deviation of every option's actions, shape (batch, num_options, action_dim)
+    sde_log_std: th.Tensor | None = None
 
 
 class OptionStep(NamedTuple):

@@ -738,13 +738,12 @@ class OptionCritic(OnPolicyAlgorithm):
                         interest_loss = interest_loss / advantage_scale
                     interest_losses.append(interest_loss.item())
 
-                loss = (
-                    policy_loss
-                    + self.ent_coef * entropy_loss
-                    + self.vf_coef * value_loss
-                    + self.termination_coef * termination_loss
-                    + interest_loss
-                )
+                loss = policy_loss
+                if self.ent_coef != 0.0:
+                    # at 0 the entropy's term adds exact zeros to the gradients: left out, the same update without
+                    # its backward pass
+                    loss = loss + self.ent_coef * entropy_loss
+                loss = loss + self.vf_coef * value_loss + self.termination_coef * termination_loss + interest_loss
 
                 # Calculate approximate form of reverse KL Divergence for early stopping
                 # see issue #417: https://github.com/DLR-RM/stable-baselines3/issues/417
@@ -853,7 +852,7 @@ class OptionCritic(OnPolicyAlgorithm):
         """``log pi_w(a_t | s_t)`` of every option ``w``, shape (batch, num_options)."""
         if self.policy.discrete_actions or self.policy.gaussian_actions:
             log_std = self.policy.log_std if self.policy.gaussian_actions else None
-            return every_option_log_prob(heads.action_params, actions, log_std, heads.latent_sde)
+            return every_option_log_prob(heads.action_params, actions, log_std, heads.latent_sde, heads.sde_log_std)
         rows = actions.shape[0]  # MultiDiscrete and MultiBinary actions: one distribution per option
         return th.stack(
             [

@@ -448,13 +448,16 @@ class OptionCriticPolicy(BasePolicy):
         :return: Option values, termination probabilities and action parameters for every option
         """
         latent_pi, latent_vf = self._latents(obs)
+        # as SB3's gSDE without learn_features: the noise scale does not train the layers below it
+        latent_sde = latent_pi.detach() if self.use_sde else None
         return OptionHeads(
             option_values=self.option_value_net(latent_vf),
             termination_probs=self._termination_probs(latent_pi),
             action_params=self.action_net(latent_pi).view(latent_pi.shape[0], self.num_options, self.action_dim),
-            # as SB3's gSDE without learn_features: the noise scale does not train the layers below it
-            latent_sde=latent_pi.detach() if self.use_sde else None,
+            latent_sde=latent_sde,
             interest=self._interest(latent_pi),
+            # computed once for the option in force's distribution and every option's log probability in an update
+            sde_log_std=None if latent_sde is None else sde_log_std(latent_sde, self.log_std),
         )
 
     def reset_noise(self, n_envs: int = 1) -> None:
@@ -514,7 +517,8 @@ class OptionCriticPolicy(BasePolicy):
             return IntraOptionDistribution(params)
         if self.use_sde:
             assert heads.latent_sde is not None
-            log_std = gather_options(sde_log_std(heads.latent_sde, self.log_std), options)
+            every_log_std = sde_log_std(heads.latent_sde, self.log_std) if heads.sde_log_std is None else heads.sde_log_std
+            log_std = gather_options(every_log_std, options)
             noise = self._sde_noise(heads.latent_sde, options) if with_noise else None
             return IntraOptionDistribution(params, log_std, noise)
         if self.gaussian_actions:
