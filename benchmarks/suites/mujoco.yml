@@ -52,3 +52,11 @@ variants:
     flexible: entry
     params: {intra_option_policies: true, intra_option_values: true, normalize_termination_advantage: true}
     policy_kwargs: {termination_init: 0.1}
+  # the option-weighted multi-update (Klissarov & Precup 2021) at mixing 0.9 with the flexible cost at 0.02 of its
+  # scale, on top of the shipped entry: the closest form to the specialisation criteria on Four-Rooms (3.1 live options
+  # in evaluation, recovery median 111.5, suite options), here for whether it keeps options live without the return
+  flexible_option_weighted_0.9_scale_0.02:
+    algo: option_critic
+    flexible: entry
+    cost: {scale: 0.02}
+    params: {option_weighted_updates: 0.9}
