@@ -10,6 +10,7 @@ The paper's figures from the committed raw results (no training), written to ben
 - ``sensitivity.png``: score and mean option duration against the deliberation cost (suite sensitivity);
 - ``figure2_four_rooms.png``: where the options end on Four-Rooms, every seed of the entry's variants (suite options);
 - ``figure2_interest.png``: where the options are interested on Four-Rooms, every seed of the interest variants;
+- ``specialisation.png``: every Four-Rooms variant against the criteria of options that specialise (suite options);
 - ``steps_budget.png``: training return against timesteps at the fixed step budget, the shipped entries and their
   baselines (suite steps).
 
@@ -376,13 +377,100 @@ def figure2_interest(results: Path, out: Path) -> Path | None:
     return out / "figure2_interest.png"
 
 
+def _family(variant: str) -> tuple[str, str]:
+    """:return: The colour and legend label of a Four-Rooms variant's family (which mechanism it varies)"""
+    if variant in ("flexible", "original", "one_option"):
+        labels = {"flexible": "the entry", "original": "original option-critic", "one_option": "one option"}
+        return COLORS[variant], labels[variant]
+    if "interest" in variant:
+        return "tab:orange", "interest functions"
+    if "option_weighted" in variant:
+        return "tab:green", "option-weighted multi-update"
+    return "tab:gray", "other one-change candidates"
+
+
+def _short(variant: str) -> str:
+    """A Four-Rooms variant's name in a crowded panel: ``interest`` for ``flexible_interest_boltzmann_0.05``, without the
+    ``flexible_`` that every variant but the original's shares"""
+    return variant.replace("flexible_interest_boltzmann_0.05", "interest").removeprefix("flexible_")
+
+
+def specialisation(results: Path, out: Path, min_seeds: int = 10) -> Path | None:
+    """
+    Every Four-Rooms variant of suite options run on at least ``min_seeds`` seeds, one point each, against the criteria
+    of options that specialise (report.SPECIALISATION_CRITERIA, the shaded corners): steps to the goal before it moves
+    (mean) against the recovery episodes (median over the seeds that recover), and, where the result files have the
+    room purity, live options in evaluation against the room purity (means), the median doorway ratio written by each.
+    The left panel names the entry, the original option-critic, one option, each family's point that recovers
+    fastest and the points that learn within the criterion; names are shortened (:func:`_short`).
+    """
+    from report import SPECIALISATION_CRITERIA
+
+    bars = {key: bar for key, _, bar, _ in SPECIALISATION_CRITERIA}
+    by_variant: dict[str, list[dict]] = collections.defaultdict(list)
+    for row in suite_results(results / "zoo", "options", "FourRooms-v0"):
+        by_variant[row["variant"]].append(row)
+    groups = {variant: rows for variant, rows in sorted(by_variant.items()) if len(rows) >= min_seeds}
+    if not groups:
+        return None
+
+    def finite(rows: list[dict], key: str) -> list[float]:
+        return [float(row[key]) for row in rows if row.get(key) is not None and np.isfinite(row[key])]
+
+    steps_bar, recovery_bar = bars["train_steps_before_change"], bars["train_recovery_episodes"]
+    learning = {}  # variant -> (steps, recovery, family)
+    for variant, rows in groups.items():
+        recovery = finite(rows, "train_recovery_episodes")
+        if recovery:
+            learning[variant] = (np.mean(finite(rows, "train_steps_before_change")), np.median(recovery), _family(variant))
+    fastest = {}
+    for variant, (_, recovery, (_, family)) in learning.items():
+        if family not in fastest or recovery < learning[fastest[family]][1]:
+            fastest[family] = variant
+    named = {"flexible", "original", "one_option", *fastest.values()}
+    named |= {variant for variant, (steps, _, _) in learning.items() if steps <= steps_bar}
+
+    fig, (left, right) = plt.subplots(1, 2, figsize=(12, 5.2))
+    families = {}
+    for variant, (x, y, (color, family)) in learning.items():
+        families[family] = left.scatter([x], [y], color=color, s=30, zorder=3)
+        if variant in named:
+            left.annotate(_short(variant), (x, y), fontsize=6, xytext=(3, 2), textcoords="offset points")
+    x0, y0 = left.get_xlim()[0], left.get_ylim()[0]
+    left.add_patch(plt.Rectangle((x0, y0), steps_bar - x0, recovery_bar - y0, color="tab:green", alpha=0.15, zorder=1))
+    left.set_xlabel(f"steps to the goal before it moves (mean over seeds; criterion <= {steps_bar:g}, optimal 15)")
+    left.set_ylabel(f"episodes to recover after it moves (median; criterion <= {recovery_bar:g})")
+    left.set_title(f"Four-Rooms: learning against recovery, the variants with >= {min_seeds} seeds", fontsize=9)
+    left.legend(families.values(), families.keys(), fontsize=7, loc="upper right")
+
+    live_bar, purity_bar = bars["eval_live_options"], bars["eval_room_purity"]
+    for variant, rows in groups.items():
+        purity = finite(rows, "eval_room_purity")
+        if purity:
+            x, y = np.mean(finite(rows, "eval_live_options")), np.mean(purity)
+            right.scatter([x], [y], color=_family(variant)[0], s=30, zorder=3)
+            doorway = finite([row for row in rows if several_options(row)], "doorway_termination_ratio")
+            ratio = f" (x{np.median(doorway):.2f})" if doorway else ""
+            right.annotate(f"{_short(variant)}{ratio}", (x, y), fontsize=6, xytext=(3, 2), textcoords="offset points")
+    right.set_xlim(0.8, 4.2)
+    right.set_ylim(0.3, 1.0)
+    right.add_patch(plt.Rectangle((live_bar, purity_bar), 4.2 - live_bar, 1.0 - purity_bar, color="tab:green", alpha=0.15))
+    right.set_xlabel(f"live options in greedy evaluation (mean; criterion >= {live_bar:g})")
+    right.set_ylabel(f"room purity of the live options (mean; criterion >= {purity_bar:g})")
+    doorway_bar = bars["doorway_termination_ratio"]
+    title = f"Four-Rooms: how the options divide the rooms (x: doorway ratio, criterion >= {doorway_bar:g})"
+    right.set_title(title, fontsize=9)
+    fig.suptitle("interest = flexible_interest_boltzmann_0.05; shaded: where every criterion of the panel holds", fontsize=8)
+    return save(fig, out / "specialisation.png")
+
+
 def make_all(results: Path = RESULTS) -> list[Path]:
     """Write every figure whose results exist; return their paths."""
     out = results / "figures"
     out.mkdir(parents=True, exist_ok=True)
     return [
         path
-        for make in (figure1, figure2, figure2_interest, figure3, figure4, figure5, sensitivity, steps_budget)
+        for make in (figure1, figure2, figure2_interest, specialisation, figure3, figure4, figure5, sensitivity, steps_budget)
         if (path := make(results, out)) is not None
     ]
 

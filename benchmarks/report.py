@@ -614,7 +614,8 @@ def specialisation_table() -> list[str]:
         "The Four-Rooms variants whose result files have the room purity (for each live option, the share of its "
         "non-doorway greedy steps in its most visited room, over 20 greedy episodes; mean over the live options) "
         "against the criteria of options that divide the work by room. Mean over seeds, medians where named; the "
-        "interest maps are drawn in `figures/figure2_interest.png`.",
+        "interest maps are drawn in `figures/figure2_interest.png`, and every variant run on at least 10 seeds against "
+        "the criteria in `figures/specialisation.png`.",
         "",
         f"| variant | seeds | {header} |",
         "| --- | --- |" + " --- |" * len(SPECIALISATION_CRITERIA),

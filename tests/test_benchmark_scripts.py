@@ -744,3 +744,24 @@ def test_slow_interest_moves_the_logits_less_and_folds_its_factor_into_the_saved
         assert th.equal(loaded.policy.interest_net(cells), slow.policy.interest_net(cells))
     with pytest.raises(ValueError, match="scale"):
         interest_rate.SlowInterest(scale=0.0)
+
+
+def test_specialisation_figure_draws_the_variants_run_on_enough_seeds(tmp_path):
+    figures = _module("figures")
+    folder = tmp_path / "zoo" / "options" / "FourRooms-v0"
+    folder.mkdir(parents=True)
+
+    def write(variant: str, seeds: int) -> None:
+        for seed in range(seeds):
+            row = dict(
+                suite="options", env="FourRooms-v0", variant=variant, seed=seed, train_option_shares=[0.5, 0.5],
+                train_steps_before_change=25.0 + seed, train_recovery_episodes=None if seed == 0 else 150 + seed,
+                eval_live_options=2, eval_room_purity=0.6, doorway_termination_ratio=1.2,
+            )  # fmt: skip
+            (folder / f"{variant}_seed{seed}.json").write_text(json.dumps(row))
+
+    write("flexible", 3)
+    assert figures.specialisation(tmp_path, tmp_path) is None  # a probe on a few seeds is a table row, not a point
+    write("original", 10)
+    path = figures.specialisation(tmp_path, tmp_path)
+    assert path == tmp_path / "specialisation.png" and path.stat().st_size > 0
