@@ -144,6 +144,20 @@ variants:
     flexible: entry
     cost: {scale: 0.02}
     params: {option_weighted_updates: 0.9}
+  # the closest form to the criteria (mixing 0.9, the cost at 0.02) with what learns the goal within 20 steps on the
+  # other forms, one at a time: a hidden layer of 16 under the tabular heads, and the learning rate at 1e-2; across the
+  # variants these learn fast and recover slowly (figures/specialisation.png), the multi-update recovers fastest
+  flexible_option_weighted_0.9_scale_0.02_hidden_16:
+    algo: option_critic
+    flexible: entry
+    cost: {scale: 0.02}
+    params: {option_weighted_updates: 0.9}
+    policy_kwargs: {net_arch: [16]}
+  flexible_option_weighted_0.9_scale_0.02_lr_0.01:
+    algo: option_critic
+    flexible: entry
+    cost: {scale: 0.02}
+    params: {option_weighted_updates: 0.9, learning_rate: 0.01}
   # the same at mixing 1: the option-weighted update on every transition
   flexible_option_weighted_1.0_scale_0.02:
     algo: option_critic
