@@ -60,3 +60,14 @@ variants:
     flexible: entry
     cost: {scale: 0.02}
     params: {option_weighted_updates: 0.9}
+    envs: [HalfCheetah-v5]
+  # the same on Ant-v5, whose entry has the intra-option keys: the multi-update weighs every option's policy and value
+  # update in place of the keys' weights (the two do not combine), the termination loss still normalised
+  flexible_option_weighted_0.9_scale_0.02_in_place_of_keys:
+    algo: option_critic
+    flexible: entry
+    cost: {scale: 0.02}
+    params: {option_weighted_updates: 0.9, intra_option_policies: false, intra_option_values: false}
+    envs: [Ant-v5]
+  # the flexible cost at 0.02 of its scale alone: what the multi-update's rows owe to the cost's scale
+  flexible_scale_0.02: {algo: option_critic, flexible: entry, cost: {scale: 0.02}}
