@@ -67,7 +67,11 @@ variants:
     algo: option_critic
     flexible: entry
     cost: {scale: 0.02}
-    params: {option_weighted_updates: 0.9, intra_option_policies: false, intra_option_values: false}
+    params:
+      option_weighted_updates: 0.9
+      intra_option_policies: false
+      intra_option_values: false
+      intra_option_clip: behaviour  # with the multi-update every option's ratio is clipped to its own anyway
     envs: [Ant-v5]
   # the flexible cost at 0.02 of its scale alone: what the multi-update's rows owe to the cost's scale
   flexible_scale_0.02: {algo: option_critic, flexible: entry, cost: {scale: 0.02}}
