@@ -75,3 +75,11 @@ variants:
     envs: [Ant-v5]
   # the flexible cost at 0.02 of its scale alone: what the multi-update's rows owe to the cost's scale
   flexible_scale_0.02: {algo: option_critic, flexible: entry, cost: {scale: 0.02}}
+  # the multi-update with the cost at 0.2 of its scale on HalfCheetah-v5: between the entry's scale, whose options
+  # collapse onto one, and 0.02, whose options stay live at a lower return
+  flexible_option_weighted_0.9_scale_0.2:
+    algo: option_critic
+    flexible: entry
+    cost: {scale: 0.2}
+    params: {option_weighted_updates: 0.9}
+    envs: [HalfCheetah-v5]
