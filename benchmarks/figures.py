@@ -399,14 +399,18 @@ def specialisation(results: Path, out: Path, min_seeds: int = 10) -> Path | None
     """
     Every Four-Rooms variant of suite options run on at least ``min_seeds`` seeds, one point each, against the criteria
     of options that specialise (report.SPECIALISATION_CRITERIA, the shaded corners): steps to the goal before it moves
-    (mean) against the recovery episodes (median over the seeds that recover), and, where the result files have the
-    room purity, live options in evaluation against the room purity (means), the median doorway ratio written by each.
-    The left panel names the entry, the original option-critic, one option, each family's point that recovers
-    fastest and the points that learn within the criterion; names are shortened (:func:`_short`).
+    (mean) against the recovery episodes (median over the seeds that recover), as the criterion measures them (each
+    run against its own level before the change) and to one bar for every run (zoo_suite.recovery_to_fixed_level);
+    and, where the result files have the room purity, live options in evaluation against the room purity (means),
+    the median doorway ratio written by each. The recovery panels name the entry, the original option-critic, one
+    option, each family's point that recovers fastest and the points that learn within the criterion; names are
+    shortened (:func:`_short`).
     """
     from report import SPECIALISATION_CRITERIA
+    from zoo_suite import FIXED_RECOVERY_LEVEL, recovery_to_fixed_level
 
     bars = {key: bar for key, _, bar, _ in SPECIALISATION_CRITERIA}
+    folder = results / "zoo" / "options" / "FourRooms-v0"
     by_variant: dict[str, list[dict]] = collections.defaultdict(list)
     for row in suite_results(results / "zoo", "options", "FourRooms-v0"):
         by_variant[row["variant"]].append(row)
@@ -414,53 +418,63 @@ def specialisation(results: Path, out: Path, min_seeds: int = 10) -> Path | None
     if not groups:
         return None
 
-    def finite(rows: list[dict], key: str) -> list[float]:
-        return [float(row[key]) for row in rows if row.get(key) is not None and np.isfinite(row[key])]
+    def finite(values: list) -> list[float]:
+        return [float(v) for v in values if v is not None and np.isfinite(v)]
 
     steps_bar, recovery_bar = bars["train_steps_before_change"], bars["train_recovery_episodes"]
-    learning = {}  # variant -> (steps, recovery, family)
-    for variant, rows in groups.items():
-        recovery = finite(rows, "train_recovery_episodes")
-        if recovery:
-            learning[variant] = (np.mean(finite(rows, "train_steps_before_change")), np.median(recovery), _family(variant))
-    fastest = {}
-    for variant, (_, recovery, (_, family)) in learning.items():
-        if family not in fastest or recovery < learning[fastest[family]][1]:
-            fastest[family] = variant
-    named = {"flexible", "original", "one_option", *fastest.values()}
-    named |= {variant for variant, (steps, _, _) in learning.items() if steps <= steps_bar}
-
-    fig, (left, right) = plt.subplots(1, 2, figsize=(12, 5.2))
-    families = {}
-    for variant, (x, y, (color, family)) in learning.items():
-        families[family] = left.scatter([x], [y], color=color, s=30, zorder=3)
-        if variant in named:
-            left.annotate(_short(variant), (x, y), fontsize=6, xytext=(3, 2), textcoords="offset points")
-    x0, y0 = left.get_xlim()[0], left.get_ylim()[0]
-    left.add_patch(plt.Rectangle((x0, y0), steps_bar - x0, recovery_bar - y0, color="tab:green", alpha=0.15, zorder=1))
-    left.set_xlabel(f"steps to the goal before it moves (mean over seeds; criterion <= {steps_bar:g}, optimal 15)")
-    left.set_ylabel(f"episodes to recover after it moves (median; criterion <= {recovery_bar:g})")
-    left.set_title(f"Four-Rooms: learning against recovery, the variants with >= {min_seeds} seeds", fontsize=9)
-    left.legend(families.values(), families.keys(), fontsize=7, loc="upper right")
+    fig, (own, fixed, rooms) = plt.subplots(1, 3, figsize=(18, 5.6))
+    for ax, recovery_of, ylabel in (
+        (own, lambda row: row.get("train_recovery_episodes"),
+         f"episodes to recover, each run to its own level (median; criterion <= {recovery_bar:g})"),
+        (fixed, lambda row: recovery_to_fixed_level(row, folder),
+         f"episodes to recover to {FIXED_RECOVERY_LEVEL:g}x the optimum, every run (median)"),
+    ):  # fmt: skip
+        points = {}  # variant -> (steps, recovery, family)
+        for variant, rows in groups.items():
+            recovery = finite([recovery_of(row) for row in rows if row.get("goal_change_episode") is not None])
+            if recovery:
+                steps = np.mean(finite([row.get("train_steps_before_change") for row in rows]))
+                points[variant] = (steps, np.median(recovery), _family(variant))
+        fastest: dict[str, str] = {}
+        for variant, (_, recovery, (_, family)) in points.items():
+            if family not in fastest or recovery < points[fastest[family]][1]:
+                fastest[family] = variant
+        named = {"flexible", "original", "one_option", *fastest.values()}
+        named |= {variant for variant, (steps, _, _) in points.items() if steps <= steps_bar}
+        families = {}
+        for variant, (x, y, (color, family)) in points.items():
+            families[family] = ax.scatter([x], [y], color=color, s=30, zorder=3)
+            if variant in named:
+                ax.annotate(_short(variant), (x, y), fontsize=6, xytext=(3, 2), textcoords="offset points")
+        ax.set_xlabel(f"steps to the goal before it moves (mean over seeds; criterion <= {steps_bar:g}, optimal 15)")
+        ax.set_ylabel(ylabel)
+        ax.legend(families.values(), families.keys(), fontsize=7, loc="upper right")
+    x0, y0 = own.get_xlim()[0], own.get_ylim()[0]
+    own.add_patch(plt.Rectangle((x0, y0), steps_bar - x0, recovery_bar - y0, color="tab:green", alpha=0.15, zorder=1))
+    own.set_title(f"Learning against recovery (the criterion's), variants with >= {min_seeds} seeds", fontsize=9)
+    fixed.set_title("Learning against recovery to one bar for every run", fontsize=9)
 
     live_bar, purity_bar = bars["eval_live_options"], bars["eval_room_purity"]
     for variant, rows in groups.items():
-        purity = finite(rows, "eval_room_purity")
+        purity = finite([row.get("eval_room_purity") for row in rows])
         if purity:
-            x, y = np.mean(finite(rows, "eval_live_options")), np.mean(purity)
-            right.scatter([x], [y], color=_family(variant)[0], s=30, zorder=3)
-            doorway = finite([row for row in rows if several_options(row)], "doorway_termination_ratio")
+            x, y = np.mean(finite([row.get("eval_live_options") for row in rows])), np.mean(purity)
+            rooms.scatter([x], [y], color=_family(variant)[0], s=30, zorder=3)
+            doorway = finite([row.get("doorway_termination_ratio") for row in rows if several_options(row)])
             ratio = f" (x{np.median(doorway):.2f})" if doorway else ""
-            right.annotate(f"{_short(variant)}{ratio}", (x, y), fontsize=6, xytext=(3, 2), textcoords="offset points")
-    right.set_xlim(0.8, 4.2)
-    right.set_ylim(0.3, 1.0)
-    right.add_patch(plt.Rectangle((live_bar, purity_bar), 4.2 - live_bar, 1.0 - purity_bar, color="tab:green", alpha=0.15))
-    right.set_xlabel(f"live options in greedy evaluation (mean; criterion >= {live_bar:g})")
-    right.set_ylabel(f"room purity of the live options (mean; criterion >= {purity_bar:g})")
+            rooms.annotate(f"{_short(variant)}{ratio}", (x, y), fontsize=6, xytext=(3, 2), textcoords="offset points")
+    rooms.set_xlim(0.8, 4.2)
+    rooms.set_ylim(0.3, 1.0)
+    rooms.add_patch(plt.Rectangle((live_bar, purity_bar), 4.2 - live_bar, 1.0 - purity_bar, color="tab:green", alpha=0.15))
+    rooms.set_xlabel(f"live options in greedy evaluation (mean; criterion >= {live_bar:g})")
+    rooms.set_ylabel(f"room purity of the live options (mean; criterion >= {purity_bar:g})")
     doorway_bar = bars["doorway_termination_ratio"]
-    title = f"Four-Rooms: how the options divide the rooms (x: doorway ratio, criterion >= {doorway_bar:g})"
-    right.set_title(title, fontsize=9)
-    fig.suptitle("interest = flexible_interest_boltzmann_0.05; shaded: where every criterion of the panel holds", fontsize=8)
+    rooms.set_title(f"How the options divide the rooms (x: doorway ratio, criterion >= {doorway_bar:g})", fontsize=9)
+    fig.suptitle(
+        "Four-Rooms against the criteria of options that specialise (shaded: where every criterion of a panel holds; "
+        "interest = flexible_interest_boltzmann_0.05)",
+        fontsize=9,
+    )
     return save(fig, out / "specialisation.png")
 
 

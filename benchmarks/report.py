@@ -16,7 +16,16 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 from aggregate import SENSITIVITY_ORDER, bootstrap_ci, iqm, sensitivity_score  # noqa: E402
-from zoo_suite import MUJOCO_STEPS, PAPER_EPISODES, SENSITIVITY_ENVS, STEP_BUDGETS, several_options, suite_results  # noqa: E402
+from zoo_suite import (  # noqa: E402
+    FIXED_RECOVERY_LEVEL,
+    MUJOCO_STEPS,
+    PAPER_EPISODES,
+    SENSITIVITY_ENVS,
+    STEP_BUDGETS,
+    recovery_to_fixed_level,
+    several_options,
+    suite_results,
+)
 
 RESULTS = Path(__file__).parent / "results"
 OUT = Path(__file__).parent / "RESULTS.md"
@@ -615,11 +624,15 @@ def specialisation_table() -> list[str]:
         "non-doorway greedy steps in its most visited room, over 20 greedy episodes; mean over the live options) "
         "against the criteria of options that divide the work by room. Mean over seeds, medians where named; the "
         "interest maps are drawn in `figures/figure2_interest.png`, and every variant run on at least 10 seeds against "
-        "the criteria in `figures/specialisation.png`.",
+        "the criteria in `figures/specialisation.png`. The recovery criterion measures each run against its own level "
+        "before the goal moved (within 1.25 times it), a stricter bar the better a run learnt; the last column holds "
+        f"every run to one bar, the mean steps within {FIXED_RECOVERY_LEVEL:g} times the optimum for the new goal "
+        "(median over the runs that get there; none that never do is counted).",
         "",
-        f"| variant | seeds | {header} |",
-        "| --- | --- |" + " --- |" * len(SPECIALISATION_CRITERIA),
+        f"| variant | seeds | {header} | recovery to {FIXED_RECOVERY_LEVEL:g}x the optimum (median) |",
+        "| --- | --- |" + " --- |" * (len(SPECIALISATION_CRITERIA) + 1),
     ]
+    folder = RESULTS / "zoo" / "options" / "FourRooms-v0"
     for variant in sorted(variants):
         group = sorted(runs[variant].values(), key=lambda row: row["seed"])
         cells = [f"`{variant}`", _seed_span([row["seed"] for row in group])]
@@ -632,6 +645,10 @@ def specialisation_table() -> list[str]:
                 cells.append(f"{np.median(values):.2f}" if key != "train_recovery_episodes" else f"{np.median(values):.0f}")
             else:
                 cells.append(_mean_std(values, 2))
+        fixed = [recovery_to_fixed_level(row, folder) for row in group if row.get("goal_change_episode") is not None]
+        reached = [episodes for episodes in fixed if episodes is not None]
+        never = f", {len(fixed) - len(reached)} never" if len(reached) < len(fixed) else ""
+        cells.append(f"{np.median(reached):.0f}{never}" if reached else "never")
         lines.append("| " + " | ".join(cells) + " |")
     return lines + [""]
 

@@ -97,6 +97,9 @@ PPO_ZOO = "ppo_zoo"  # a variant's conf: PPO's own zoo entry for the env id (or 
 EVAL_EPISODES = {"own_env": 20}  # the final evaluation's episodes where a suite asks for more than --eval-episodes' 10
 OPTIONS_ENVS = ("FourRooms-v0",)  # suite "options": the option structure of the default entry, variant by variant
 RECOVERY_WINDOW, RECOVERY_SLACK = 50, 1.25  # Four-Rooms recovery after the goal moves (Run.four_rooms_structure)
+# recovery to one bar for every run (recovery_to_fixed_level): the mean steps within twice the optimum, about the
+# entry's level before the goal moves; RECOVERY_SLACK's bar is each run's own level, stricter the better a run learnt
+FIXED_RECOVERY_LEVEL = 2.0
 ROOM_PURITY_EPISODES = 20  # greedy Four-Rooms episodes (from random starts) that room purity pools
 SUITE_ENVS = {
     "table1": tuple(PAPER_EPISODES),
@@ -351,6 +354,37 @@ def trained_as(suite: str, env_id: str, variant: str) -> tuple[str, str]:
 def several_options(row: dict) -> bool:
     """Whether a run had more than one option: with one, ending it chooses it again, so its terminations mean nothing."""
     return len(row["train_option_shares"]) > 1
+
+
+def episodes_to_level(lengths: np.ndarray, start: int, optimum: float, level: float) -> int | None:
+    """
+    :param lengths: Steps to the goal of each training episode of a Four-Rooms run
+    :param start: The episode the goal moved at
+    :param optimum: The optimal expected steps to the new goal
+    :param level: The bar, in multiples of ``optimum``
+    :return: Episodes from ``start`` until the mean steps over the next RECOVERY_WINDOW episodes is within ``level``
+        times ``optimum`` (None: never)
+    """
+    for episode in range(start, len(lengths) - RECOVERY_WINDOW + 1):
+        if lengths[episode : episode + RECOVERY_WINDOW].mean() / optimum <= level:
+            return episode - start
+    return None
+
+
+def recovery_to_fixed_level(row: dict, folder: Path) -> int | None:
+    """
+    :param row: A Four-Rooms result of suite options whose goal moved (``goal_change_episode``)
+    :param folder: The folder of its result file, beside which its episodes file lies
+    :return: Episodes after the goal moved until the mean steps are within FIXED_RECOVERY_LEVEL times the optimum for
+        the new goal (``eval_goal``, the goal training ended with): one bar for every run, where
+        ``train_recovery_episodes`` measures each run against its own level before the change
+    """
+    from sb3_options.envs.four_rooms import FourRoomsEnv
+
+    with (folder / f"{row['variant']}_seed{row['seed']}_episodes.csv").open() as file:
+        lengths = np.array([float(episode["length"]) for episode in csv.DictReader(file)])
+    optimum = FourRoomsEnv().optimal_expected_steps(goal=tuple(row["eval_goal"]))
+    return episodes_to_level(lengths, row["goal_change_episode"], optimum, FIXED_RECOVERY_LEVEL)
 
 
 def suite_results(results: Path, suite: str, env_id: str) -> list[dict]:
@@ -928,13 +962,8 @@ class Run:
             lengths = np.array([row["length"] for row in episodes], dtype=float)
             before = lengths[change - 100 : change].mean() / four_rooms.optimal_expected_steps(goal=goals[0])
             optimum_after = four_rooms.optimal_expected_steps(goal=goals[change])
-            recovered = [
-                e - change
-                for e in range(change, len(lengths) - RECOVERY_WINDOW + 1)
-                if lengths[e : e + RECOVERY_WINDOW].mean() / optimum_after <= RECOVERY_SLACK * before
-            ]
             structure["goal_change_episode"] = change
-            structure["train_recovery_episodes"] = recovered[0] if recovered else None
+            structure["train_recovery_episodes"] = episodes_to_level(lengths, change, optimum_after, RECOVERY_SLACK * before)
         return structure
 
 

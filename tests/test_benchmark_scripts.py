@@ -765,3 +765,28 @@ def test_specialisation_figure_draws_the_variants_run_on_enough_seeds(tmp_path):
     write("original", 10)
     path = figures.specialisation(tmp_path, tmp_path)
     assert path == tmp_path / "specialisation.png" and path.stat().st_size > 0
+
+
+def test_recovery_to_one_bar_for_every_run(tmp_path):
+    zoo_suite = _module("zoo_suite")
+    # 100 episodes at the goal, then the goal moves: 40 episodes of 60 steps, then 20 steps a episode
+    lengths = np.array([20.0] * 100 + [60.0] * 40 + [20.0] * 200)
+    window = zoo_suite.RECOVERY_WINDOW
+    # the window from episode e holds k = max(0, 140 - e) long episodes, its mean 20 + 0.8 k: at most 30 (twice 15) from
+    # k = 12, e = 128
+    assert zoo_suite.episodes_to_level(lengths, 100, 15.0, 2.0) == 28
+    assert zoo_suite.episodes_to_level(lengths, 100, 15.0, 20.0 / 15.0) == 40  # no long episode left in the window
+    assert zoo_suite.episodes_to_level(lengths, 100, 15.0, 1.0) is None  # never within the optimum
+    assert zoo_suite.episodes_to_level(lengths[: 100 + window - 1], 100, 15.0, 10.0) is None  # no whole window after
+    # from a result file's episodes, against the optimum for the goal training ended with
+    from sb3_options.envs.four_rooms import FourRoomsEnv
+
+    goal = (3, 3)
+    optimum = FourRoomsEnv().optimal_expected_steps(goal=goal)
+    with (tmp_path / "flexible_seed4_episodes.csv").open("w", newline="") as file:
+        writer = csv.writer(file)
+        writer.writerow(["timestep", "return", "length", "switches"])
+        writer.writerows([0, 1.0, length, 0] for length in [optimum] * 10 + [3 * optimum] * 30 + [optimum] * 60)
+    row = dict(variant="flexible", seed=4, goal_change_episode=10, eval_goal=list(goal))
+    # the window's mean is within twice the optimum once at most half of it is long episodes: 25 of them, 5 episodes on
+    assert zoo_suite.recovery_to_fixed_level(row, tmp_path) == 5
