@@ -1323,6 +1323,8 @@ TRIED = [
           "no contact forces in the observation", "bd780e8"),
     Tried("candidates", "Ant-v5", "ant_v5_shared_trunk", "ant_v5_no_contact_obs",
           "one 64x64 trunk under every head (`shared_net_arch`)", "bd780e8"),
+    Tried("mujoco", "HalfCheetah-v5", "flexible_option_weighted_0.9_scale_0.02", "flexible",
+          "the option-weighted multi-update at mixing 0.9 with the flexible cost at 0.02 of its scale", "1dcfcd1"),
     Tried("mujoco", "Ant-v5", "flexible_intra_normalized", "flexible", "the three intra-option keys", "b214d09"),
     Tried("mujoco", "Ant-v5", "flexible_intra_normalized_own", "flexible",
           "the three keys and `intra_option_clip='own'` (shipped)", "b214d09"),
