@@ -158,6 +158,14 @@ variants:
     flexible: entry
     cost: {scale: 0.02}
     params: {option_weighted_updates: 0.9, learning_rate: 0.01}
+  # the two mechanisms together: the interest functions (uniform start, Boltzmann choice) under the multi-update at
+  # mixing 0.9 with the cost at 0.02, the form with the most live options and the fastest recovery
+  flexible_option_weighted_0.9_scale_0.02_interest_boltzmann_0.05:
+    algo: option_critic
+    flexible: entry
+    cost: {scale: 0.02}
+    params: {option_weighted_updates: 0.9}
+    policy_kwargs: {interest_functions: true, option_temperature: 0.05}
   # the same at mixing 1: the option-weighted update on every transition
   flexible_option_weighted_1.0_scale_0.02:
     algo: option_critic
