@@ -1328,6 +1328,8 @@ TRIED = [
     Tried("mujoco", "Ant-v5", "flexible_intra_normalized", "flexible", "the three intra-option keys", "b214d09"),
     Tried("mujoco", "Ant-v5", "flexible_intra_normalized_own", "flexible",
           "the three keys and `intra_option_clip='own'` (shipped)", "b214d09"),
+    Tried("mujoco", "Ant-v5", "flexible_option_weighted_0.9_scale_0.02_in_place_of_keys", "flexible_intra_normalized_own",
+          "the multi-update at mixing 0.9 in place of the intra-option keys, with the cost at 0.02 of its scale", "4e94132"),
     Tried("mujoco", "Ant-v5", "one_option_separate_networks", "one_option",
           "one option on separate value and policy networks", "08d3ff6"),
     # Four-Rooms, the Figure 1 protocol
