@@ -1404,6 +1404,8 @@ TRIED = [
           "mixing 1 instead of 0.9 (the option-weighted update on every transition)", "e353e84"),
     Tried("options", "FourRooms-v0", "flexible_option_weighted_0.9_scale_0.02_hidden_16",
           "flexible_option_weighted_0.9_scale_0.02", "a hidden layer of 16 under the tabular heads", "28a31fc"),
+    Tried("options", "FourRooms-v0", "flexible_option_weighted_0.9_scale_0.02_lr_0.01",
+          "flexible_option_weighted_0.9_scale_0.02", "the learning rate at 1e-2 instead of 3e-3", "28a31fc"),
     Tried("options", "FourRooms-v0", "flexible_interest_boltzmann_0.05_scale_0.02", "flexible_interest_boltzmann_0.05",
           "the flexible cost at 0.02 of its scale under the interest functions", "7ce8db9"),
     Tried("options", "FourRooms-v0", "flexible_interest_boltzmann_0.05_scale_0.02_slow_interest_0.25",
