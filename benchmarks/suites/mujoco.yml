@@ -83,10 +83,16 @@ variants:
     cost: {scale: 0.2}
     params: {option_weighted_updates: 0.9}
     envs: [HalfCheetah-v5]
-  # at 0.05 of its scale: the options at 0.2 collapse onto one as the entry's do
+  # at 0.05 and 0.1 of its scale: the options at 0.2 collapse onto one as the entry's do
   flexible_option_weighted_0.9_scale_0.05:
     algo: option_critic
     flexible: entry
     cost: {scale: 0.05}
+    params: {option_weighted_updates: 0.9}
+    envs: [HalfCheetah-v5]
+  flexible_option_weighted_0.9_scale_0.1:
+    algo: option_critic
+    flexible: entry
+    cost: {scale: 0.1}
     params: {option_weighted_updates: 0.9}
     envs: [HalfCheetah-v5]
