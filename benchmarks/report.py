@@ -1185,6 +1185,17 @@ def _claim_specialisation(variants: tuple[str, ...]) -> str:
     return "; ".join(cells)
 
 
+def _claim_mujoco_live(variants: tuple[tuple[str, str, str], ...]) -> str:
+    """Per (env, variant, label) of suite mujoco: the mean evaluation return and each seed's live options in evaluation."""
+    by_env: dict[str, list[str]] = defaultdict(list)
+    for env_id, variant, label in variants:
+        runs = _rows("mujoco", env_id)[variant]
+        if runs:
+            live = ", ".join(str(runs[seed]["eval_live_options"]) for seed in sorted(runs))
+            by_env[env_id].append(f"{label} {_mean_of(runs, 'eval_mean', 0)} ({live})")
+    return "; ".join(f"{env_id}: " + ", ".join(cells) for env_id, cells in by_env.items())
+
+
 def claims_table() -> list[str]:
     """The paper's claims one by one: the claim, what the committed runs give, and whether that supports it."""
     (paper, shipped) = _claim_table1()[0]
@@ -1230,6 +1241,21 @@ def claims_table() -> list[str]:
          "Not supported on Four-Rooms: one option each greedy episode at either mixing, as with the entry; at 0.9 the "
          "median recovery of 20 seeds is faster than the entry's but slower on seeds 10-19 alone, and the steps to the "
          "goal are more on the mean"),
+        ("(ours) on MuJoCo, the multi-update (mixing 0.9) with a cost that lets options end keeps options live "
+         "without the return falling",
+         "(evaluation return, live options in evaluation per seed) "
+         + _claim_mujoco_live((
+             ("HalfCheetah-v5", "flexible", "entry"),
+             ("HalfCheetah-v5", "flexible_option_weighted_0.9_scale_0.02", "cost at 0.02"),
+             ("HalfCheetah-v5", "flexible_option_weighted_0.9_scale_0.05", "at 0.05"),
+             ("HalfCheetah-v5", "flexible_option_weighted_0.9_scale_0.1", "at 0.1"),
+             ("HalfCheetah-v5", "flexible_option_weighted_0.9_scale_0.2", "at 0.2"),
+             ("Ant-v5", "flexible_intra_normalized_own", "entry"),
+             ("Ant-v5", "flexible_option_weighted_0.9_scale_0.02_in_place_of_keys", "in place of the keys, cost at 0.02"),
+         )),
+         "Not supported: on HalfCheetah-v5 the options stay live up to 0.1 of the cost's scale with the return below "
+         "PPO's on the same hyperparameters, and at 0.2 the return holds with one live option; on Ant-v5, in place of "
+         "the intra-option keys, one option is live"),
         ("(ours) the shipped entries' options cost nothing against one option", _claim_one_option(),
          "Supported: level with or above their one-option version on every environment (on HalfCheetah-v5 with its "
          "options collapsed onto one in evaluation)"),
@@ -1331,8 +1357,12 @@ TRIED = [
     Tried("mujoco", "HalfCheetah-v5", "flexible_scale_0.02", "flexible", "the flexible cost at 0.02 of its scale", "f37c9a2"),
     Tried("mujoco", "HalfCheetah-v5", "flexible_option_weighted_0.9_scale_0.02", "flexible_scale_0.02",
           "the multi-update at mixing 0.9 under the flexible cost at 0.02 of its scale", "1dcfcd1"),
-    Tried("mujoco", "HalfCheetah-v5", "flexible_option_weighted_0.9_scale_0.2", "flexible_option_weighted_0.9_scale_0.02",
-          "the cost at 0.2 of its scale instead of 0.02", "04ba68e"),
+    Tried("mujoco", "HalfCheetah-v5", "flexible_option_weighted_0.9_scale_0.05", "flexible_option_weighted_0.9_scale_0.02",
+          "the cost at 0.05 of its scale instead of 0.02", "9cf7c28"),
+    Tried("mujoco", "HalfCheetah-v5", "flexible_option_weighted_0.9_scale_0.1", "flexible_option_weighted_0.9_scale_0.05",
+          "the cost at 0.1 of its scale instead of 0.05", "61bfb31"),
+    Tried("mujoco", "HalfCheetah-v5", "flexible_option_weighted_0.9_scale_0.2", "flexible_option_weighted_0.9_scale_0.1",
+          "the cost at 0.2 of its scale instead of 0.1", "04ba68e"),
     Tried("mujoco", "Ant-v5", "flexible_option_weighted_0.9_scale_0.02_in_place_of_keys", "flexible_intra_normalized_own",
           "the multi-update at mixing 0.9 in place of the intra-option keys, with the cost at 0.02 of its scale", "4e94132"),
     Tried("mujoco", "Ant-v5", "one_option_separate_networks", "one_option",
