@@ -446,7 +446,7 @@ def specialisation(results: Path, out: Path, min_seeds: int = 10) -> Path | None
             families[family] = ax.scatter([x], [y], color=color, s=30, zorder=3)
             if variant in named:
                 ax.annotate(_short(variant), (x, y), fontsize=6, xytext=(3, 2), textcoords="offset points")
-        ax.set_xlabel(f"steps to the goal before it moves (mean over seeds; criterion <= {steps_bar:g}, optimal 15)")
+        ax.set_xlabel(f"steps to the goal before it moves (mean; criterion <= {steps_bar:g}, optimal 15)")
         ax.set_ylabel(ylabel)
         ax.legend(families.values(), families.keys(), fontsize=7, loc="upper right")
     x0, y0 = own.get_xlim()[0], own.get_ylim()[0]
