@@ -96,3 +96,10 @@ variants:
     cost: {scale: 0.1}
     params: {option_weighted_updates: 0.9}
     envs: [HalfCheetah-v5]
+  # at 0.15: between 0.1, whose options stay live below PPO's return, and 0.2, whose options collapse onto one
+  flexible_option_weighted_0.9_scale_0.15:
+    algo: option_critic
+    flexible: entry
+    cost: {scale: 0.15}
+    params: {option_weighted_updates: 0.9}
+    envs: [HalfCheetah-v5]
