@@ -1249,11 +1249,12 @@ def claims_table() -> list[str]:
              ("HalfCheetah-v5", "flexible_option_weighted_0.9_scale_0.02", "cost at 0.02"),
              ("HalfCheetah-v5", "flexible_option_weighted_0.9_scale_0.05", "at 0.05"),
              ("HalfCheetah-v5", "flexible_option_weighted_0.9_scale_0.1", "at 0.1"),
+             ("HalfCheetah-v5", "flexible_option_weighted_0.9_scale_0.15", "at 0.15"),
              ("HalfCheetah-v5", "flexible_option_weighted_0.9_scale_0.2", "at 0.2"),
              ("Ant-v5", "flexible_intra_normalized_own", "entry"),
              ("Ant-v5", "flexible_option_weighted_0.9_scale_0.02_in_place_of_keys", "in place of the keys, cost at 0.02"),
          )),
-         "Not supported: on HalfCheetah-v5 the options stay live up to 0.1 of the cost's scale with the return below "
+         "Not supported: on HalfCheetah-v5 the options stay live up to 0.15 of the cost's scale with the return below "
          "PPO's on the same hyperparameters, and at 0.2 the return holds with one live option; on Ant-v5, in place of "
          "the intra-option keys, one option is live"),
         ("(ours) the shipped entries' options cost nothing against one option", _claim_one_option(),
@@ -1361,8 +1362,10 @@ TRIED = [
           "the cost at 0.05 of its scale instead of 0.02", "9cf7c28"),
     Tried("mujoco", "HalfCheetah-v5", "flexible_option_weighted_0.9_scale_0.1", "flexible_option_weighted_0.9_scale_0.05",
           "the cost at 0.1 of its scale instead of 0.05", "61bfb31"),
-    Tried("mujoco", "HalfCheetah-v5", "flexible_option_weighted_0.9_scale_0.2", "flexible_option_weighted_0.9_scale_0.1",
-          "the cost at 0.2 of its scale instead of 0.1", "04ba68e"),
+    Tried("mujoco", "HalfCheetah-v5", "flexible_option_weighted_0.9_scale_0.15", "flexible_option_weighted_0.9_scale_0.1",
+          "the cost at 0.15 of its scale instead of 0.1", "e1a8d94"),
+    Tried("mujoco", "HalfCheetah-v5", "flexible_option_weighted_0.9_scale_0.2", "flexible_option_weighted_0.9_scale_0.15",
+          "the cost at 0.2 of its scale instead of 0.15", "04ba68e"),
     Tried("mujoco", "Ant-v5", "flexible_option_weighted_0.9_scale_0.02_in_place_of_keys", "flexible_intra_normalized_own",
           "the multi-update at mixing 0.9 in place of the intra-option keys, with the cost at 0.02 of its scale", "4e94132"),
     Tried("mujoco", "Ant-v5", "one_option_separate_networks", "one_option",
