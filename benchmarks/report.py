@@ -1252,7 +1252,7 @@ def claims_table() -> list[str]:
              ("HalfCheetah-v5", "flexible_option_weighted_0.9_scale_0.15", "at 0.15"),
              ("HalfCheetah-v5", "flexible_option_weighted_0.9_scale_0.2", "at 0.2"),
              ("Ant-v5", "flexible_intra_normalized_own", "entry"),
-             ("Ant-v5", "flexible_option_weighted_0.9_scale_0.02_in_place_of_keys", "in place of the keys, cost at 0.02"),
+             ("Ant-v5", "flexible_option_weighted_0.9_scale_0.02_in_place_of_keys", "for the keys, at 0.02"),
          )),
          "Not supported: on HalfCheetah-v5 the options stay live up to 0.15 of the cost's scale with the return below "
          "PPO's on the same hyperparameters, and at 0.2 the return holds with one live option; on Ant-v5, in place of "
