@@ -55,6 +55,7 @@ import argparse
 import ast
 import copy
 import csv
+import functools
 import json
 import os
 import shutil
@@ -371,6 +372,14 @@ def episodes_to_level(lengths: np.ndarray, start: int, optimum: float, level: fl
     return None
 
 
+@functools.cache
+def _four_rooms_optimum(goal: tuple[int, int]) -> float:
+    """The optimal expected steps to ``goal`` on the default Four-Rooms, solved once per goal (a few ms each)."""
+    from sb3_options.envs.four_rooms import FourRoomsEnv
+
+    return FourRoomsEnv().optimal_expected_steps(goal=goal)
+
+
 def recovery_to_fixed_level(row: dict, folder: Path) -> int | None:
     """
     :param row: A Four-Rooms result of suite options whose goal moved (``goal_change_episode``)
@@ -379,12 +388,17 @@ def recovery_to_fixed_level(row: dict, folder: Path) -> int | None:
         the new goal (``eval_goal``, the goal training ended with): one bar for every run, where
         ``train_recovery_episodes`` measures each run against its own level before the change
     """
-    from sb3_options.envs.four_rooms import FourRoomsEnv
+    episodes = folder / f"{row['variant']}_seed{row['seed']}_episodes.csv"
+    return _episodes_to_fixed_level(episodes, row["goal_change_episode"], tuple(row["eval_goal"]))
 
-    with (folder / f"{row['variant']}_seed{row['seed']}_episodes.csv").open() as file:
+
+@functools.cache
+def _episodes_to_fixed_level(episodes: Path, change: int, goal: tuple[int, int]) -> int | None:
+    """:func:`recovery_to_fixed_level` of one episodes file, read once a process (RESULTS.md's table and its figure
+    both ask)."""
+    with episodes.open() as file:
         lengths = np.array([float(episode["length"]) for episode in csv.DictReader(file)])
-    optimum = FourRoomsEnv().optimal_expected_steps(goal=tuple(row["eval_goal"]))
-    return episodes_to_level(lengths, row["goal_change_episode"], optimum, FIXED_RECOVERY_LEVEL)
+    return episodes_to_level(lengths, change, _four_rooms_optimum(goal), FIXED_RECOVERY_LEVEL)
 
 
 def suite_results(results: Path, suite: str, env_id: str) -> list[dict]:
