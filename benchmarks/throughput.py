@@ -49,12 +49,14 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.env_util import make_vec_env
 
 from sb3_options import OptionCritic
-from sb3_options.option_critic.policies import with_foreach_default
+from sb3_options.option_critic.policies import with_fast_optimizer_default
 
 RESULT = Path(__file__).parent / "results" / "throughput.json"
 BREAKDOWN = RESULT.with_name("throughput_breakdown.json")
 GROUPS_PROBE = RESULT.with_name("throughput_groups_probe.json")
 ZOO_SETTINGS = RESULT.with_name("throughput_own_env.json")
+#: The optimizer implementation of each model (key) of the last timing, which the result rows record
+OPTIMIZERS: dict[str, str] = {}
 
 A2C_MATCH = dict(
     n_steps=5, learning_rate=7e-4, gamma=0.99, ent_coef=0.0, vf_coef=0.5, max_grad_norm=0.5, normalize_advantage=False
@@ -66,7 +68,7 @@ NET = dict(net_arch=dict(pi=[64, 64], vf=[64, 64]))
 def configs(optimizer_loop: bool = False) -> dict[str, dict]:
     """
     :param optimizer_loop: OptionCritic's optimizer with ``foreach=False``, the per-tensor loop that torch runs on CPU
-        unless told and that A2C and PPO run here (OptionCritic's default is ``foreach=True``: the same numbers, faster)
+        unless told and that A2C and PPO run here (OptionCritic's default is the fused kernel, else foreach: faster)
     :return: Per form (``a2c``, ``ppo``): the number of envs and the (class, keyword arguments) of each model
     """
     loop = dict(foreach=False) if optimizer_loop else {}
@@ -108,6 +110,12 @@ def machine() -> str:
     return platform.processor() or platform.machine()
 
 
+def optimizer_implementation(model: BaseAlgorithm) -> str:
+    """:return: Which of torch's implementations the model's optimizer runs: ``fused``, ``foreach`` or ``loop``"""
+    defaults = model.policy.optimizer.defaults
+    return "fused" if defaults.get("fused") else "foreach" if defaults.get("foreach") else "loop"
+
+
 def build(config: dict, key: str, env_id: str) -> BaseAlgorithm:
     """:return: The model ``key`` (``option_critic`` or ``baseline``) of a configuration, on ``env_id``, seed 0, CPU"""
     algo, kwargs = config[key]
@@ -135,6 +143,7 @@ def timed_chunks(models: dict[str, tuple[BaseAlgorithm, list | None]], chunk_ste
     :return: Per key, the seconds of each chunk by the wall clock (``wall``) and in CPU time (``cpu``)
     """
     seconds: dict[str, dict[str, list[float]]] = {key: {"wall": [], "cpu": []} for key in models}
+    OPTIMIZERS.update({key: optimizer_implementation(model) for key, (model, _) in models.items()})
     for _ in range(chunks):
         for key, (model, callbacks) in models.items():
             wall, cpu = time.perf_counter(), time.process_time()
@@ -298,7 +307,7 @@ def groups_probe(env_id: str, pairs: int = 40, updates: int = 50) -> dict:
     termination = list(policy.termination_net.parameters())
     others = [p for p in policy.parameters() if all(p is not q for q in termination)]
     groups = [{"params": others, "lr_scale": 1.0}, {"params": termination, "lr_scale": 1.0}]
-    kwargs = with_foreach_default(policy.optimizer_class, policy.optimizer_kwargs)
+    kwargs = with_fast_optimizer_default(policy.optimizer_class, policy.optimizer_kwargs)
     policy.optimizer = policy.optimizer_class(groups, lr=policy.optimizer.param_groups[0]["lr"], **kwargs)
     listed_once = models["two groups"]._parameters_to_clip
 
@@ -390,6 +399,7 @@ def main() -> None:
                 "n_envs": config["n_envs"],
                 "chunk_steps": chunk_steps[name],
                 "chunks": chunks,
+                "optimizers": dict(OPTIMIZERS),
                 "option_critic_fps": round(oc, 1),
                 "baseline_fps": round(base, 1),
                 "ratio": round(ratio, 3),
@@ -413,7 +423,7 @@ def main() -> None:
             {
                 "machine": machine(),
                 "torch_threads": 1,
-                "option_critic_optimizer": "loop (foreach=False)" if args.optimizer_loop else "foreach (the default)",
+                "option_critic_optimizer": "loop (foreach=False)" if args.optimizer_loop else "OptionCritic's default",
                 "rows": rows,
             },
             indent=2,

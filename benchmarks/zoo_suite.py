@@ -261,7 +261,7 @@ def ppo_entry(env_id: str) -> dict:
     """
     The default option_critic entry of ``env_id`` as a PPO entry: the same rollout, optimisation and network, without
     what only OptionCritic takes (its constructor and policy arguments that PPO's and ActorCriticPolicy's lack) and
-    without the deliberation-cost callback. Values stay in the YAML's form (``lin_`` strings, policy_kwargs as a string).
+    without the deliberation-cost callback, and with SB3's optimizer. Values stay in the YAML's form (``lin_`` strings, policy_kwargs as a string).
     """
     import inspect
 
@@ -276,9 +276,10 @@ def ppo_entry(env_id: str) -> dict:
 
     entry = {key: value for key, value in entry_of(env_id, None).items() if key not in own(OptionCritic, PPO) | {"callback"}}
     if "policy_kwargs" in entry:
-        entry["policy_kwargs"] = edit_policy_kwargs(
-            separate_networks(entry["policy_kwargs"]), drop=own(OptionCriticPolicy, ActorCriticPolicy)
-        )
+        # the optimizer implementation an entry names is the one OptionCritic's results were measured with: PPO keeps
+        # SB3's (Adam, eps 1e-5, torch's loop, whose numbers foreach gives)
+        drop = own(OptionCriticPolicy, ActorCriticPolicy) | {"optimizer_kwargs"}
+        entry["policy_kwargs"] = edit_policy_kwargs(separate_networks(entry["policy_kwargs"]), drop=drop)
         if entry["policy_kwargs"] == "dict()":  # only option keywords (LunarLander's termination_init): PPO's defaults
             del entry["policy_kwargs"]
     return entry

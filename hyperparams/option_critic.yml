@@ -2,10 +2,10 @@
 #
 #   python -m rl_zoo3.train --algo option_critic --env CartPole-v1
 #
-# Every entry writes its option settings in full (the keys after `# options`), so that no entry changes when a
-# constructor default does. The paper's own settings are in option_critic_paper.yml; the measurements behind each
-# entry are in docs/benchmark.md. An environment without an entry here gets PPO's zoo entry with the option
-# settings of `default:` (docs/zoo.md, "Your own environment"); `default:` itself serves where PPO has no entry.
+# Every entry writes its option settings in full (the keys after `# options`) and the optimizer its results were
+# measured with (foreach Adam; OptionCritic defaults to the fused kernel), so that no entry changes when a default
+# does. The paper's settings: option_critic_paper.yml; the measurements behind each entry: docs/benchmark.md. An env
+# without an entry gets PPO's zoo entry with the option settings of `default:` (docs/zoo.md, "Your own environment").
 
 default:
   n_timesteps: !!float 1e6
@@ -51,7 +51,7 @@ CartPole-v1:
   intra_option_values: true
   normalize_termination_advantage: true
   intra_option_clip: behaviour
-  policy_kwargs: "dict(net_arch=dict(pi=[64, 64], vf=[64, 64]), activation_fn=nn.ReLU, termination_init=None, termination_lr_scale=2.775131720959949, deterministic_terminations='threshold')"
+  policy_kwargs: "dict(net_arch=dict(pi=[64, 64], vf=[64, 64]), activation_fn=nn.ReLU, termination_init=None, termination_lr_scale=2.775131720959949, deterministic_terminations='threshold', optimizer_kwargs=dict(eps=1e-05, foreach=True))"
   callback:
     - sb3_options.DeliberationCostCallback:
         kappa_rule: duration
@@ -83,7 +83,7 @@ LunarLander-v3:
   intra_option_values: true
   normalize_termination_advantage: true
   intra_option_clip: behaviour
-  policy_kwargs: "dict(termination_init=0.1, termination_lr_scale=1.0, deterministic_terminations='threshold')"
+  policy_kwargs: "dict(termination_init=0.1, termination_lr_scale=1.0, deterministic_terminations='threshold', optimizer_kwargs=dict(eps=1e-05, foreach=True))"
   callback:
     - sb3_options.DeliberationCostCallback:
         kappa_rule: duration
@@ -119,7 +119,7 @@ Ant-v5:
   intra_option_values: true
   normalize_termination_advantage: true
   intra_option_clip: own
-  policy_kwargs: "dict(log_std_init=-1, shared_net_arch=[64, 64], net_arch=dict(pi=[], vf=[]), termination_init=None, termination_lr_scale=1.0, deterministic_terminations='threshold')"
+  policy_kwargs: "dict(log_std_init=-1, shared_net_arch=[64, 64], net_arch=dict(pi=[], vf=[]), termination_init=None, termination_lr_scale=1.0, deterministic_terminations='threshold', optimizer_kwargs=dict(eps=1e-05, foreach=True))"
   callback:
     - sb3_options.DeliberationCostCallback:
         kappa_rule: duration
@@ -151,7 +151,7 @@ HalfCheetah-v5:
   intra_option_values: false
   normalize_termination_advantage: false
   intra_option_clip: behaviour
-  policy_kwargs: "dict(log_std_init=-1, net_arch=dict(pi=[256, 256], vf=[256, 256]), termination_init=None, termination_lr_scale=1.0, deterministic_terminations='threshold')"
+  policy_kwargs: "dict(log_std_init=-1, net_arch=dict(pi=[256, 256], vf=[256, 256]), termination_init=None, termination_lr_scale=1.0, deterministic_terminations='threshold', optimizer_kwargs=dict(eps=1e-05, foreach=True))"
   callback:
     - sb3_options.DeliberationCostCallback:
         kappa_rule: duration
@@ -184,7 +184,7 @@ FourRooms-v0:
   intra_option_values: false
   normalize_termination_advantage: false
   intra_option_clip: behaviour
-  policy_kwargs: "dict(net_arch=[], ortho_init=False, termination_init=None, termination_lr_scale=1.0, deterministic_terminations='threshold')"
+  policy_kwargs: "dict(net_arch=[], ortho_init=False, termination_init=None, termination_lr_scale=1.0, deterministic_terminations='threshold', optimizer_kwargs=dict(eps=1e-05, foreach=True))"
   callback:
     - sb3_options.DeliberationCostCallback:
         kappa_rule: duration

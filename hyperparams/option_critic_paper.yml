@@ -4,7 +4,8 @@
 #
 # n_timesteps is the paper's episode budget times the maximum episode length (an upper bound; benchmarks/zoo_suite.py
 # --suite table1 stops after the episodes). The paper gives nothing else: the PPO-style updates, normalisation and
-# networks are ours. Where the paper's settings measured best, option_critic.yml agrees (tests/test_zoo.py checks).
+# networks are ours (foreach Adam, as its results were measured). Where the paper's settings measured best,
+# option_critic.yml agrees (tests/test_zoo.py checks).
 
 CartPole-v1:
   n_envs: 1
@@ -27,7 +28,7 @@ CartPole-v1:
   intra_option_values: false
   normalize_termination_advantage: false
   intra_option_clip: behaviour
-  policy_kwargs: "dict(termination_init=None, termination_lr_scale=1.0, deterministic_terminations='threshold')"
+  policy_kwargs: "dict(termination_init=None, termination_lr_scale=1.0, deterministic_terminations='threshold', optimizer_kwargs=dict(eps=1e-05, foreach=True))"
   callback:
     - sb3_options.DeliberationCostCallback:
         kappa_rule: duration
@@ -58,7 +59,7 @@ LunarLander-v3:
   intra_option_values: false
   normalize_termination_advantage: false
   intra_option_clip: behaviour
-  policy_kwargs: "dict(termination_init=None, termination_lr_scale=1.0, deterministic_terminations='threshold')"
+  policy_kwargs: "dict(termination_init=None, termination_lr_scale=1.0, deterministic_terminations='threshold', optimizer_kwargs=dict(eps=1e-05, foreach=True))"
   callback:
     - sb3_options.DeliberationCostCallback:
         kappa_rule: duration
@@ -89,7 +90,7 @@ Ant-v5:
   intra_option_values: false
   normalize_termination_advantage: false
   intra_option_clip: behaviour
-  policy_kwargs: "dict(log_std_init=-1, net_arch=dict(pi=[256, 256], vf=[256, 256]), termination_init=None, termination_lr_scale=1.0, deterministic_terminations='threshold')"
+  policy_kwargs: "dict(log_std_init=-1, net_arch=dict(pi=[256, 256], vf=[256, 256]), termination_init=None, termination_lr_scale=1.0, deterministic_terminations='threshold', optimizer_kwargs=dict(eps=1e-05, foreach=True))"
   callback:
     - sb3_options.DeliberationCostCallback:
         kappa_rule: duration
@@ -120,7 +121,7 @@ HalfCheetah-v5:
   intra_option_values: false
   normalize_termination_advantage: false
   intra_option_clip: behaviour
-  policy_kwargs: "dict(log_std_init=-1, net_arch=dict(pi=[256, 256], vf=[256, 256]), termination_init=None, termination_lr_scale=1.0, deterministic_terminations='threshold')"
+  policy_kwargs: "dict(log_std_init=-1, net_arch=dict(pi=[256, 256], vf=[256, 256]), termination_init=None, termination_lr_scale=1.0, deterministic_terminations='threshold', optimizer_kwargs=dict(eps=1e-05, foreach=True))"
   callback:
     - sb3_options.DeliberationCostCallback:
         kappa_rule: duration

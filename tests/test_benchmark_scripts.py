@@ -231,7 +231,8 @@ def test_table1_shipped_rows_are_the_shipped_entries(tmp_path):
         # (the entry's other option keywords, at the policy's defaults, are not pinned either)
         unread = dict(pinned)
         if "policy_kwargs" in unread:
-            at_defaults = {"termination_init", "termination_lr_scale", "deterministic_terminations"}
+            # (and the optimizer the entry names: the one-option rows read it from the entry, PPO keeps SB3's)
+            at_defaults = {"termination_init", "termination_lr_scale", "deterministic_terminations", "optimizer_kwargs"}
             kept = zoo_suite.edit_policy_kwargs(unread.pop("policy_kwargs"), drop=at_defaults)
             unread.update({} if kept == "dict()" else {"policy_kwargs": kept})
         assert runs[one_option].spec["params"] == {**unread, "num_options": 1}
@@ -556,9 +557,11 @@ def test_variants_built_on_the_entry(tmp_path):
     assert "policy_kwargs" not in cartpole.spec["params"]
     # a variant's policy keys go on top of the entry's own
     init = zoo_suite.Run("options", "FourRooms-v0", "flexible_termination_init_0.1", 0, 1000, tmp_path, tmp_path)
-    # (the entry writes the policy's option keywords in full: net_arch=[], ortho_init=False, then those)
+    # (the entry writes the policy's option keywords in full: net_arch=[], ortho_init=False, then those, and its
+    # optimizer)
     rooms = (
         "net_arch=[], ortho_init=False, termination_init={}, termination_lr_scale={}, deterministic_terminations='threshold'"
+        ", optimizer_kwargs=dict(eps=1e-05, foreach=True)"
     )
     assert init.spec["params"] == {"policy_kwargs": f"dict({rooms.format(0.1, 1.0)})"}
     boltzmann = zoo_suite.Run("options", "FourRooms-v0", "flexible_boltzmann_0.05", 0, 1000, tmp_path, tmp_path)

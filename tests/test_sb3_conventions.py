@@ -159,7 +159,7 @@ def test_sample_with_log_prob_draws_as_sample_and_scores_as_log_prob(discrete: b
     assert th.allclose(log_prob, distribution.log_prob(actions), atol=1e-5)
 
 
-def test_optimizer_runs_foreach_by_default_with_the_same_numbers_as_the_loop():
+def test_optimizer_runs_fused_by_default_and_foreach_gives_the_loops_numbers():
     def trained(policy_kwargs: dict) -> OptionCritic:
         model = OptionCritic(
             "MlpPolicy", "CartPole-v1", n_steps=32, batch_size=16, n_epochs=2, seed=0, policy_kwargs=policy_kwargs
@@ -167,31 +167,43 @@ def test_optimizer_runs_foreach_by_default_with_the_same_numbers_as_the_loop():
         return model.learn(64)
 
     default = trained({})
-    assert default.policy.optimizer.defaults["foreach"] is True
-    assert "foreach" not in default.policy.optimizer_kwargs  # saved as given
+    assert default.policy.optimizer.defaults["fused"] is True
+    assert "fused" not in default.policy.optimizer_kwargs  # saved as given
+    foreach = trained(dict(optimizer_kwargs=dict(eps=1e-5, foreach=True)))
     loop = trained(dict(optimizer_kwargs=dict(eps=1e-5, foreach=False)))
+    assert foreach.policy.optimizer.defaults["foreach"] is True and not foreach.policy.optimizer.defaults["fused"]
     assert loop.policy.optimizer.defaults["foreach"] is False
-    for name, tensor in default.policy.state_dict().items():
+    for name, tensor in foreach.policy.state_dict().items():
         assert th.equal(tensor, loop.policy.state_dict()[name]), name
+        # the fused kernel: the same update, rounded differently
+        assert th.allclose(tensor, default.policy.state_dict()[name], atol=1e-4), name
 
 
-def test_foreach_default_leaves_fused_differentiable_and_optimizers_without_it_alone(tmp_path):
-    from sb3_options.option_critic.policies import with_foreach_default
+def test_fast_optimizer_default_leaves_a_chosen_implementation_alone(tmp_path):
+    from sb3_options.option_critic.policies import with_fast_optimizer_default
 
-    assert with_foreach_default(th.optim.Adam, {"eps": 1e-5}) == {"eps": 1e-5, "foreach": True}
-    assert with_foreach_default(th.optim.Adam, {"foreach": None}) == {"foreach": None}
-    assert with_foreach_default(th.optim.Adam, {"fused": True}) == {"fused": True}
-    assert with_foreach_default(th.optim.Adam, {"differentiable": True}) == {"differentiable": True}
-    assert with_foreach_default(th.optim.LBFGS, {}) == {}  # no foreach argument
+    assert with_fast_optimizer_default(th.optim.Adam, {"eps": 1e-5}) == {"eps": 1e-5, "fused": True}
+    assert with_fast_optimizer_default(th.optim.RMSprop, {}) == {"foreach": True}  # no fused kernel
+    assert with_fast_optimizer_default(th.optim.Adam, {}, device="meta") == {"foreach": True}  # none on this device
+    assert with_fast_optimizer_default(th.optim.Adam, {"foreach": None}) == {"foreach": None}
+    assert with_fast_optimizer_default(th.optim.Adam, {"fused": True}) == {"fused": True}
+    assert with_fast_optimizer_default(th.optim.Adam, {"fused": False}) == {"fused": False, "foreach": True}
+    assert with_fast_optimizer_default(th.optim.Adam, {"differentiable": True}) == {"differentiable": True}
+    assert with_fast_optimizer_default(th.optim.LBFGS, {}) == {}  # neither argument
     model = OptionCritic(
-        "MlpPolicy", "CartPole-v1", n_steps=16, batch_size=16, policy_kwargs=dict(optimizer_kwargs=dict(fused=True))
+        "MlpPolicy", "CartPole-v1", n_steps=16, batch_size=16, policy_kwargs=dict(optimizer_class=th.optim.RMSprop)
     )
+    assert model.policy.optimizer.defaults["foreach"] is True
     model.learn(16)
 
-    # A model saved before the default (its optimizer groups hold foreach=None) loads with the foreach kernels
-    model = OptionCritic("MlpPolicy", "CartPole-v1", n_steps=16, batch_size=16)
-    for group in model.policy.optimizer.param_groups:
-        group["foreach"] = None
-    model.save(tmp_path / "model.zip")
-    loaded = OptionCritic.load(tmp_path / "model.zip")
-    assert all(group["foreach"] is True for group in loaded.policy.optimizer.param_groups)
+    # A model saved with another implementation (foreach, or before either default: None) loads with the one it is
+    # built with, and trains on
+    for saved in ("foreach", None):
+        model = OptionCritic("MlpPolicy", "CartPole-v1", n_steps=16, batch_size=16, seed=0)
+        for group in model.policy.optimizer.param_groups:
+            group["foreach"], group["fused"] = (True, None) if saved else (None, None)
+        model.learn(16)
+        model.save(tmp_path / "model.zip")
+        loaded = OptionCritic.load(tmp_path / "model.zip", env=model.get_env())
+        assert all(group["fused"] is True and group["foreach"] is None for group in loaded.policy.optimizer.param_groups)
+        loaded.learn(16, reset_num_timesteps=False)

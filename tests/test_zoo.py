@@ -350,6 +350,10 @@ def test_every_shipped_entry_writes_its_option_settings(conf):
         missing += [f"policy_kwargs {key}" for key in POLICY_OPTION_KEYS if key not in {k.arg for k in call.keywords}]
         [callback] = entry["callback"]
         missing += [f"callback {key}" for key in DELIBERATION_KEYS if key not in callback[DELIBERATION_CALLBACK]]
+        if env_id != "default":  # the optimizer its results were measured with (the default entry takes OptionCritic's)
+            [optimizer] = [k.value for k in call.keywords if k.arg == "optimizer_kwargs"] or [ast.Dict()]
+            written = {k.arg: ast.literal_eval(k.value) for k in getattr(optimizer, "keywords", [])}
+            missing += [] if written == dict(eps=1e-5, foreach=True) else ["policy_kwargs optimizer_kwargs"]
         assert not missing, f"{conf} {env_id}: {missing}"
 
 

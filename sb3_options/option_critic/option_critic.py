@@ -1060,12 +1060,19 @@ class OptionCritic(OnPolicyAlgorithm):
         if isinstance(params.get("policy.optimizer"), dict):
             params = {**params, "policy.optimizer": _one_group_if_unscaled(params["policy.optimizer"], self.policy.optimizer)}
         super().set_parameters(params, exact_match, device)
-        # A loaded optimizer state brings the saved groups' foreach (None in models saved before it defaulted to True):
-        # keep the one this model was built with
-        foreach = self.policy.optimizer.defaults.get("foreach")
-        for group in self.policy.optimizer.param_groups:
-            if "foreach" in group:
-                group["foreach"] = foreach
+        # A loaded optimizer state brings the saved groups' implementation (foreach or fused, as the saved model was
+        # built): keep the one this model was built with
+        optimizer = self.policy.optimizer
+        for group in optimizer.param_groups:
+            for key in ("foreach", "fused"):
+                if key in group:
+                    group[key] = optimizer.defaults.get(key)
+            if group.get("fused"):
+                # the fused kernel takes its step counts on the parameters' device (the foreach loop keeps them on CPU)
+                for param in group["params"]:
+                    step = optimizer.state.get(param, {}).get("step")
+                    if isinstance(step, th.Tensor) and step.device != param.device:
+                        optimizer.state[param]["step"] = step.to(device=param.device, dtype=th.float32)
 
     def _excluded_save_params(self) -> list[str]:
         return [*super()._excluded_save_params(), "option_stats", "deliberation_cost_source", "_clipped_parameters"]

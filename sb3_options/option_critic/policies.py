@@ -21,6 +21,13 @@ from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from stable_baselines3.common.utils import get_device
 from torch import nn
 
+try:  # the devices whose fused optimizer kernels this torch has (CPU's since torch 2.4)
+    from torch.optim.optimizer import _get_fused_kernels_supported_devices
+except ImportError:  # pragma: no cover - torch without the helper
+
+    def _get_fused_kernels_supported_devices() -> list[str]:
+        return ["cuda"]
+
 from sb3_options.common.distributions import (
     AnyIntraOptionDistribution,
     BernoulliIntraOption,
@@ -88,22 +95,35 @@ def scale_learning_rates(optimizer: th.optim.Optimizer) -> None:
         group["lr"] = group["lr"] * group.get("lr_scale", 1.0)
 
 
-def with_foreach_default(optimizer_class: type[th.optim.Optimizer], optimizer_kwargs: dict[str, Any]) -> dict[str, Any]:
+def with_fast_optimizer_default(
+    optimizer_class: type[th.optim.Optimizer], optimizer_kwargs: dict[str, Any], device: th.device | str = "cpu"
+) -> dict[str, Any]:
     """
-    ``foreach=True`` unless the kwargs choose an implementation: torch runs the per-tensor loop on CPU unless told, and
-    its foreach kernels give the same numbers in about 2/3 of the time (an A2OC update's optimizer step on
-    HalfCheetah: ~200 against ~320 us). ``fused`` and ``differentiable`` exclude foreach, so they are left alone.
+    The fastest of torch's implementations of the optimizer unless the kwargs choose one: ``fused=True`` where the
+    optimizer has a fused kernel for ``device`` (Adam, AdamW, SGD, Adagrad on CPU and CUDA), else ``foreach=True``.
+    torch runs the per-tensor loop on CPU unless told; its foreach kernels give the loop's numbers in about 2/3 of the
+    time, the fused kernel the same update in one pass over each tensor (about 40% of foreach's time for an update
+    of a small MLP policy; its float rounding differs in the last bits, so a training's numbers are not the loop's).
+    Setting ``foreach``, ``fused=True`` or ``differentiable=True`` in the kwargs leaves the choice to them
+    (``fused=False``: foreach).
 
     :param optimizer_class: The optimizer class
     :param optimizer_kwargs: The keyword arguments given for it (not modified)
+    :param device: The device of the parameters it will update
     :return: The keyword arguments to build it with
     """
     try:
-        accepts_foreach = "foreach" in inspect.signature(optimizer_class).parameters
+        accepted = inspect.signature(optimizer_class).parameters
     except (TypeError, ValueError):  # a callable without a readable signature
-        accepts_foreach = False
-    chosen = "foreach" in optimizer_kwargs or any(optimizer_kwargs.get(key) for key in ("fused", "differentiable"))
-    return {**optimizer_kwargs, "foreach": True} if accepts_foreach and not chosen else dict(optimizer_kwargs)
+        accepted = {}
+    if "foreach" in optimizer_kwargs or any(optimizer_kwargs.get(key) for key in ("fused", "differentiable")):
+        return dict(optimizer_kwargs)
+    fused_here = th.device(device).type in _get_fused_kernels_supported_devices()
+    if "fused" in accepted and "fused" not in optimizer_kwargs and fused_here:
+        return {**optimizer_kwargs, "fused": True}
+    if "foreach" in accepted:
+        return {**optimizer_kwargs, "foreach": True}
+    return dict(optimizer_kwargs)
 
 
 def _set_training_flag(module: nn.Module, mode: bool) -> None:
@@ -160,8 +180,8 @@ class OptionCriticPolicy(BasePolicy):
     :param normalize_images: Whether to normalize images or not, dividing by 255.0
     :param optimizer_class: The optimizer to use, ``th.optim.Adam`` by default
     :param optimizer_kwargs: Additional keyword arguments, excluding the learning rate, to pass to the optimizer
-        (``foreach=True`` is added unless they set ``foreach``, ``fused`` or ``differentiable``: see
-        :func:`with_foreach_default`)
+        (``fused=True``, or ``foreach=True`` where the optimizer has no fused kernel, is added unless they set
+        ``foreach``, ``fused`` or ``differentiable``: see :func:`with_fast_optimizer_default`)
     :param termination_lr_scale: Learning rate of the termination head relative to the other parameters (its own
         parameter group when not 1, so that it holds for Adam too, where a loss coefficient would be normalised away)
     :param termination_init: Initial termination probability in (0, 1): the termination head's bias starts at its
@@ -409,7 +429,7 @@ class OptionCriticPolicy(BasePolicy):
                 {"params": termination_params, "lr_scale": self.termination_lr_scale},
             ]
         self.optimizer = self.optimizer_class(  # type: ignore[call-arg]
-            groups, lr=lr_schedule(1), **with_foreach_default(self.optimizer_class, self.optimizer_kwargs)
+            groups, lr=lr_schedule(1), **with_fast_optimizer_default(self.optimizer_class, self.optimizer_kwargs, self.device)
         )
         scale_learning_rates(self.optimizer)
 
