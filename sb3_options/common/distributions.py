@@ -4,6 +4,9 @@ MultiCategorical or Bernoulli for ``MultiDiscrete`` and ``MultiBinary`` actions.
 import numpy as np
 import torch as th
 
+#: ``log sqrt(2 pi)`` as a Python float: a numpy scalar in a tensor operation costs a conversion on every call
+_LOG_SQRT_2PI = float(0.5 * np.log(2 * np.pi))
+
 
 class IntraOptionDistribution:
     """
@@ -71,7 +74,7 @@ class IntraOptionDistribution:
         if self.discrete:
             return -(self.log_probs.exp() * self.log_probs).sum(dim=-1)
         assert self.log_std is not None
-        return (0.5 + 0.5 * np.log(2 * np.pi) + self.log_std).sum(dim=-1).expand(self.params.shape[0])
+        return gaussian_entropy(self.log_std, self.params.shape[0])
 
 
 class MultiCategoricalIntraOption:
@@ -177,7 +180,17 @@ def every_option_log_prob(
     return _gaussian_log_density((actions.view(rows, 1, -1) - params) * th.exp(-log_std), log_std)
 
 
-def sde_log_std(latent_sde: th.Tensor, log_std: th.Tensor) -> th.Tensor:
+def sde_variances(log_std: th.Tensor) -> th.Tensor:
+    """
+    :param log_std: Log standard deviations of every option's exploration matrix, shape (num_options, latent_dim, dim)
+    :return: Their variances ``exp(log_std)^2`` laid out for :func:`sde_log_std`'s one matrix product, shape
+        (latent_dim, num_options * dim)
+    """
+    num_options, latent_dim, dim = log_std.shape
+    return th.exp(2.0 * log_std).transpose(0, 1).reshape(latent_dim, num_options * dim)
+
+
+def sde_log_std(latent_sde: th.Tensor, log_std: th.Tensor, variances: th.Tensor | None = None) -> th.Tensor:
     """
     The log standard deviation of gSDE's actions (Raffin et al. 2022; SB3's ``StateDependentNoiseDistribution`` with
     ``full_std=True``) under every option: the noise ``latent @ E_w``, ``E_w,ij ~ N(0, exp(log_std_w,ij)^2)``, has the
@@ -185,15 +198,24 @@ def sde_log_std(latent_sde: th.Tensor, log_std: th.Tensor) -> th.Tensor:
 
     :param latent_sde: Latents, shape (batch, latent_dim)
     :param log_std: Log standard deviations of every option's exploration matrix, shape (num_options, latent_dim, dim)
+    :param variances: :func:`sde_variances` of ``log_std`` if computed already
     :return: Shape (batch, num_options, dim)
     """
-    num_options, latent_dim, dim = log_std.shape
+    num_options, _, dim = log_std.shape
     # one matrix product for every option at once (a batched product would copy the matrices for every row)
-    variances = th.exp(2.0 * log_std).transpose(0, 1).reshape(latent_dim, num_options * dim)
-    variance = latent_sde.pow(2) @ variances
+    variance = latent_sde.pow(2) @ (sde_variances(log_std) if variances is None else variances)
     return 0.5 * th.log(variance + 1e-6).view(-1, num_options, dim)
+
+
+def gaussian_entropy(log_std: th.Tensor, rows: int) -> th.Tensor:
+    """
+    :param log_std: Log standard deviations, shape (batch, dim) or (dim,) (the same for every row)
+    :param rows: Number of rows
+    :return: The diagonal Gaussian's entropy of each row, shape (rows,)
+    """
+    return (0.5 + _LOG_SQRT_2PI + log_std).sum(dim=-1).expand(rows)
 
 
 def _gaussian_log_density(z: th.Tensor, log_std: th.Tensor) -> th.Tensor:
     """:return: the diagonal Gaussian log density of standardised values ``z``, summed over the last dimension"""
-    return (-0.5 * z.pow(2) - log_std - 0.5 * np.log(2 * np.pi)).sum(dim=-1)
+    return (-0.5 * z.pow(2) - log_std - _LOG_SQRT_2PI).sum(dim=-1)

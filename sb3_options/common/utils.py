@@ -81,7 +81,8 @@ def reject_removed_keywords(owner: str, given: dict[str, Any], removed: dict[str
 
 
 @functools.lru_cache(maxsize=16)
-def _row_indices(batch: int, device: th.device) -> th.Tensor:
+def row_indices(batch: int, device: th.device) -> th.Tensor:
+    """``th.arange(batch)`` on ``device``, made once per batch size and device (shared by every caller: read only)."""
     # a normal tensor even when first made in a rollout's inference mode: the update indexes with it too
     with th.inference_mode(False):
         return th.arange(batch, device=device)
@@ -100,7 +101,10 @@ def numpy_to_device(array: np.ndarray, device: th.device | str) -> th.Tensor:
     A tensor on ``device`` of a fresh numpy array that nothing else writes to: on CPU it shares the array's memory
     (``th.from_numpy``, ~1 us, where ``th.as_tensor`` and SB3's ``obs_as_tensor`` take several), elsewhere a copy.
     """
-    return th.from_numpy(array).to(device)
+    tensor = th.from_numpy(array)
+    # a no-op ``to`` still dispatches: a third of the call, several times a rollout step
+    on_cpu = (device.type if isinstance(device, th.device) else th.device(device).type) == "cpu"
+    return tensor if on_cpu else tensor.to(device)
 
 
 def gather_options(values: th.Tensor, options: th.Tensor) -> th.Tensor:
@@ -115,7 +119,7 @@ def gather_options(values: th.Tensor, options: th.Tensor) -> th.Tensor:
         # rollout steps: one indexing op (the same entries) where gather takes five; with gradients gather stays, its
         # backward a scatter-add where indexing's is an accumulating index_put (and when traced or exported, where
         # the cached row indices would fix the batch size)
-        return values[_row_indices(values.shape[0], values.device), options.long()]
+        return values[row_indices(values.shape[0], values.device), options.long()]
     index = options.long().view(-1, 1)
     if values.dim() == 3:
         return values.gather(1, index.unsqueeze(-1).expand(-1, 1, values.shape[-1])).squeeze(1)

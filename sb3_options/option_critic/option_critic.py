@@ -22,7 +22,7 @@ from torch.nn import functional as F
 
 from sb3_options.common.buffers import DictOptionRolloutBuffer, OptionRolloutBuffer
 from sb3_options.common.deliberation import DeliberationCostSource, FlexibleDeliberationCost
-from sb3_options.common.distributions import every_option_log_prob
+from sb3_options.common.distributions import every_option_log_prob, gaussian_entropy
 from sb3_options.common.statistics import OptionStatistics
 from sb3_options.common.type_aliases import OptionHeads
 from sb3_options.common.utils import (
@@ -546,74 +546,76 @@ class OptionCritic(OnPolicyAlgorithm):
             self.policy.reset_noise(env.num_envs)
         callback.on_rollout_start()
 
-        while n_steps < n_rollout_steps:
-            if self.use_sde and self.sde_sample_freq > 0 and n_steps % self.sde_sample_freq == 0:
-                # Sample new exploration matrices
-                self.policy.reset_noise(env.num_envs)
-            episode_starts = np.asarray(self._last_episode_starts, dtype=bool)
-            # inference mode, not SB3's no_grad: the same numbers, without autograd's version counters on every op of
-            # the step (the rollout's tensors go to the buffer as numpy copies, never into a graph)
-            with th.inference_mode():
-                obs_tensor = obs_as_tensor(self._last_obs, self.device)  # type: ignore[arg-type]
-                step = self.policy._act(obs_tensor, self._last_options, episode_starts, epsilon, deterministic=False)
-            options, terminations = step.options, step.terminations
-            etas = self._deliberation_costs(options, self._last_options, terminations, episode_starts)
-            self.option_stats.on_options(options, episode_starts)
+        # (the parameters do not change during the rollout: derived tensors are computed once)
+        with self.policy.holding_sde_variances():
+            while n_steps < n_rollout_steps:
+                if self.use_sde and self.sde_sample_freq > 0 and n_steps % self.sde_sample_freq == 0:
+                    # Sample new exploration matrices
+                    self.policy.reset_noise(env.num_envs)
+                episode_starts = np.asarray(self._last_episode_starts, dtype=bool)
+                # inference mode, not SB3's no_grad: the same numbers, without autograd's version counters on every op of
+                # the step (the rollout's tensors go to the buffer as numpy copies, never into a graph)
+                with th.inference_mode():
+                    obs_tensor = obs_as_tensor(self._last_obs, self.device)  # type: ignore[arg-type]
+                    step = self.policy._act(obs_tensor, self._last_options, episode_starts, epsilon, deterministic=False)
+                options, terminations = step.options, step.terminations
+                etas = self._deliberation_costs(options, self._last_options, terminations, episode_starts)
+                self.option_stats.on_options(options, episode_starts)
 
-            actions = step.actions.cpu().numpy()
-            clipped_actions = actions
-            if isinstance(self.action_space, spaces.Box):
-                # Clip to avoid out of bound error, as we sample from an unbounded Gaussian distribution (in the
-                # space's shape: the policy's means are flat)
-                actions = actions.reshape((-1, *self.action_space.shape))
-                clipped_actions = np.clip(actions, self.action_space.low, self.action_space.high)
+                actions = step.actions.cpu().numpy()
+                clipped_actions = actions
+                if isinstance(self.action_space, spaces.Box):
+                    # Clip to avoid out of bound error, as we sample from an unbounded Gaussian distribution (in the
+                    # space's shape: the policy's means are flat)
+                    actions = actions.reshape((-1, *self.action_space.shape))
+                    clipped_actions = np.clip(actions, self.action_space.low, self.action_space.high)
 
-            new_obs, rewards, dones, infos = env.step(clipped_actions)
-            self.num_timesteps += env.num_envs
-            self._check_finite(new_obs, rewards)
+                new_obs, rewards, dones, infos = env.step(clipped_actions)
+                self.num_timesteps += env.num_envs
+                self._check_finite(new_obs, rewards)
 
-            # Give access to local variables
-            callback.update_locals(locals())
-            if not callback.on_step():
-                return False
+                # Give access to local variables
+                callback.update_locals(locals())
+                if not callback.on_step():
+                    return False
 
-            self._update_info_buffer(infos, dones)
-            self.option_stats.on_dones(dones)
-            n_steps += 1
+                self._update_info_buffer(infos, dones)
+                self.option_stats.on_dones(dones)
+                n_steps += 1
 
-            if isinstance(self.action_space, spaces.Discrete):
-                actions = actions.reshape(-1, 1)
+                if isinstance(self.action_space, spaces.Discrete):
+                    actions = actions.reshape(-1, 1)
 
-            # Bootstrap truncated episodes with the value of arriving in the terminal state with the option in force
-            for idx, done in enumerate(dones):
-                if (
-                    done
-                    and infos[idx].get("terminal_observation") is not None
-                    and infos[idx].get("TimeLimit.truncated", False)
-                ):
-                    terminal_obs = self.policy.obs_to_tensor(infos[idx]["terminal_observation"])[0]
-                    with th.inference_mode():
-                        terminal_value = self.policy.continuation_values(terminal_obs, options[idx : idx + 1], epsilon)[0]
-                    rewards[idx] += self.gamma * terminal_value.item()
+                # Bootstrap truncated episodes with the value of arriving in the terminal state with the option in force
+                for idx, done in enumerate(dones):
+                    if (
+                        done
+                        and infos[idx].get("terminal_observation") is not None
+                        and infos[idx].get("TimeLimit.truncated", False)
+                    ):
+                        terminal_obs = self.policy.obs_to_tensor(infos[idx]["terminal_observation"])[0]
+                        with th.inference_mode():
+                            terminal_value = self.policy.continuation_values(terminal_obs, options[idx : idx + 1], epsilon)[0]
+                        rewards[idx] += self.gamma * terminal_value.item()
 
-            rollout_buffer.add(
-                self._last_obs,  # type: ignore[arg-type]
-                actions,
-                rewards,
-                self._last_episode_starts,  # type: ignore[arg-type]
-                step.values,
-                step.log_prob,
-                option=options,
-                previous_option=np.where(episode_starts, options, self._last_options),
-                termination=terminations,
-                eta=etas,
-                termination_eta=self._last_etas,
-                termination_prob=step.previous_betas,
-            )
-            self._last_obs = new_obs  # type: ignore[assignment]
-            self._last_episode_starts = dones
-            self._last_options = options
-            self._last_etas = etas
+                rollout_buffer.add(
+                    self._last_obs,  # type: ignore[arg-type]
+                    actions,
+                    rewards,
+                    self._last_episode_starts,  # type: ignore[arg-type]
+                    step.values,
+                    step.log_prob,
+                    option=options,
+                    previous_option=np.where(episode_starts, options, self._last_options),
+                    termination=terminations,
+                    eta=etas,
+                    termination_eta=self._last_etas,
+                    termination_prob=step.previous_betas,
+                )
+                self._last_obs = new_obs  # type: ignore[assignment]
+                self._last_episode_starts = dones
+                self._last_options = options
+                self._last_etas = etas
 
         with th.inference_mode():
             last_values = self.policy.continuation_values(obs_as_tensor(new_obs, self.device), options, epsilon)  # type: ignore[arg-type]
@@ -646,6 +648,8 @@ class OptionCritic(OnPolicyAlgorithm):
         epsilon = float(self.policy.epsilon)
 
         parameters = self._parameters_to_clip()
+        # the policy loss sums PPO's surrogate over every option (intra-option policies, the multi-update)
+        every_option_policy_loss = self.intra_option_policies or self.option_weighted_updates is not None
 
         entropy_losses, pg_losses, value_losses, clip_fractions = [], [], [], []
         termination_losses, termination_margins, interest_losses = [], [], []
@@ -657,9 +661,20 @@ class OptionCritic(OnPolicyAlgorithm):
             # Do a complete pass on the rollout buffer
             for rollout_data in self.rollout_buffer.get(self.batch_size):
                 options = rollout_data.options.long()
-                values, log_prob, entropy, heads = self.policy.evaluate_actions(
-                    rollout_data.observations, rollout_data.actions, options
-                )
+                every_log_prob = None  # log pi_w(a_t | s_t) of every option w, when some loss needs it
+                if every_option_policy_loss and self.policy.gaussian_actions:
+                    # the option in force's log probability read from every option's, which the policy loss takes
+                    # the gradient of: the same numbers without a second Gaussian density and its graph
+                    heads = self.policy.forward_heads(rollout_data.observations)
+                    values = gather_options(heads.option_values, options)
+                    every_log_prob = self._every_option_log_prob(heads, rollout_data.actions)
+                    log_prob = every_log_prob.detach().gather(1, options.view(-1, 1)).squeeze(1)
+                    with th.set_grad_enabled(self.ent_coef != 0.0):  # at 0 only logged
+                        entropy = gaussian_entropy(self.policy.in_force_log_std(heads, options), len(options))
+                else:
+                    values, log_prob, entropy, heads = self.policy.evaluate_actions(
+                        rollout_data.observations, rollout_data.actions, options
+                    )
                 # Normalize advantage
                 advantages = rollout_data.advantages
                 # the advantages' scale, computed once for the policy loss and the termination loss that use it
@@ -673,10 +688,10 @@ class OptionCritic(OnPolicyAlgorithm):
                 log_ratio = log_prob - rollout_data.old_log_prob
                 ratio = th.exp(log_ratio)
 
-                every_log_prob = None  # log pi_w(a_t | s_t) of every option w, when some loss needs it
                 option_weights = None  # the option-weighted multi-update's weights of every option
-                if self.intra_option_policies or self.option_weighted_updates is not None:
-                    every_log_prob = self._every_option_log_prob(heads, rollout_data.actions)
+                if every_option_policy_loss:
+                    if every_log_prob is None:
+                        every_log_prob = self._every_option_log_prob(heads, rollout_data.actions)
                     if self.option_weighted_updates is not None:
                         option_weights = self._option_weights(heads, rollout_data, options, epsilon)
                     policy_loss = self._intra_option_policy_loss(
@@ -995,9 +1010,9 @@ class OptionCritic(OnPolicyAlgorithm):
 
         :param every_log_prob: ``log pi_w(a_t | s_t)`` of every option if the policy loss computed it already
         """
-        others = th.ones_like(heads.option_values, dtype=th.bool).scatter_(1, options.view(-1, 1), False)
-        if not others.any():  # one option
+        if self.num_options == 1:
             return th.zeros((), device=heads.option_values.device)
+        others = th.ones_like(heads.option_values, dtype=th.bool).scatter_(1, options.view(-1, 1), False)
         with th.no_grad():
             log_probs = self._every_option_log_prob(heads, rollout_data.actions) if every_log_prob is None else every_log_prob
             weights = th.exp(log_probs - log_prob.detach().unsqueeze(1)).clamp(max=1.0) * others

@@ -1,7 +1,9 @@
 """Option-critic policies: option values, terminations and intra-option policies over all options in one forward."""
 
+import contextlib
 import inspect
 import warnings
+from collections.abc import Iterator
 from functools import partial
 from typing import Any
 
@@ -28,12 +30,14 @@ except ImportError:  # pragma: no cover - torch without the helper
     def _get_fused_kernels_supported_devices() -> list[str]:
         return ["cuda"]
 
+
 from sb3_options.common.distributions import (
     AnyIntraOptionDistribution,
     BernoulliIntraOption,
     IntraOptionDistribution,
     MultiCategoricalIntraOption,
     sde_log_std,
+    sde_variances,
 )
 from sb3_options.common.type_aliases import OptionEvaluation, OptionHeads, OptionStep
 from sb3_options.common.utils import (
@@ -43,6 +47,7 @@ from sb3_options.common.utils import (
     gather_options,
     numpy_to_device,
     random_options,
+    row_indices,
     row_numbers,
 )
 
@@ -297,6 +302,7 @@ class OptionCriticPolicy(BasePolicy):
         self.interest_functions = check_bool("interest_functions", interest_functions)
         #: gSDE's exploration matrices, shape (n_envs, num_options, latent_dim, action_dim) (:meth:`reset_noise`)
         self.exploration_matrices: th.Tensor | None = None
+        self._held_sde_variances: th.Tensor | None = None
         # choices per action dimension (MultiDiscrete only), read by every action_distribution
         self.action_nvec = tuple(int(n) for n in action_space.nvec) if isinstance(action_space, spaces.MultiDiscrete) else None
         # the number of distribution parameters of one option: logits (Discrete, MultiDiscrete, MultiBinary), means (Box)
@@ -477,8 +483,29 @@ class OptionCriticPolicy(BasePolicy):
             latent_sde=latent_sde,
             interest=self._interest(latent_pi),
             # computed once for the option in force's distribution and every option's log probability in an update
-            sde_log_std=None if latent_sde is None else sde_log_std(latent_sde, self.log_std),
+            sde_log_std=None if latent_sde is None else sde_log_std(latent_sde, self.log_std, self._rollout_sde_variances()),
         )
+
+    def _rollout_sde_variances(self) -> th.Tensor | None:
+        """:return: The gSDE variances held by :meth:`holding_sde_variances` (in its inference mode), else None"""
+        return self._held_sde_variances if th.is_inference_mode_enabled() else None
+
+    @contextlib.contextmanager
+    def holding_sde_variances(self) -> Iterator[None]:
+        """
+        With gSDE: compute :func:`sde_variances` of ``log_std`` once for the steps run inside (a rollout, whose
+        parameters do not change), where each step would compute them again. The caller guarantees that nothing in it
+        changes ``log_std`` (its version counter cannot tell: torch's fused optimizers leave it as it was).
+        """
+        if not self.use_sde:
+            yield
+            return
+        with th.inference_mode():
+            self._held_sde_variances = sde_variances(self.log_std)
+        try:
+            yield
+        finally:
+            self._held_sde_variances = None
 
     def reset_noise(self, n_envs: int = 1) -> None:
         """
@@ -499,7 +526,7 @@ class OptionCriticPolicy(BasePolicy):
             self.reset_noise(rows)
         assert self.exploration_matrices is not None
         matrices = self.exploration_matrices
-        env_index = th.arange(rows, device=latent_sde.device) if matrices.shape[0] == rows else th.zeros_like(options)
+        env_index = row_indices(rows, latent_sde.device) if matrices.shape[0] == rows else th.zeros_like(options)
         chosen = matrices[env_index, options.long()]
         return th.bmm(latent_sde.unsqueeze(1), chosen).squeeze(1)
 
@@ -535,18 +562,28 @@ class OptionCriticPolicy(BasePolicy):
         params = gather_options(heads.action_params, options)
         if self.discrete_actions:
             return IntraOptionDistribution(params)
-        if self.use_sde:
-            assert heads.latent_sde is not None
-            every_log_std = sde_log_std(heads.latent_sde, self.log_std) if heads.sde_log_std is None else heads.sde_log_std
-            log_std = gather_options(every_log_std, options)
-            noise = self._sde_noise(heads.latent_sde, options) if with_noise else None
-            return IntraOptionDistribution(params, log_std, noise)
         if self.gaussian_actions:
-            # index_select: its backward is an index_add, cheaper than advanced indexing's accumulating index_put
-            return IntraOptionDistribution(params, self.log_std.index_select(0, options.long()))
+            noise = None
+            if self.use_sde and with_noise:
+                assert heads.latent_sde is not None
+                noise = self._sde_noise(heads.latent_sde, options)
+            return IntraOptionDistribution(params, self.in_force_log_std(heads, options), noise)
         if self.action_nvec is not None:
             return MultiCategoricalIntraOption(params, self.action_nvec)
         return BernoulliIntraOption(params)
+
+    def in_force_log_std(self, heads: OptionHeads, options: th.Tensor) -> th.Tensor:
+        """
+        :param heads: Output of :meth:`forward_heads`
+        :param options: Option of each row, shape (batch,)
+        :return: The log standard deviations of each row's option's Gaussian (``Box`` actions only), shape (batch, dim)
+        """
+        if self.use_sde:
+            assert heads.latent_sde is not None
+            every_log_std = sde_log_std(heads.latent_sde, self.log_std) if heads.sde_log_std is None else heads.sde_log_std
+            return gather_options(every_log_std, options)
+        # index_select: its backward is an index_add, cheaper than advanced indexing's accumulating index_put
+        return self.log_std.index_select(0, options.long())
 
     def evaluate_actions(self, obs: PyTorchObs, actions: th.Tensor, options: th.Tensor) -> OptionEvaluation:
         """
