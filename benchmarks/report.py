@@ -66,7 +66,7 @@ def throughput_table() -> list[str]:
         "throughput_rerun_48.json": "foreach, rerun, 48 pairs",
         "throughput_rerun_48_repeat.json": "foreach, rerun, 48 pairs, repeated",
         "throughput_optimizer_loop.json": "loop",
-        "throughput_own_env.json": "foreach, the zoo's settings (--zoo)",
+        "throughput_own_env.json": "the zoo's settings (--zoo)",
     }
     runs = {
         optimizer: json.loads((RESULTS / name).read_text()) for name, optimizer in files.items() if (RESULTS / name).exists()
@@ -80,9 +80,10 @@ def throughput_table() -> list[str]:
         "train in alternating chunks; steps per second over all of a model's chunks by the wall clock; ratios the "
         "median of the chunk pairs' ratios (their range in brackets), in the process's CPU time (what the code costs, "
         "without the time the process waited for its core on a shared host) and by the wall clock ('-': a file from "
-        "before CPU time was recorded, whose ratio is the wall clock's). OptionCritic's optimizer runs torch's foreach "
-        "kernels by default (the same numbers); `--optimizer-loop` gives it the per-tensor loop that A2C and PPO run "
-        "on CPU.",
+        "before CPU time was recorded, whose ratio is the wall clock's). OptionCritic's optimizer: the implementation "
+        "its default gave when the file was measured (foreach, the per-tensor loop's numbers; fused, the default "
+        "since, the same update rounded differently), as the file records it; `--optimizer-loop` gives it the "
+        "per-tensor loop that A2C and PPO run on CPU.",
         "",
         "| env | baseline | n_envs | OptionCritic optimizer | chunks x steps | OptionCritic | baseline "
         "| ratio, CPU time (chunk range) | ratio, wall clock (chunk range) |",
@@ -92,8 +93,10 @@ def throughput_table() -> list[str]:
     def spread(ratios: list[float]) -> str:
         return f"{min(ratios):.2f}-{max(ratios):.2f}"
 
-    for optimizer, data in runs.items():
+    for label, data in runs.items():
         for row in data["rows"]:
+            recorded = row.get("optimizers", {}).get("option_critic")
+            optimizer = label if recorded is None else f"{recorded}, {label}"
             if row.get("clock") == "cpu":
                 cpu = f"{row['ratio']:.2f} ({spread(row['chunk_ratios'])})"
                 wall = f"{row['wall_ratio']:.2f} ({spread(row['wall_chunk_ratios'])})"
@@ -945,6 +948,9 @@ def four_rooms_row() -> list[str]:
 def own_env_rows() -> dict:
     """The held-out environments' rows and paired lines (nothing for an env without result files)."""
     rows, summary = [], []
+    speed_file = RESULTS / "throughput_own_env.json"
+    speed_rows = json.loads(speed_file.read_text())["rows"] if speed_file.exists() else []
+    speeds = {row["env"]: row["ratio"] for row in speed_rows}
     for env_id in OWN_ENVS:
         runs = suite_results(RESULTS / "zoo", OWN_ENV_SUITE, env_id)
         if not runs:
@@ -967,6 +973,8 @@ def own_env_rows() -> dict:
             live = [row["train_live_options"] for row in ours]
             stochastic = _spread([row["eval_stochastic_mean"] for row in ours], 1)
             details = f"; stochastic evaluation {stochastic}; live options in training {min(live)}-{max(live)}"
+            if env_id in speeds:
+                details += f"; env steps per second {speeds[env_id]:.2f} of PPO's (throughput_own_env.json)"
         summary.append(f"- {env_id} (held out): against PPO's zoo entry {line}, final evaluation {evaluated}" + details)
     episodes = "/".join(sorted({str(len(row["eval_returns"])) for env_id in OWN_ENVS
                                 for row in suite_results(RESULTS / "zoo", OWN_ENV_SUITE, env_id)}))  # fmt: skip

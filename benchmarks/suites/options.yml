@@ -158,6 +158,14 @@ variants:
     flexible: entry
     cost: {scale: 0.02}
     params: {option_weighted_updates: 0.9, learning_rate: 0.01}
+  # the hidden layer of 16 (steps to the goal within 20) with the learning rate at 1e-2 (3.65 live options): whether
+  # the two criteria each met on one of them hold together
+  flexible_option_weighted_0.9_scale_0.02_hidden_16_lr_0.01:
+    algo: option_critic
+    flexible: entry
+    cost: {scale: 0.02}
+    params: {option_weighted_updates: 0.9, learning_rate: 0.01}
+    policy_kwargs: {net_arch: [16]}
   # the two mechanisms together: the interest functions (uniform start, Boltzmann choice) under the multi-update at
   # mixing 0.9 with the cost at 0.02, the form with the most live options and the fastest recovery
   flexible_option_weighted_0.9_scale_0.02_interest_boltzmann_0.05:
