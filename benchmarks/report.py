@@ -67,6 +67,7 @@ def throughput_table() -> list[str]:
         "throughput_rerun_48_repeat.json": "foreach, rerun, 48 pairs, repeated",
         "throughput_optimizer_loop.json": "loop",
         "throughput_own_env.json": "the zoo's settings (--zoo)",
+        "throughput_own_env_fused_baseline.json": "the zoo's settings, PPO's optimizer fused too (--baseline-fused)",
     }
     runs = {
         optimizer: json.loads((RESULTS / name).read_text()) for name, optimizer in files.items() if (RESULTS / name).exists()
@@ -1019,9 +1020,9 @@ def own_env_table() -> list[str]:
         names = list(rows[0]["modes"])
         lines += ["", "| env | variant | seeds | " + " | ".join(names) + " |", "|" + " --- |" * (3 + len(names))]
         for env_id in OWN_ENVS:
-            mine = sorted((row for row in rows if row["env"] == env_id), key=lambda row: row["seed"])
-            if mine:
-                cells = [env_id, mine[0]["variant"], _seed_span([row["seed"] for row in mine])]
+            for variant in sorted({row["variant"] for row in rows if row["env"] == env_id}):
+                mine = sorted((r for r in rows if r["env"] == env_id and r["variant"] == variant), key=lambda r: r["seed"])
+                cells = [env_id, variant, _seed_span([row["seed"] for row in mine])]
                 cells += [_spread([row["modes"][name]["mean"] for row in mine], 1) for name in names]
                 lines.append("| " + " | ".join(cells) + " |")
     return [*lines, ""] if lines else []
@@ -1449,6 +1450,8 @@ TRIED = [
           "flexible_option_weighted_0.9_scale_0.02", "a hidden layer of 16 under the tabular heads", "28a31fc"),
     Tried("options", "FourRooms-v0", "flexible_option_weighted_0.9_scale_0.02_lr_0.01",
           "flexible_option_weighted_0.9_scale_0.02", "the learning rate at 1e-2 instead of 3e-3", "28a31fc"),
+    Tried("options", "FourRooms-v0", "flexible_option_weighted_0.9_scale_0.02_hidden_16_lr_0.01",
+          "flexible_option_weighted_0.9_scale_0.02_hidden_16", "the learning rate at 1e-2 as well", "2de51ad"),
     Tried("options", "FourRooms-v0", "flexible_option_weighted_0.9_scale_0.02_interest_boltzmann_0.05",
           "flexible_option_weighted_0.9_scale_0.02", "the interest functions (uniform start, Boltzmann choice) as well",
           "47e770a"),

@@ -18,11 +18,15 @@ beside it, and the steps per second are each model's over all its chunks, by the
     python benchmarks/throughput.py --breakdown     # where the time goes: benchmarks/results/throughput_breakdown.json
     python benchmarks/throughput.py --groups-probe  # one optimizer group against two: throughput_groups_probe.json
     python benchmarks/throughput.py --zoo Acrobot-v1 Pendulum-v1 Hopper-v5  # the zoo's settings: throughput_own_env.json
+    python benchmarks/throughput.py --zoo Acrobot-v1 Pendulum-v1 Hopper-v5 --baseline-fused \
+        --output benchmarks/results/throughput_own_env_fused_baseline.json
 
 ``--zoo ENV ...`` builds both models as ``python -m rl_zoo3.train`` does (its envs, normalisation, callbacks): OptionCritic
 on the entry it gets for the env (for an env without an option_critic entry, the fallback built from PPO's zoo entry)
 and PPO on PPO's zoo entry with the same settings (gSDE included where the entry has it), a chunk being at least
-one rollout and its update.
+one rollout and its update. Each row records both models' optimizer implementation; ``--baseline-fused`` gives PPO's
+the fused kernel of OptionCritic's default, so that the ratio is the option machinery's alone
+(``throughput_own_env_fused_baseline.json``).
 
 ``--groups-probe`` times the A2C form's update (``train``) of two OptionCritic models in one process, alternating:
 one as built (the termination head in the others' parameter group at ``termination_lr_scale=1``, the parameters to
@@ -183,14 +187,27 @@ def zoo_model(algo: str, env_id: str, folder: Path) -> tuple[BaseAlgorithm, list
     return model, manager.callbacks
 
 
-def zoo_chunks(env_id: str, chunks: int, folder: Path) -> tuple[int, dict[str, dict[str, list[float]]], int]:
+def with_fused_optimizer(model: BaseAlgorithm) -> BaseAlgorithm:
+    """:return: The model, its policy's optimizer rebuilt with torch's fused kernel (the same groups and settings)"""
+    optimizer = model.policy.optimizer
+    groups = [{k: v for k, v in group.items() if k not in ("foreach", "fused")} for group in optimizer.param_groups]
+    model.policy.optimizer = type(optimizer)(groups, fused=True)
+    return model
+
+
+def zoo_chunks(
+    env_id: str, chunks: int, folder: Path, baseline_fused: bool = False
+) -> tuple[int, dict[str, dict[str, list[float]]], int]:
     """
-    OptionCritic and PPO at the zoo's settings for ``env_id``, trained alternately after one warm-up chunk each.
+    OptionCritic and PPO at the zoo's settings for ``env_id``, trained alternately after one warm-up chunk each
+    (``baseline_fused``: PPO's optimizer rebuilt with the fused kernel, as OptionCritic's default runs).
 
     :return: The steps of a chunk (at least one rollout of each), per model the seconds of each chunk by the wall
         clock (``wall``) and in CPU time (``cpu``), and OptionCritic's number of envs
     """
     built = {"option_critic": zoo_model("option_critic", env_id, folder), "baseline": zoo_model("ppo", env_id, folder)}
+    if baseline_fused:
+        with_fused_optimizer(built["baseline"][0])
     rollout = max(model.n_envs * model.n_steps for model, _ in built.values())
     chunk_steps = rollout * -(-4096 // rollout)
     for model, callbacks in built.values():
@@ -355,6 +372,7 @@ def main() -> None:
     parser.add_argument("--output", type=Path, default=None, help="result file (default: the committed one)")
     parser.add_argument("--groups-probe", action="store_true", help="one optimizer group against two (see above)")
     parser.add_argument("--zoo", nargs="+", metavar="ENV", help="OptionCritic against PPO at the zoo's settings (see above)")
+    parser.add_argument("--baseline-fused", action="store_true", help="with --zoo: PPO's optimizer on the fused kernel too")
     args = parser.parse_args()
     th.set_num_threads(1)
     warnings.filterwarnings("ignore", message=".*settotalmass.*")
@@ -382,7 +400,7 @@ def main() -> None:
             import tempfile
 
             with tempfile.TemporaryDirectory() as folder:
-                chunk_steps[name], seconds, n_envs = zoo_chunks(env_id, chunks, Path(folder))
+                chunk_steps[name], seconds, n_envs = zoo_chunks(env_id, chunks, Path(folder), args.baseline_fused)
             config = {"n_envs": n_envs}
         elif name in args.forms:
             seconds = alternating_chunks(config, env_id, chunk_steps[name], chunks)
@@ -424,6 +442,7 @@ def main() -> None:
                 "machine": machine(),
                 "torch_threads": 1,
                 "option_critic_optimizer": "loop (foreach=False)" if args.optimizer_loop else "OptionCritic's default",
+                "baseline_optimizer": "fused (--baseline-fused)" if args.baseline_fused else "SB3's default",
                 "rows": rows,
             },
             indent=2,

@@ -260,8 +260,9 @@ def entry_deliberation_kwargs(env_id: str, conf: str | None) -> dict:
 def ppo_entry(env_id: str) -> dict:
     """
     The default option_critic entry of ``env_id`` as a PPO entry: the same rollout, optimisation and network, without
-    what only OptionCritic takes (its constructor and policy arguments that PPO's and ActorCriticPolicy's lack) and
-    without the deliberation-cost callback, and with SB3's optimizer. Values stay in the YAML's form (``lin_`` strings, policy_kwargs as a string).
+    what only OptionCritic takes (its constructor and policy arguments that PPO's and ActorCriticPolicy's lack),
+    without the deliberation-cost callback, and with SB3's optimizer. Values stay in the YAML's form (``lin_`` strings,
+    policy_kwargs as a string).
     """
     import inspect
 
