@@ -207,3 +207,32 @@ def test_fast_optimizer_default_leaves_a_chosen_implementation_alone(tmp_path):
         loaded = OptionCritic.load(tmp_path / "model.zip", env=model.get_env())
         assert all(group["fused"] is True and group["foreach"] is None for group in loaded.policy.optimizer.param_groups)
         loaded.learn(16, reset_num_timesteps=False)
+
+
+def test_clip_grad_norm_gives_torchs_numbers_without_its_grouping():
+    from sb3_options.common.utils import clip_grad_norm, forms_one_group
+
+    def gradients(scale: float) -> list[th.nn.Parameter]:
+        generator = th.Generator().manual_seed(0)
+        parameters = [th.nn.Parameter(th.zeros(shape)) for shape in [(64, 3), (64,), (4, 64), (4,), (2,)]]
+        for parameter in parameters[:-1]:  # the last one has no gradient
+            parameter.grad = th.randn(parameter.shape, generator=generator) * scale
+        return parameters
+
+    for scale in (0.01, 10.0):  # below and above the max norm
+        expected, ours = gradients(scale), gradients(scale)
+        assert forms_one_group(ours)
+        total = th.nn.utils.clip_grad_norm_(expected, 0.5)
+        assert th.equal(clip_grad_norm(ours, 0.5, one_group=True), total)
+        for a, b in zip(expected[:-1], ours[:-1], strict=True):
+            assert th.equal(a.grad, b.grad)
+        assert ours[-1].grad is None
+    # parameters of two dtypes: torch's function, its grouping
+    mixed, expected = gradients(1.0), gradients(1.0)
+    for parameters in (mixed, expected):
+        parameters[0] = th.nn.Parameter(th.zeros(3, dtype=th.float64))
+        parameters[0].grad = th.full((3,), 2.0, dtype=th.float64)
+    assert not forms_one_group(mixed)
+    assert th.equal(clip_grad_norm(mixed, 0.5, one_group=False), th.nn.utils.clip_grad_norm_(expected, 0.5))
+    assert all(th.equal(a.grad, b.grad) for a, b in zip(mixed[:-1], expected[:-1], strict=True))
+    assert float(clip_grad_norm([th.nn.Parameter(th.zeros(2))], 0.5, one_group=True)) == 0.0  # no gradient at all

@@ -80,6 +80,34 @@ def reject_removed_keywords(owner: str, given: dict[str, Any], removed: dict[str
             )
 
 
+def clip_grad_norm(parameters: list[th.nn.Parameter], max_norm: float, one_group: bool) -> th.Tensor:
+    """
+    ``th.nn.utils.clip_grad_norm_(parameters, max_norm)``: the same operations (the 2-norm of each gradient by torch's
+    foreach norm, their 2-norm, the gradients scaled by ``min(max_norm / (norm + 1e-6), 1)``), hence the same numbers,
+    without the grouping by device and dtype and the checks torch's function repeats on every call, where the caller
+    knows the parameters form one group (a fifth to two fifths of a minibatch's clipping on a small policy).
+
+    :param parameters: The parameters whose gradients to clip
+    :param max_norm: Largest total norm of the gradients
+    :param one_group: Whether the parameters all share one device (CPU or CUDA) and one dtype; else torch's function
+    :return: The total norm of the gradients before clipping
+    """
+    if not one_group:
+        return th.nn.utils.clip_grad_norm_(parameters, max_norm)
+    grads = [p.grad for p in parameters if p.grad is not None]
+    if not grads:
+        return th.tensor(0.0)
+    with th.no_grad():
+        total_norm = th.linalg.vector_norm(th.stack(th._foreach_norm(grads, 2.0)), 2.0)
+        th._foreach_mul_(grads, th.clamp(max_norm / (total_norm + 1e-6), max=1.0))
+    return total_norm
+
+
+def forms_one_group(parameters: list[th.nn.Parameter]) -> bool:
+    """:return: Whether the parameters share one device, CPU or CUDA, and one dtype (see :func:`clip_grad_norm`)"""
+    return len({(p.device, p.dtype) for p in parameters}) == 1 and parameters[0].device.type in ("cpu", "cuda")
+
+
 @functools.lru_cache(maxsize=16)
 def row_indices(batch: int, device: th.device) -> th.Tensor:
     """``th.arange(batch)`` on ``device``, made once per batch size and device (shared by every caller: read only)."""

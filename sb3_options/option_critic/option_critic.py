@@ -28,7 +28,9 @@ from sb3_options.common.type_aliases import OptionHeads
 from sb3_options.common.utils import (
     check_bool,
     check_finite_float,
+    clip_grad_norm,
     drop_removed_keywords,
+    forms_one_group,
     gather_options,
     reject_removed_keywords,
 )
@@ -347,7 +349,7 @@ class OptionCritic(OnPolicyAlgorithm):
         self._last_etas: np.ndarray | None = None
         self.option_stats: OptionStatistics | None = None
         # the policy and its parameters as train() clips their gradients, listed once per call to learn (not saved)
-        self._clipped_parameters: tuple[BasePolicy, list[th.nn.Parameter]] | None = None
+        self._clipped_parameters: tuple[BasePolicy, list[th.nn.Parameter], bool] | None = None
 
         if self.env is not None:
             self._check_spaces(self.observation_space, self.action_space)
@@ -648,6 +650,8 @@ class OptionCritic(OnPolicyAlgorithm):
         epsilon = float(self.policy.epsilon)
 
         parameters = self._parameters_to_clip()
+        assert self._clipped_parameters is not None
+        one_group = self._clipped_parameters[2]  # the parameters share a device and a dtype: clip_grad_norm's fast path
         # the policy loss sums PPO's surrogate over every option (intra-option policies, the multi-update)
         every_option_policy_loss = self.intra_option_policies or self.option_weighted_updates is not None
 
@@ -778,7 +782,7 @@ class OptionCritic(OnPolicyAlgorithm):
                 self.policy.optimizer.zero_grad()
                 loss.backward()
                 # Clip grad norm
-                th.nn.utils.clip_grad_norm_(parameters, self.max_grad_norm)
+                clip_grad_norm(parameters, self.max_grad_norm, one_group)
                 self.policy.optimizer.step()
 
             self._n_updates += 1
@@ -816,7 +820,8 @@ class OptionCritic(OnPolicyAlgorithm):
             2% of an update of the A2OC form)
         """
         if self._clipped_parameters is None or self._clipped_parameters[0] is not self.policy:
-            self._clipped_parameters = (self.policy, list(self.policy.parameters()))
+            parameters = list(self.policy.parameters())
+            self._clipped_parameters = (self.policy, parameters, forms_one_group(parameters))
         return self._clipped_parameters[1]
 
     def _termination_loss(self, heads: OptionHeads, rollout_data: Any, epsilon: float) -> tuple[th.Tensor, float]:
