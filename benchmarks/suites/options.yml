@@ -166,6 +166,13 @@ variants:
     cost: {scale: 0.02}
     params: {option_weighted_updates: 0.9, learning_rate: 0.01}
     policy_kwargs: {net_arch: [16]}
+  # 8 options instead of 4 under the closest form (mixing 0.9, the cost at 0.02): whether options that each cover
+  # less of the grid keep to a room
+  flexible_option_weighted_0.9_scale_0.02_options_8:
+    algo: option_critic
+    flexible: entry
+    cost: {scale: 0.02}
+    params: {option_weighted_updates: 0.9, num_options: 8}
   # the two mechanisms together: the interest functions (uniform start, Boltzmann choice) under the multi-update at
   # mixing 0.9 with the cost at 0.02, the form with the most live options and the fastest recovery
   flexible_option_weighted_0.9_scale_0.02_interest_boltzmann_0.05:
