@@ -1452,6 +1452,8 @@ TRIED = [
           "flexible_option_weighted_0.9_scale_0.02", "the learning rate at 1e-2 instead of 3e-3", "28a31fc"),
     Tried("options", "FourRooms-v0", "flexible_option_weighted_0.9_scale_0.02_hidden_16_lr_0.01",
           "flexible_option_weighted_0.9_scale_0.02_hidden_16", "the learning rate at 1e-2 as well", "2de51ad"),
+    Tried("options", "FourRooms-v0", "flexible_option_weighted_0.9_scale_0.02_options_8",
+          "flexible_option_weighted_0.9_scale_0.02", "8 options instead of 4", "594d4b9"),
     Tried("options", "FourRooms-v0", "flexible_option_weighted_0.9_scale_0.02_interest_boltzmann_0.05",
           "flexible_option_weighted_0.9_scale_0.02", "the interest functions (uniform start, Boltzmann choice) as well",
           "47e770a"),
