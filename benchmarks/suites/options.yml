@@ -173,6 +173,13 @@ variants:
     flexible: entry
     cost: {scale: 0.02}
     params: {option_weighted_updates: 0.9, num_options: 8}
+  # the 8 options (live, recovery) with the hidden layer of 16 (steps to the goal): whether the three hold together
+  flexible_option_weighted_0.9_scale_0.02_options_8_hidden_16:
+    algo: option_critic
+    flexible: entry
+    cost: {scale: 0.02}
+    params: {option_weighted_updates: 0.9, num_options: 8}
+    policy_kwargs: {net_arch: [16]}
   # the two mechanisms together: the interest functions (uniform start, Boltzmann choice) under the multi-update at
   # mixing 0.9 with the cost at 0.02, the form with the most live options and the fastest recovery
   flexible_option_weighted_0.9_scale_0.02_interest_boltzmann_0.05:
