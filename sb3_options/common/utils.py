@@ -85,7 +85,7 @@ def clip_grad_norm(parameters: list[th.nn.Parameter], max_norm: float, one_group
     ``th.nn.utils.clip_grad_norm_(parameters, max_norm)``: the same operations (the 2-norm of each gradient by torch's
     foreach norm, their 2-norm, the gradients scaled by ``min(max_norm / (norm + 1e-6), 1)``), hence the same numbers,
     without the grouping by device and dtype and the checks torch's function repeats on every call, where the caller
-    knows the parameters form one group (a fifth to two fifths of a minibatch's clipping on a small policy).
+    knows the parameters form one group (about two fifths of the clipping's time on a small policy).
 
     :param parameters: The parameters whose gradients to clip
     :param max_norm: Largest total norm of the gradients
