@@ -126,6 +126,7 @@ CHECKPOINTS = "checkpoints"
 MATCHED_ROLLOUT = {("ppo", "LunarLander-v3")}
 ENTRY = "entry"  # a variant's flexible: the flexible cost as the hyperparameter file's entry configures it
 DONE = "steps.txt"  # written when an attempt's zoo process returned normally: the steps it trained
+CODE = "code.json"  # written when an attempt starts: the code it trains with (code_version())
 # Sensitivity variants that are the very runs of Table 1 (both run the paper file's CartPole entry, with the same
 # budget, cost and callbacks): trained and stored once, under table1.
 TABLE1_TWINS = {("CartPole-v1", "fixed_0"): "original", ("CartPole-v1", "flexible_duration"): "flexible"}
@@ -578,6 +579,10 @@ class Run:
     def attempt_dirs(self) -> list[Path]:
         return sorted(self.run_dir.glob("attempt_*"), key=lambda p: int(p.name.split("_")[1]))
 
+    def attempts_code(self) -> list[dict | None]:
+        """:return: The code each attempt trained with (:func:`code_version`; None for an attempt that did not record it)"""
+        return [json.loads((a / CODE).read_text()) if (a / CODE).exists() else None for a in self.attempt_dirs()]
+
     def save_path(self, attempt: Path) -> Path | None:
         found = sorted((attempt / self.spec["algo"]).glob(f"{self.env_id}_*"))
         return found[-1] if found else None
@@ -672,6 +677,7 @@ class Run:
             return
         attempt = self.run_dir / f"attempt_{len(self.attempt_dirs())}"
         attempt.mkdir(parents=True)
+        (attempt / CODE).write_text(json.dumps(code_version()))
         if self.on_ppo_entry:
             import yaml
 
@@ -852,6 +858,9 @@ class Run:
             "max_abs_parameter": round(float(max(p.detach().abs().max() for p in model.policy.parameters())), 4),
             "kappa_rule": None if self.deliberation_kwargs is None else self.deliberation_kwargs.get("kappa_rule", "duration"),
             "code": code_version(),
+            # the code of the attempts that trained it (a result scored from an earlier run's folder records that
+            # run's: "code" is the code that evaluated it)
+            "trained_code": self.attempts_code(),
         }
         train_option_steps = [row.get("option_steps") for row in episodes]
         if self.spec["algo"] == "option_critic" and train_option_steps and all(train_option_steps):
@@ -1152,7 +1161,25 @@ def main() -> None:
             + ", ".join(str(path.relative_to(args.results)) for path in stale),
             flush=True,
         )
+    keys = ("suite", "env_id", "variant", "seed")
+    other = runs_on_other_code([Run(*(job[key] for key in keys), args.save_freq, args.results, args.runs) for job in pending])
+    if other:
+        print(
+            f"{len(other)} run(s) to run hold attempts trained with other code than this checkout's (or that did not "
+            "record it), which they continue from or score as they are: delete a runs folder to train from scratch: "
+            + ", ".join(str(run.run_dir.relative_to(args.runs)) for run in other),
+            flush=True,
+        )
     execute(pending, args)
+
+
+def runs_on_other_code(runs: list["Run"]) -> list["Run"]:
+    """The runs whose folder holds attempts trained with other code than this checkout's clean commit."""
+    current = code_version()
+    if current["commit"] is None:
+        return []
+    clean = {**current, "modified": False}
+    return [run for run in runs if any(code != clean for code in run.attempts_code())]
 
 
 if __name__ == "__main__":

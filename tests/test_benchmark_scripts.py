@@ -793,3 +793,18 @@ def test_recovery_to_one_bar_for_every_run(tmp_path):
     row = dict(variant="flexible", seed=4, goal_change_episode=10, eval_goal=list(goal))
     # the window's mean is within twice the optimum once at most half of it is long episodes: 25 of them, 5 episodes on
     assert zoo_suite.recovery_to_fixed_level(row, tmp_path) == 5
+
+
+def test_runs_trained_with_other_code_are_named_before_they_are_continued_or_scored(tmp_path):
+    zoo_suite = _module("zoo_suite")
+    run = zoo_suite.Run("options", "FourRooms-v0", "flexible", 0, 1000, tmp_path / "results", tmp_path / "runs")
+    assert run.attempts_code() == [] and zoo_suite.runs_on_other_code([run]) == []
+    current = zoo_suite.code_version()
+    attempt = run.run_dir / "attempt_0"
+    attempt.mkdir(parents=True)
+    (attempt / zoo_suite.CODE).write_text(json.dumps({**current, "modified": False}))
+    assert run.attempts_code() == [{**current, "modified": False}]
+    if current["commit"] is not None:  # a git checkout: the clean commit is this code
+        assert zoo_suite.runs_on_other_code([run]) == []
+        (run.run_dir / "attempt_1").mkdir()  # an attempt from before attempts recorded their code
+        assert run.attempts_code()[1] is None and zoo_suite.runs_on_other_code([run]) == [run]
