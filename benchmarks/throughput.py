@@ -59,8 +59,6 @@ RESULT = Path(__file__).parent / "results" / "throughput.json"
 BREAKDOWN = RESULT.with_name("throughput_breakdown.json")
 GROUPS_PROBE = RESULT.with_name("throughput_groups_probe.json")
 ZOO_SETTINGS = RESULT.with_name("throughput_own_env.json")
-#: The optimizer implementation of each model (key) of the last timing, which the result rows record
-OPTIMIZERS: dict[str, str] = {}
 
 A2C_MATCH = dict(
     n_steps=5, learning_rate=7e-4, gamma=0.99, ent_coef=0.0, vf_coef=0.5, max_grad_norm=0.5, normalize_advantage=False
@@ -126,11 +124,14 @@ def build(config: dict, key: str, env_id: str) -> BaseAlgorithm:
     return algo("MlpPolicy", make_vec_env(env_id, n_envs=config["n_envs"], seed=0), seed=0, device="cpu", **kwargs)
 
 
-def alternating_chunks(config: dict, env_id: str, chunk_steps: int, chunks: int) -> dict[str, dict[str, list[float]]]:
+def alternating_chunks(
+    config: dict, env_id: str, chunk_steps: int, chunks: int
+) -> tuple[dict[str, dict[str, list[float]]], dict[str, str]]:
     """
     Train OptionCritic and the baseline alternately, ``chunk_steps`` at a time after one warm-up chunk each.
 
-    :return: Per model, the seconds of each chunk by the wall clock (``wall``) and in CPU time (``cpu``)
+    :return: Per model, the seconds of each chunk by the wall clock (``wall``) and in CPU time (``cpu``), and its
+        optimizer's implementation (:func:`optimizer_implementation`)
     """
     models = {}
     for key in ("option_critic", "baseline"):
@@ -139,22 +140,24 @@ def alternating_chunks(config: dict, env_id: str, chunk_steps: int, chunks: int)
     return timed_chunks(models, chunk_steps, chunks)
 
 
-def timed_chunks(models: dict[str, tuple[BaseAlgorithm, list | None]], chunk_steps: int, chunks: int) -> dict:
+def timed_chunks(
+    models: dict[str, tuple[BaseAlgorithm, list | None]], chunk_steps: int, chunks: int
+) -> tuple[dict[str, dict[str, list[float]]], dict[str, str]]:
     """
     Train the models (already warmed up) alternately, ``chunk_steps`` at a time, ``chunks`` times each.
 
     :param models: Per key (``option_critic``, ``baseline``), the model and the callbacks of its ``learn``
-    :return: Per key, the seconds of each chunk by the wall clock (``wall``) and in CPU time (``cpu``)
+    :return: Per key, the seconds of each chunk by the wall clock (``wall``) and in CPU time (``cpu``), and the
+        implementation of its optimizer (:func:`optimizer_implementation`)
     """
     seconds: dict[str, dict[str, list[float]]] = {key: {"wall": [], "cpu": []} for key in models}
-    OPTIMIZERS.update({key: optimizer_implementation(model) for key, (model, _) in models.items()})
     for _ in range(chunks):
         for key, (model, callbacks) in models.items():
             wall, cpu = time.perf_counter(), time.process_time()
             model.learn(chunk_steps, callback=callbacks, reset_num_timesteps=False, log_interval=None)
             seconds[key]["cpu"].append(time.process_time() - cpu)
             seconds[key]["wall"].append(time.perf_counter() - wall)
-    return seconds
+    return seconds, {key: optimizer_implementation(model) for key, (model, _) in models.items()}
 
 
 def zoo_model(algo: str, env_id: str, folder: Path) -> tuple[BaseAlgorithm, list]:
@@ -197,13 +200,14 @@ def with_fused_optimizer(model: BaseAlgorithm) -> BaseAlgorithm:
 
 def zoo_chunks(
     env_id: str, chunks: int, folder: Path, baseline_fused: bool = False
-) -> tuple[int, dict[str, dict[str, list[float]]], int]:
+) -> tuple[int, dict[str, dict[str, list[float]]], int, dict[str, str]]:
     """
     OptionCritic and PPO at the zoo's settings for ``env_id``, trained alternately after one warm-up chunk each
     (``baseline_fused``: PPO's optimizer rebuilt with the fused kernel, as OptionCritic's default runs).
 
     :return: The steps of a chunk (at least one rollout of each), per model the seconds of each chunk by the wall
-        clock (``wall``) and in CPU time (``cpu``), and OptionCritic's number of envs
+        clock (``wall``) and in CPU time (``cpu``), OptionCritic's number of envs, and per model its optimizer's
+        implementation
     """
     built = {"option_critic": zoo_model("option_critic", env_id, folder), "baseline": zoo_model("ppo", env_id, folder)}
     if baseline_fused:
@@ -212,7 +216,8 @@ def zoo_chunks(
     chunk_steps = rollout * -(-4096 // rollout)
     for model, callbacks in built.values():
         model.learn(chunk_steps, callback=callbacks, log_interval=None)
-    return chunk_steps, timed_chunks(built, chunk_steps, chunks), built["option_critic"][0].n_envs
+    seconds, optimizers = timed_chunks(built, chunk_steps, chunks)
+    return chunk_steps, seconds, built["option_critic"][0].n_envs, optimizers
 
 
 def _phase_hooks(model: BaseAlgorithm, is_option_critic: bool) -> dict[str, tuple[object, str]]:
@@ -328,7 +333,7 @@ def groups_probe(env_id: str, pairs: int = 40, updates: int = 50) -> dict:
     policy.optimizer = policy.optimizer_class(groups, lr=policy.optimizer.param_groups[0]["lr"], **kwargs)
     listed_once = models["two groups"]._parameters_to_clip
 
-    def listed_every_update() -> list:
+    def listed_every_update() -> tuple[list, bool]:
         models["two groups"]._clipped_parameters = None
         return listed_once()
 
@@ -400,10 +405,10 @@ def main() -> None:
             import tempfile
 
             with tempfile.TemporaryDirectory() as folder:
-                chunk_steps[name], seconds, n_envs = zoo_chunks(env_id, chunks, Path(folder), args.baseline_fused)
+                chunk_steps[name], seconds, n_envs, optimizers = zoo_chunks(env_id, chunks, Path(folder), args.baseline_fused)
             config = {"n_envs": n_envs}
         elif name in args.forms:
-            seconds = alternating_chunks(config, env_id, chunk_steps[name], chunks)
+            seconds, optimizers = alternating_chunks(config, env_id, chunk_steps[name], chunks)
         else:
             continue
         ratios, wall_ratios = chunk_ratios(seconds, "cpu"), chunk_ratios(seconds, "wall")
@@ -417,7 +422,7 @@ def main() -> None:
                 "n_envs": config["n_envs"],
                 "chunk_steps": chunk_steps[name],
                 "chunks": chunks,
-                "optimizers": dict(OPTIMIZERS),
+                "optimizers": optimizers,
                 "option_critic_fps": round(oc, 1),
                 "baseline_fps": round(base, 1),
                 "ratio": round(ratio, 3),

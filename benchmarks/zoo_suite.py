@@ -331,12 +331,17 @@ def code_version() -> dict:
     return {"commit": git("rev-parse", "HEAD") or None, "modified": bool(modified)}
 
 
+def clean_code_version() -> dict | None:
+    """:return: :func:`code_version` of this checkout's commit without changes, None outside a git checkout"""
+    current = code_version()
+    return None if current["commit"] is None else {**current, "modified": False}
+
+
 def stale_results(paths: list[Path]) -> list[Path]:
     """The trained results among ``paths`` whose recorded code is not this checkout's clean commit."""
-    current = code_version()
-    if current["commit"] is None:  # not a git checkout: nothing to compare with
+    clean = clean_code_version()
+    if clean is None:  # not a git checkout: nothing to compare with
         return []
-    clean = {**current, "modified": False}
     results = [(path, json.loads(path.read_text())) for path in paths]
     return [path for path, result in results if result.get("algo") != "random" and result.get("code") != clean]
 
@@ -1175,10 +1180,9 @@ def main() -> None:
 
 def runs_on_other_code(runs: list["Run"]) -> list["Run"]:
     """The runs whose folder holds attempts trained with other code than this checkout's clean commit."""
-    current = code_version()
-    if current["commit"] is None:
+    clean = clean_code_version()
+    if clean is None:
         return []
-    clean = {**current, "modified": False}
     return [run for run in runs if any(code != clean for code in run.attempts_code())]
 
 

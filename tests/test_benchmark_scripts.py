@@ -606,8 +606,9 @@ def test_throughput_trains_both_models_in_alternating_chunks_with_matched_config
     assert loop["ppo"]["option_critic"][1]["policy_kwargs"]["optimizer_kwargs"] == dict(eps=1e-5, foreach=False)
     assert "foreach" not in loop["a2c"]["baseline"][1]["policy_kwargs"]["optimizer_kwargs"]  # A2C keeps torch's default
 
-    seconds = throughput.alternating_chunks(config, "CartPole-v1", chunk_steps=80, chunks=2)
+    seconds, optimizers = throughput.alternating_chunks(config, "CartPole-v1", chunk_steps=80, chunks=2)
     assert set(seconds) == {"option_critic", "baseline"}
+    assert optimizers == {"option_critic": "foreach", "baseline": "loop"}  # RMSprop has no fused kernel; A2C: torch's
     for clocks in seconds.values():
         assert set(clocks) == {"wall", "cpu"}
         assert all(len(chunks) == 2 and min(chunks) > 0 for chunks in clocks.values())

@@ -649,9 +649,7 @@ class OptionCritic(OnPolicyAlgorithm):
         clip_range_vf = None if self.clip_range_vf is None else self.clip_range_vf(self._current_progress_remaining)
         epsilon = float(self.policy.epsilon)
 
-        parameters = self._parameters_to_clip()
-        assert self._clipped_parameters is not None
-        one_group = self._clipped_parameters[2]  # the parameters share a device and a dtype: clip_grad_norm's fast path
+        parameters, one_group = self._parameters_to_clip()
         # the policy loss sums PPO's surrogate over every option (intra-option policies, the multi-update)
         every_option_policy_loss = self.intra_option_policies or self.option_weighted_updates is not None
 
@@ -813,16 +811,17 @@ class OptionCritic(OnPolicyAlgorithm):
         if clip_range_vf is not None:
             self.logger.record("train/clip_range_vf", clip_range_vf)
 
-    def _parameters_to_clip(self) -> list[th.nn.Parameter]:
+    def _parameters_to_clip(self) -> tuple[list[th.nn.Parameter], bool]:
         """
         :return: The policy's parameters, whose gradient norm ``train`` clips: listed at the first update of each call to
             ``learn`` and again if the policy object was replaced (``policy.parameters()`` walks every module: ~50 us,
-            2% of an update of the A2OC form)
+            2% of an update of the A2OC form), and whether they share a device and a dtype (``clip_grad_norm``'s fast
+            path)
         """
         if self._clipped_parameters is None or self._clipped_parameters[0] is not self.policy:
             parameters = list(self.policy.parameters())
             self._clipped_parameters = (self.policy, parameters, forms_one_group(parameters))
-        return self._clipped_parameters[1]
+        return self._clipped_parameters[1], self._clipped_parameters[2]
 
     def _termination_loss(self, heads: OptionHeads, rollout_data: Any, epsilon: float) -> tuple[th.Tensor, float]:
         """
