@@ -19,6 +19,7 @@ from aggregate import SENSITIVITY_ORDER, bootstrap_ci, iqm, sensitivity_score  #
 from zoo_suite import (  # noqa: E402
     FIXED_RECOVERY_LEVEL,
     MUJOCO_STEPS,
+    OWN_ENVS,
     PAPER_EPISODES,
     SENSITIVITY_ENVS,
     STEP_BUDGETS,
@@ -816,7 +817,7 @@ HEADLINE = {
 FOUR_ROOMS = ("options", "FourRooms-v0", "flexible", "original", "one_option")  # suite, env, shipped, original, one option
 #: Held-out environments ("your own environment"): OptionCritic through the fallback built from PPO's zoo entry,
 #: against PPO's zoo entry; a row appears once result files exist
-OWN_ENV_SUITE, OWN_ENVS = "own_env", ("Acrobot-v1", "Pendulum-v1", "Hopper-v5")
+OWN_ENV_SUITE = "own_env"
 METRICS = (("train_average_return", "average training return"), ("eval_mean", "final evaluation"))
 
 
