@@ -93,7 +93,7 @@ DEFAULTS_ENVS = ("CartPole-v1", "HalfCheetah-v5", "Pendulum-v1", "Acrobot-v1")
 SUITES = ("table1", "table1_tuned", "steps", "sensitivity", "options", "mujoco", "candidates", "defaults", "own_env")
 # suite "own_env": environments that option_critic.yml has no entry for (nothing tuned on them), on PPO's zoo budget:
 # OptionCritic through the zoo plugin's fallback entry (PPO's entry with the option defaults) against PPO's zoo entry
-OWN_ENVS = ("Acrobot-v1", "Pendulum-v1", "Hopper-v5", "Swimmer-v5", "MountainCarContinuous-v0")
+OWN_ENVS = ("Acrobot-v1", "Pendulum-v1", "Hopper-v5", "Swimmer-v5", "MountainCarContinuous-v0", "LunarLanderContinuous-v3")
 PPO_ZOO = "ppo_zoo"  # a variant's conf: PPO's own zoo entry for the env id (or for its latest other version, as the fallback)
 EVAL_EPISODES = {"own_env": 20}  # the final evaluation's episodes where a suite asks for more than --eval-episodes' 10
 OPTIONS_ENVS = ("FourRooms-v0",)  # suite "options": the option structure of the default entry, variant by variant
