@@ -12,7 +12,9 @@ The paper's figures from the committed raw results (no training), written to ben
 - ``figure2_interest.png``: where the options are interested on Four-Rooms, every seed of the interest variants;
 - ``specialisation.png``: every Four-Rooms variant against the criteria of options that specialise (suite options);
 - ``steps_budget.png``: training return against timesteps at the fixed step budget, the shipped entries and their
-  baselines (suite steps).
+  baselines (suite steps);
+- ``held_out.png``: training return against timesteps on the environments without an entry, OptionCritic through the
+  fallback entry against PPO's zoo entry (suite own_env).
 
 Curves: mean over seeds with a 95% bootstrap band of the mean (none with one seed). Only finished runs (their JSON
 exists) are drawn.
@@ -43,6 +45,7 @@ COLORS = {
     "fixed_0.02": "tab:gray",
     "original": "tab:red",
     "flexible": "tab:blue",
+    "fallback": "tab:blue",
     "ppo": "tab:green",
     "a2c": "tab:olive",
     "one_option": "tab:purple",
@@ -165,17 +168,22 @@ def figure3(results: Path, out: Path) -> Path | None:
     return save(fig, out / "figure3_discrete.png")
 
 
-def curves_on_budget(results: Path, out: Path, suite: str, budgets: dict[str, int], name: str) -> Path | None:
+def curves_on_budget(
+    results: Path, out: Path, suite: str, budgets: dict[str, int], name: str, columns: int = 1
+) -> Path | None:
     """A step-budget suite: the training return of every variant against timesteps, one panel per env."""
     envs = [env for env in budgets if list((results / "zoo" / suite / env).glob("*.json"))]
     if not envs:
         return None
-    fig, axes = plt.subplots(len(envs), 1, figsize=(7, 3.4 * len(envs)), squeeze=False)
-    for ax, env in zip(axes[:, 0], envs, strict=True):
+    rows = -(-len(envs) // columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(7 * columns, 3.4 * rows), squeeze=False)
+    for ax, env in zip(axes.flat, envs, strict=False):  # a last row with an empty panel
         step = budgets[env] // 30
         per_timestep_panel(ax, finished_runs(results / "zoo" / suite / env, shown=True), "return", step, budgets[env])
         ax.set(title=f"{env}: training return (episodes ending in {step}-step bins)", xlabel="timesteps", ylabel="return")
         ax.legend(fontsize=7)
+    for ax in axes.flat[len(envs) :]:
+        ax.set_visible(False)
     return save(fig, out / name)
 
 
@@ -191,6 +199,18 @@ def figure4(results: Path, out: Path) -> Path | None:
     from zoo_suite import MUJOCO_STEPS
 
     return curves_on_budget(results, out, "mujoco", MUJOCO_STEPS, "figure4_mujoco.png")
+
+
+def held_out(results: Path, out: Path) -> Path | None:
+    """Suite own_env: the fallback entry against PPO's zoo entry on each env's budget (the timesteps its runs record)."""
+    from zoo_suite import OWN_ENVS
+
+    budgets = {}
+    for env in OWN_ENVS:
+        runs = suite_results(results / "zoo", "own_env", env)
+        if runs:
+            budgets[env] = max(int(row["timesteps"]) for row in runs)
+    return curves_on_budget(results, out, "own_env", budgets, "held_out.png", columns=2)
 
 
 def figure5(results: Path, out: Path) -> Path | None:
@@ -484,7 +504,8 @@ def make_all(results: Path = RESULTS) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     return [
         path
-        for make in (figure1, figure2, figure2_interest, specialisation, figure3, figure4, figure5, sensitivity, steps_budget)
+        for make in (figure1, figure2, figure2_interest, specialisation, figure3, figure4, figure5, sensitivity)
+        + (steps_budget, held_out)
         if (path := make(results, out)) is not None
     ]
 

@@ -1526,7 +1526,8 @@ def shown_runs() -> set[tuple[str, str, str]]:
     runs |= {("options", "FourRooms-v0", variant) for variant in four_rooms}
     runs |= {("steps", "CartPole-v1", variant) for variant in ("flexible_batch_128", "ppo")}
     steps = ("flexible_n_epochs10_termination_init_0.1", "one_option_n_epochs10", "ppo_entry_n_epochs10", "ppo")
-    return runs | {("steps", "LunarLander-v3", variant) for variant in steps}
+    runs |= {("steps", "LunarLander-v3", variant) for variant in steps}
+    return runs | {(OWN_ENV_SUITE, env_id, variant) for env_id in OWN_ENVS for variant in ("fallback", "ppo")}
 
 
 CLAIMS_INTRO = (
