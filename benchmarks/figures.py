@@ -498,16 +498,14 @@ def specialisation(results: Path, out: Path, min_seeds: int = 10) -> Path | None
     return save(fig, out / "specialisation.png")
 
 
+FIGURES = (figure1, figure2, figure2_interest, specialisation, figure3, figure4, figure5, sensitivity, steps_budget, held_out)
+
+
 def make_all(results: Path = RESULTS) -> list[Path]:
     """Write every figure whose results exist; return their paths."""
     out = results / "figures"
     out.mkdir(parents=True, exist_ok=True)
-    return [
-        path
-        for make in (figure1, figure2, figure2_interest, specialisation, figure3, figure4, figure5, sensitivity)
-        + (steps_budget, held_out)
-        if (path := make(results, out)) is not None
-    ]
+    return [path for make in FIGURES if (path := make(results, out)) is not None]
 
 
 if __name__ == "__main__":
