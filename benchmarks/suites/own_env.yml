@@ -19,3 +19,10 @@ variants:
   # the fallback with one option: whether what it trails PPO by on Pendulum-v1 is the options' or the rest of
   # OptionCritic's (one option is PPO with an option value head and the termination terms)
   fallback_one_option: {algo: option_critic, flexible: entry, params: {num_options: 1}, envs: [Pendulum-v1]}
+  # the fallback with the termination head reading the policy latent detached (policy_kwargs detach_terminations):
+  # whether the termination loss's gradient into the policy's layers is what degrades Pendulum-v1's late training
+  fallback_detached_terminations:
+    algo: option_critic
+    flexible: entry
+    policy_kwargs: {detach_terminations: true}
+    envs: [Pendulum-v1]
