@@ -16,9 +16,13 @@ variants:
   # PPO's zoo entry without gSDE (use_sde false), as the fallback was before it took gSDE: how much of PPO's lead it
   # explains
   ppo_without_sde: {algo: ppo, conf: ppo_zoo, params: {use_sde: false}, envs: [Pendulum-v1]}
-  # the fallback with one option: whether what it trails PPO by on Pendulum-v1 is the options' or the rest of
-  # OptionCritic's (one option is PPO with an option value head and the termination terms)
-  fallback_one_option: {algo: option_critic, flexible: entry, params: {num_options: 1}, envs: [Pendulum-v1]}
+  # the fallback with one option: whether what it trails PPO by is the options' or the rest of OptionCritic's (one
+  # option is PPO with an option value head and the termination terms)
+  fallback_one_option:
+    algo: option_critic
+    flexible: entry
+    params: {num_options: 1}
+    envs: [Pendulum-v1, Swimmer-v5, LunarLanderContinuous-v3]
   # the fallback with the termination head reading the policy latent detached (policy_kwargs detach_terminations):
   # whether the termination loss's gradient into the policy's layers is what degrades Pendulum-v1's late training
   fallback_detached_terminations:
