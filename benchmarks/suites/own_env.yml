@@ -24,9 +24,10 @@ variants:
     params: {num_options: 1}
     envs: [Pendulum-v1, Swimmer-v5, LunarLanderContinuous-v3]
   # the fallback with the termination head reading the policy latent detached (policy_kwargs detach_terminations):
-  # whether the termination loss's gradient into the policy's layers is what degrades Pendulum-v1's late training
+  # whether the termination loss's gradient into the policy's layers is what degrades Pendulum-v1's late training,
+  # and whether that holds where the fallback trails PPO on the other envs
   fallback_detached_terminations:
     algo: option_critic
     flexible: entry
     policy_kwargs: {detach_terminations: true}
-    envs: [Pendulum-v1]
+    envs: [Pendulum-v1, Swimmer-v5, LunarLanderContinuous-v3]
