@@ -178,9 +178,12 @@ def curves_on_budget(
     rows = -(-len(envs) // columns)
     fig, axes = plt.subplots(rows, columns, figsize=(7 * columns, 3.4 * rows), squeeze=False)
     for ax, env in zip(axes.flat, envs, strict=False):  # a last row with an empty panel
-        step = budgets[env] // 30
-        per_timestep_panel(ax, finished_runs(results / "zoo" / suite / env, shown=True), "return", step, budgets[env])
-        ax.set(title=f"{env}: training return (episodes ending in {step}-step bins)", xlabel="timesteps", ylabel="return")
+        runs = finished_runs(results / "zoo" / suite / env, shown=True)
+        # a bin at least as long as the longest episode, so that an episode ends in every bin of every seed
+        longest = max((int(row["length"]) for seeds in runs.values() for episodes in seeds for row in episodes), default=0)
+        step = max(budgets[env] // 30, longest)
+        per_timestep_panel(ax, runs, "return", step, budgets[env])
+        ax.set(title=f"{env}: training return, episodes by {step}-step bin", xlabel="timesteps", ylabel="return")
         ax.legend(fontsize=7)
     for ax in axes.flat[len(envs) :]:
         ax.set_visible(False)

@@ -127,7 +127,9 @@ def test_results_table_is_the_generated_one(report, page):
     assert ROOT / page in report.BLOCK_PAGES
     block = report.block_of((ROOT / page).read_text())
     assert block is not None, f"{page} lacks the {report.BLOCK_START} ... {report.BLOCK_END} markers"
-    assert block == report.results_block(), f"the results table of {page} is stale: run `python benchmarks/report.py`"
+    assert block == report.results_block(ROOT / page), (
+        f"the results table of {page} is stale: run `python benchmarks/report.py`"
+    )
 
 
 def test_kappa_trace_is_the_output_of_its_example():
