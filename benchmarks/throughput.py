@@ -17,7 +17,8 @@ beside it, and the steps per second are each model's over all its chunks, by the
     python benchmarks/throughput.py --optimizer-loop --output benchmarks/results/throughput_optimizer_loop.json
     python benchmarks/throughput.py --breakdown     # where the time goes: benchmarks/results/throughput_breakdown.json
     python benchmarks/throughput.py --groups-probe  # one optimizer group against two: throughput_groups_probe.json
-    python benchmarks/throughput.py --zoo Acrobot-v1 Pendulum-v1 Hopper-v5  # the zoo's settings: throughput_own_env.json
+    python benchmarks/throughput.py --zoo Acrobot-v1 Pendulum-v1 Hopper-v5 Swimmer-v5 MountainCarContinuous-v0 \
+        LunarLanderContinuous-v3  # the zoo's settings on the held-out suite's envs: throughput_own_env.json
     python benchmarks/throughput.py --zoo Acrobot-v1 Pendulum-v1 Hopper-v5 --baseline-fused \
         --output benchmarks/results/throughput_own_env_fused_baseline.json
 
