@@ -25,9 +25,8 @@ variants:
     envs: [Pendulum-v1, Swimmer-v5, LunarLanderContinuous-v3]
   # the fallback with the termination head reading the policy latent detached (policy_kwargs detach_terminations):
   # whether the termination loss's gradient into the policy's layers is what degrades Pendulum-v1's late training,
-  # and whether that holds where the fallback trails PPO on the other envs
+  # and what it does on every held-out env (a candidate for the fallback, chosen on suite fallback_tuning alone)
   fallback_detached_terminations:
     algo: option_critic
     flexible: entry
     policy_kwargs: {detach_terminations: true}
-    envs: [Pendulum-v1, Swimmer-v5, LunarLanderContinuous-v3]
