@@ -33,6 +33,10 @@ variant as in the zoo's hyperparameter files; a new candidate is a new entry the
   the zoo builds OptionCritic (``flexible``: with ``DeliberationCostCallback()``; ``flexible_without_keys`` with the
   three intra-option keys off, ``flexible_keys`` with them written out) and PPO with their constructor defaults;
   ``random`` evaluates uniform actions (nothing trained).
+- ``fallback_tuning``: the fallback entry (PPO's zoo entry with the option defaults, as a user's own env gets it) on
+  the paper's CartPole-v1 and LunarLander-v3, against PPO's zoo entry, on PPO's budget (``conf: fallback``, whatever
+  option_critic.yml has for the env): where a change to the fallback's option settings is chosen, so that ``own_env``
+  stays held out.
 - ``sensitivity`` (the default ``option_critic.yml``; for CartPole-v1 and LunarLander-v3 the paper file, whose entries
   are what the defaults were when the study ran): fixed deliberation costs 0 (the original option-critic),
   0.001, 0.01, 0.1 and 1 against the flexible cost with each kappa rule (duration, reselect, literal), on a step
@@ -90,12 +94,22 @@ TUNING = Path(__file__).parent / "tuning"
 DEFAULTS_CONF = str(Path(__file__).parent / "defaults.yml")
 SUITE_FILES = Path(__file__).parent / "suites"  # the variants of each suite, one file each (variants)
 DEFAULTS_ENVS = ("CartPole-v1", "HalfCheetah-v5", "Pendulum-v1", "Acrobot-v1")
-SUITES = ("table1", "table1_tuned", "steps", "sensitivity", "options", "mujoco", "candidates", "defaults", "own_env")
+SUITES = (
+    "table1", "table1_tuned", "steps", "sensitivity", "options", "mujoco", "candidates", "defaults", "own_env",
+    "fallback_tuning",
+)  # fmt: skip
 # suite "own_env": environments that option_critic.yml has no entry for (nothing tuned on them), on PPO's zoo budget:
 # OptionCritic through the zoo plugin's fallback entry (PPO's entry with the option defaults) against PPO's zoo entry
 OWN_ENVS = ("Acrobot-v1", "Pendulum-v1", "Hopper-v5", "Swimmer-v5", "MountainCarContinuous-v0", "LunarLanderContinuous-v3")
+# suite "fallback_tuning": the fallback entry on envs where the option settings are chosen (the paper's), against PPO's
+FALLBACK_TUNING_ENVS = ("CartPole-v1", "LunarLander-v3")
+FALLBACK_SUITES = ("own_env", "fallback_tuning")  # suites of the fallback entry against PPO's zoo entry
+# a variant's conf: the zoo plugin's fallback entry for the env even where option_critic.yml has one of its own
+# (fallback_of), written next to the run's attempts
+FALLBACK = "fallback"
 PPO_ZOO = "ppo_zoo"  # a variant's conf: PPO's own zoo entry for the env id (or for its latest other version, as the fallback)
-EVAL_EPISODES = {"own_env": 20}  # the final evaluation's episodes where a suite asks for more than --eval-episodes' 10
+# the final evaluation's episodes where a suite asks for more than --eval-episodes' 10
+EVAL_EPISODES = {"own_env": 20, "fallback_tuning": 20}
 OPTIONS_ENVS = ("FourRooms-v0",)  # suite "options": the option structure of the default entry, variant by variant
 RECOVERY_WINDOW, RECOVERY_SLACK = 50, 1.25  # Four-Rooms recovery after the goal moves (Run.four_rooms_structure)
 # recovery to one bar for every run (recovery_to_fixed_level): the mean steps within twice the optimum, about the
@@ -112,6 +126,7 @@ SUITE_ENVS = {
     "candidates": (*MUJOCO_STEPS, *PAPER_EPISODES),
     "defaults": DEFAULTS_ENVS,
     "own_env": OWN_ENVS,
+    "fallback_tuning": FALLBACK_TUNING_ENVS,
 }
 # Figure 1 on Four-Rooms (suite options): the fixed cost it compares with and the slower termination learning rate, in
 # the names of its variants (fixed_0.02, {cost}_tls0.25), which benchmarks/figures.py draws
@@ -222,6 +237,8 @@ def budget(suite: str, env_id: str) -> tuple[int, int | None]:
         return int(entry_of(env_id, DEFAULTS_CONF)["n_timesteps"]), None
     if suite == "own_env":
         return int(float(entry_of(env_id, None)["n_timesteps"])), None
+    if suite == "fallback_tuning":
+        return int(float(fallback_of(env_id)["n_timesteps"])), None
     paper_protocol = suite.startswith("table1") or suite == "candidates"
     episodes = PAPER_EPISODES.get(env_id) if paper_protocol else SENSITIVITY_EPISODES.get(env_id)  # options too
     if episodes is not None:
@@ -236,6 +253,8 @@ def entry_of(env_id: str, conf: str | None) -> dict:
     """
     import yaml
 
+    if conf is not None and Path(conf).name in (FALLBACK, f"{FALLBACK}.yml"):  # the variant's, or written from it
+        return fallback_of(env_id)
     entries = yaml.safe_load((ROOT / "hyperparams" / (conf or "option_critic.yml")).read_text())
     if conf is None and env_id not in entries:
         from zoo_plugin.fallback import fallback_entry
@@ -244,6 +263,18 @@ def entry_of(env_id: str, conf: str | None) -> dict:
         if entry is not None:
             return entry
     return entries[env_id]
+
+
+def fallback_of(env_id: str) -> dict:
+    """The zoo plugin's fallback entry for ``env_id`` (PPO's entry with the option defaults), even with an entry of ours."""
+    import yaml
+
+    from zoo_plugin.fallback import fallback_entry
+
+    entry, _ = fallback_entry(env_id, yaml.safe_load((ROOT / "hyperparams" / "option_critic.yml").read_text())["default"])
+    if entry is None:
+        raise ValueError(f"the zoo's PPO file has no entry for {env_id}: there is no fallback entry for it")
+    return entry
 
 
 def entry_deliberation_kwargs(env_id: str, conf: str | None) -> dict:
@@ -473,6 +504,8 @@ def zoo_entry(algo: str, env_id: str, conf: str | None) -> dict:
     if conf is not None and Path(conf).is_absolute():  # a benchmark's file, or one written for the run (ppo_entry)
         if Path(conf).name == f"{PPO_ZOO}.yml":
             return ppo_zoo_entry(env_id)[1]
+        if Path(conf).name == f"{FALLBACK}.yml":
+            return fallback_of(env_id)
         return ppo_entry(env_id) if Path(conf).name == "ppo_entry.yml" else yaml.safe_load(Path(conf).read_text())[env_id]
     if algo in ("option_critic", "random"):
         return entry_of(env_id, conf)  # the fallback entry for an env without one, as the zoo plugin builds it
@@ -561,6 +594,9 @@ class Run:
         self.on_ppo_entry = self.spec.get("conf") == PPO_ENTRY  # PPO on the option_critic entry's hyperparameters
         if self.on_ppo_entry:
             self.spec["conf"] = str(self.run_dir / "ppo_entry.yml")
+        self.on_fallback = self.spec.get("conf") == FALLBACK  # the fallback entry, whatever option_critic.yml has
+        if self.on_fallback:
+            self.spec["conf"] = str(self.run_dir / f"{FALLBACK}.yml")
         self.on_ppo_zoo = self.spec.get("conf") == PPO_ZOO  # PPO's zoo entry: the zoo's file, or its other version's
         if self.on_ppo_zoo:
             self.spec["conf"] = None if ppo_zoo_entry(env_id)[0] == env_id else str(self.run_dir / f"{PPO_ZOO}.yml")
@@ -580,6 +616,13 @@ class Run:
         self.steps, self.episodes = budget(suite, env_id)
         if self.spec.get("steps"):  # the variant's own step cap: the zoo's -n, over which lin_ schedules decay
             self.steps = min(self.steps, int(self.spec["steps"]))
+
+    def conf_label(self) -> str:
+        """How the result file names the run's hyperparameters: a file written for the run by what it holds."""
+        for written, label in ((self.on_ppo_entry, PPO_ENTRY), (self.on_ppo_zoo, PPO_ZOO), (self.on_fallback, FALLBACK)):
+            if written:
+                return label
+        return conf_name(self.spec.get("conf"))
 
     def attempt_dirs(self) -> list[Path]:
         return sorted(self.run_dir.glob("attempt_*"), key=lambda p: int(p.name.split("_")[1]))
@@ -687,6 +730,10 @@ class Run:
             import yaml
 
             Path(self.spec["conf"]).write_text(yaml.safe_dump({self.env_id: ppo_entry(self.env_id)}, sort_keys=False))
+        if self.on_fallback:
+            import yaml
+
+            Path(self.spec["conf"]).write_text(yaml.safe_dump({self.env_id: fallback_of(self.env_id)}, sort_keys=False))
         if self.on_ppo_zoo and self.spec["conf"] is not None:
             import yaml
 
@@ -855,7 +902,7 @@ class Run:
             "attempts": len(self.attempt_dirs()),
             "train_wall_seconds": round(self.train_seconds(), 1),
             "zoo_params": {key: repr(value) for key, value in self.spec["params"].items()},
-            "zoo_conf": PPO_ENTRY if self.on_ppo_entry else PPO_ZOO if self.on_ppo_zoo else conf_name(self.spec.get("conf")),
+            "zoo_conf": self.conf_label(),
             "normalize": self.normalize,
             # training ends with finite weights (OptionCritic stops at the first non-finite reward or observation, so
             # a non-finite weight shows up there or here)
@@ -874,11 +921,11 @@ class Run:
                 result[f"{where}_option_shares"] = [round(share, 4) for share in structure["shares"]]
                 result[f"{where}_option_entropy"] = round(structure["entropy"], 4)
                 result[f"{where}_live_options"] = structure["live_options"]
-        if self.suite in ("table1_tuned", "steps", "options", "candidates", "mujoco", "own_env"):  # entries change
+        if self.suite in ("table1_tuned", "steps", "options", "candidates", "mujoco", *FALLBACK_SUITES):  # entries change
             result["deliberation_kwargs"] = self.deliberation_kwargs
             if self.spec["algo"] == "option_critic" or self.on_ppo_entry or self.on_ppo_zoo:
                 result["entry"] = {key: repr(value) for key, value in self.entry.items()}
-        if self.suite == "own_env":  # what a user's evaluation gets in either mode, and the training speed
+        if self.suite in FALLBACK_SUITES:  # what a user's evaluation gets in either mode, and the training speed
             result["train_steps_per_second"] = round(steps / result["train_wall_seconds"], 1) if steps else None
             np.random.seed(10_000 + self.seed)
             stochastic = self.stochastic_episodes(model, self.eval_env(checkpoint, episodes), n_episodes)
@@ -1100,7 +1147,7 @@ def main() -> None:
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     parser.add_argument("--save-freq", type=int, default=50_000, help="steps between the zoo's checkpoints")
     parser.add_argument(
-        "--eval-episodes", type=int, help="episodes of the final evaluation (default: 10; suite own_env 20, EVAL_EPISODES)"
+        "--eval-episodes", type=int, help="final evaluation's episodes (default 10; more where EVAL_EPISODES says)"
     )
     parser.add_argument("--results", type=Path, default=RESULTS, help="folder of the result files")
     parser.add_argument("--runs", type=Path, default=RUNS, help="folder of the zoo's logs and checkpoints")

@@ -482,6 +482,17 @@ def test_the_suite_files_hold_each_suites_variants(tmp_path):
         "fallback": {**entry, "params": {}},
         "ppo": dict(algo="ppo", flexible=None, params={}, conf=zoo_suite.PPO_ZOO),
     }
+    tuning = zoo_suite.variants("fallback_tuning", "LunarLander-v3")
+    assert tuning["fallback"] == {**entry, "params": {}, "conf": zoo_suite.FALLBACK}
+    # the fallback entry, not option_critic.yml's own LunarLander-v3 entry: PPO's rollout and budget, the option defaults
+    fallback = zoo_suite.entry_of("LunarLander-v3", zoo_suite.FALLBACK)
+    ppo_source, ppo = zoo_suite.ppo_zoo_entry("LunarLander-v3")
+    assert ppo_source == "LunarLander-v3" and fallback != zoo_suite.entry_of("LunarLander-v3", None)
+    assert {key: fallback[key] for key in ("n_envs", "n_steps", "batch_size")} == {
+        key: ppo[key] for key in ("n_envs", "n_steps", "batch_size")
+    }
+    assert fallback["num_options"] == zoo_suite.entry_of("Acrobot-v1", None)["num_options"]
+    assert zoo_suite.budget("fallback_tuning", "LunarLander-v3") == (int(float(ppo["n_timesteps"])), None)
     assert zoo_suite.variants("candidates", "LunarLander-v3")["oc-lunarlander-v3-long-trial1_700k"] == {
         **entry, "params": {}, "conf": str(zoo_suite.TUNING / "oc-lunarlander-v3-long-trial1.yml"), "steps": 700_000,
     }  # fmt: skip
