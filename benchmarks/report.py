@@ -17,6 +17,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 from aggregate import SENSITIVITY_ORDER, bootstrap_ci, iqm, sensitivity_score  # noqa: E402
 from zoo_suite import (  # noqa: E402
+    FALLBACK_TUNING_ENVS,
     FIXED_RECOVERY_LEVEL,
     MUJOCO_STEPS,
     OWN_ENVS,
@@ -819,6 +820,7 @@ FOUR_ROOMS = ("options", "FourRooms-v0", "flexible", "original", "one_option")  
 #: Held-out environments ("your own environment"): OptionCritic through the fallback built from PPO's zoo entry,
 #: against PPO's zoo entry; a row appears once result files exist
 OWN_ENV_SUITE = "own_env"
+FALLBACK_TUNING_SUITE = "fallback_tuning"  # the fallback on the paper's envs, where its settings are chosen
 METRICS = (("train_average_return", "average training return"), ("eval_mean", "final evaluation"))
 
 
@@ -991,22 +993,16 @@ def own_env_rows() -> dict:
     return {"rows": rows, "summary": summary, "episodes": episodes}
 
 
-def own_env_table() -> list[str]:
-    """Every variant of the held-out suite, and the ways the fallback's final models act (benchmarks/eval_modes.py)."""
+def fallback_suite_table(suite: str, envs: Collection[str], intro: list[str]) -> list[str]:
+    """Every variant of a suite of the fallback against PPO's zoo entry, env by env (nothing without result files)."""
     lines = []
-    for env_id in OWN_ENVS:
-        runs = suite_results(RESULTS / "zoo", OWN_ENV_SUITE, env_id)
+    for env_id in envs:
+        runs = suite_results(RESULTS / "zoo", suite, env_id)
         if not runs:
             continue
         if not lines:
             lines = [
-                "## Held-out environments",
-                "",
-                "`python benchmarks/zoo_suite.py --suite own_env --env ENV` (variants in `benchmarks/suites/own_env.yml`): "
-                "environments without an option_critic entry, on PPO's zoo budget; `fallback` is OptionCritic through the "
-                "zoo plugin's fallback entry, `ppo` PPO's zoo entry as the zoo runs it. Final evaluations over 20 episodes "
-                "a seed, deterministic and stochastic; live options: at least 10% of the steps. Then the fallback's final "
-                "models in each way `predict` can act (`python benchmarks/eval_modes.py --env ENV`).",
+                *intro,
                 "",
                 "| env | variant | seeds | average training return | final evaluation | stochastic evaluation "
                 "| live options, training / evaluation |",
@@ -1023,6 +1019,21 @@ def own_env_table() -> list[str]:
             cells += [_spread([row[key] for row in mine], 1) for key in ("train_average_return", "eval_mean")]
             cells += [_spread([row["eval_stochastic_mean"] for row in mine], 1), live]
             lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def own_env_table() -> list[str]:
+    """Every variant of the held-out suite, and the ways the fallback's final models act (benchmarks/eval_modes.py)."""
+    intro = [
+        "## Held-out environments",
+        "",
+        "`python benchmarks/zoo_suite.py --suite own_env --env ENV` (variants in `benchmarks/suites/own_env.yml`): "
+        "environments without an option_critic entry, on PPO's zoo budget; `fallback` is OptionCritic through the "
+        "zoo plugin's fallback entry, `ppo` PPO's zoo entry as the zoo runs it. Final evaluations over 20 episodes "
+        "a seed, deterministic and stochastic; live options: at least 10% of the steps. Then the fallback's final "
+        "models in each way `predict` can act (`python benchmarks/eval_modes.py --env ENV`).",
+    ]
+    lines = fallback_suite_table(OWN_ENV_SUITE, OWN_ENVS, intro)
     modes = sorted((RESULTS / "eval_modes" / OWN_ENV_SUITE).glob("*/*.json"))
     if modes:
         rows = [json.loads(path.read_text()) for path in modes]
@@ -1034,6 +1045,21 @@ def own_env_table() -> list[str]:
                 cells = [env_id, variant, _seed_span([row["seed"] for row in mine])]
                 cells += [_spread([row["modes"][name]["mean"] for row in mine], 1) for name in names]
                 lines.append("| " + " | ".join(cells) + " |")
+    return [*lines, ""] if lines else []
+
+
+def fallback_tuning_table() -> list[str]:
+    """The fallback entry on the paper's environments, where a change to its option settings is chosen."""
+    intro = [
+        "## Where the fallback's settings are chosen",
+        "",
+        "`python benchmarks/zoo_suite.py --suite fallback_tuning --env ENV` (variants in "
+        "`benchmarks/suites/fallback_tuning.yml`): the fallback entry (PPO's zoo entry with the option defaults, as an "
+        "environment without an option_critic entry gets it) on the paper's CartPole-v1 and LunarLander-v3, against "
+        "PPO's zoo entry, on PPO's budget. A change to the fallback's option settings is chosen on these runs, not on "
+        "the held-out ones, so that the held-out environments measure what a user gets. Columns as above.",
+    ]
+    lines = fallback_suite_table(FALLBACK_TUNING_SUITE, FALLBACK_TUNING_ENVS, intro)
     return [*lines, ""] if lines else []
 
 
@@ -1575,7 +1601,7 @@ def main(argv: list[str] | None = None) -> None:
     lines += table1() + table1_shipped() + steps_table() + lunarlander_step_blocks_table(variants=shown) + options_table()
     lines += specialisation_table()
     lines += runs_table("mujoco") + termination_rules_table() + sensitivity_tables() + defaults_suite_table()
-    lines += own_env_table() + throughput_table() + throughput_breakdown_table() + reruns_table()
+    lines += own_env_table() + fallback_tuning_table() + throughput_table() + throughput_breakdown_table() + reruns_table()
     OUT.write_text("\n".join(lines))
     for page in BLOCK_PAGES:
         write_block(page, results_block(page))

@@ -11,3 +11,13 @@ variants:
     flexible: entry
     conf: fallback
     policy_kwargs: {detach_terminations: true}
+  # two options instead of four: on the held-out envs the fallback trails PPO where one option does not (the price of
+  # the options); whether fewer of them keep most of the speed and the options
+  fallback_two_options: {algo: option_critic, flexible: entry, conf: fallback, params: {num_options: 2}}
+  # the terminations learning at a quarter of the other heads' rate (policy_kwargs termination_lr_scale): whether
+  # terminations that move slower disturb the early learning less
+  fallback_slow_terminations:
+    algo: option_critic
+    flexible: entry
+    conf: fallback
+    policy_kwargs: {termination_lr_scale: 0.25}
