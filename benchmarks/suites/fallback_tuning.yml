@@ -21,3 +21,9 @@ variants:
     flexible: entry
     conf: fallback
     policy_kwargs: {termination_lr_scale: 0.25}
+  # one option (PPO with an option value head): what the fallback trails PPO by where the options are not the cause
+  fallback_one_option: {algo: option_critic, flexible: entry, conf: fallback, params: {num_options: 1}}
+  # no deliberation cost (the original option-critic): whether the cost's margin on the terminations slows learning
+  fallback_without_cost: {algo: option_critic, conf: fallback}
+  # the greedy choice over options (epsilon 0): whether the random option choices slow learning
+  fallback_greedy_choice: {algo: option_critic, flexible: entry, conf: fallback, params: {epsilon: 0.0}}
