@@ -27,3 +27,10 @@ variants:
   fallback_without_cost: {algo: option_critic, conf: fallback}
   # the greedy choice over options (epsilon 0): whether the random option choices slow learning
   fallback_greedy_choice: {algo: option_critic, flexible: entry, conf: fallback, params: {epsilon: 0.0}}
+  # the terminations starting at 0.1 instead of 0.5 (policy_kwargs termination_init): fewer switches while the
+  # options are still alike, so that the early learning runs as with one option
+  fallback_termination_init_0.1:
+    algo: option_critic
+    flexible: entry
+    conf: fallback
+    policy_kwargs: {termination_init: 0.1}
