@@ -1516,6 +1516,16 @@ TRIED = [
     Tried("own_env", "LunarLanderContinuous-v3", "fallback_detached_terminations", "fallback",
           "`detach_terminations=True`", "67e6422"),
     Tried("own_env", "Swimmer-v5", "fallback_detached_terminations", "fallback", "`detach_terminations=True`", "3056448"),
+    # The fallback on the paper's environments (suite fallback_tuning), where a change to its option settings is chosen
+    Tried("fallback_tuning", "CartPole-v1", "fallback_detached_terminations", "fallback", "`detach_terminations=True`",
+          "6d828b3"),
+    Tried("fallback_tuning", "CartPole-v1", "fallback_two_options", "fallback", "2 options instead of 4", "6d828b3"),
+    Tried("fallback_tuning", "CartPole-v1", "fallback_slow_terminations", "fallback",
+          "the terminations at a quarter of the learning rate (`termination_lr_scale=0.25`)", "6d828b3"),
+    Tried("fallback_tuning", "CartPole-v1", "fallback_without_cost", "fallback",
+          "no deliberation cost (the original option-critic)", "6d828b3"),
+    Tried("fallback_tuning", "CartPole-v1", "fallback_greedy_choice", "fallback", "the greedy choice over options (epsilon 0)",
+          "6d828b3"),
 ]  # fmt: skip
 
 
