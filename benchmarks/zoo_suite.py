@@ -159,7 +159,8 @@ def variants(suite: str, env_id: str | None = None) -> dict[str, dict]:
     - ``params``: zoo ``-params`` on top of the entry; ``policy_kwargs``: keys set on top of the entry's policy_kwargs;
       ``cost``: ``DeliberationCostCallback`` arguments on top of the entry's;
     - ``conf``: the hyperparameter file, a bare name for the zoo (``option_critic_paper.yml``), a path in the
-      repository, ``ppo_entry`` (PPO on the option_critic entry's hyperparameters) or ``ppo_zoo`` (PPO's zoo entry);
+      repository, ``ppo_entry`` (PPO on the option_critic entry's hyperparameters), ``ppo_zoo`` (PPO's zoo entry) or
+      ``fallback`` (the zoo plugin's fallback entry, even for an env that option_critic.yml has an entry for);
       ``tuning_file``: a file of benchmarks/tuning/ as its conf (the variant exists where the file does);
     - ``steps``: a step cap; ``lr_schedule: constant``; ``separate_networks: true`` (the entry's trunk copied into each
       head, PPO's network shape);
