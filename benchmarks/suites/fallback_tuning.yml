@@ -34,16 +34,3 @@ variants:
     flexible: entry
     conf: fallback
     policy_kwargs: {termination_init: 0.1}
-  # the other options' policy terms clipped on the behaviour ratio (intra_option_clip behaviour), as the shipped
-  # CartPole-v1 and LunarLander-v3 entries have it, instead of each option's own ratio
-  fallback_behaviour_clip: {algo: option_critic, flexible: entry, conf: fallback, params: {intra_option_clip: behaviour}}
-  # without the three intra-option keys and the own-ratio clip (the constructor's defaults for them)
-  fallback_without_keys:
-    algo: option_critic
-    flexible: entry
-    conf: fallback
-    params:
-      intra_option_policies: false
-      intra_option_values: false
-      normalize_termination_advantage: false
-      intra_option_clip: behaviour
