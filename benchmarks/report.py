@@ -967,19 +967,24 @@ def own_env_rows() -> dict:
         runs = suite_results(RESULTS / "zoo", OWN_ENV_SUITE, env_id)
         if not runs:
             continue
+        # on the seeds both have, where they have some in common (a run of more seeds may be under way)
+        by_variant = {v: {row["seed"] for row in runs if row["variant"] == v} for v in ("fallback", "ppo")}
+        common = by_variant["fallback"] & by_variant["ppo"]
         for key, metric in METRICS:
             cells = [f"{env_id} (held out)" if key == METRICS[0][0] else "", _budget(runs) if key == METRICS[0][0] else ""]
             cells.append(metric)
             for variant in ("fallback", "ppo"):
-                values = [row[key] for row in sorted(runs, key=lambda r: r["seed"]) if row["variant"] == variant]
-                cells.append(_spread(values, 1) if values else "not run")
+                cells.append(_cell(runs, variant, key, common, 1, "not run"))
             cells[4:4] = ["no entry", "no entry", "no entry"]
             cells.append("not in the paper")
             rows.append("| " + " | ".join(cells) + " |")
         train, final = _returns_by_seed(runs), _returns_by_seed(runs, "eval_mean")
         line = _paired_cell(train.get((env_id, "ppo"), {}), train.get((env_id, "fallback"), {}), 1)
         evaluated = _paired_cell(final.get((env_id, "ppo"), {}), final.get((env_id, "fallback"), {}), 1)
-        ours = sorted((row for row in runs if row["variant"] == "fallback"), key=lambda row: row["seed"])
+        shown = common or by_variant["fallback"]
+        ours = sorted(
+            (row for row in runs if row["variant"] == "fallback" and row["seed"] in shown), key=lambda row: row["seed"]
+        )
         details = ""
         if ours:
             live = [row["train_live_options"] for row in ours]
@@ -1526,6 +1531,8 @@ TRIED = [
           "no deliberation cost (the original option-critic)", "6d828b3"),
     Tried("fallback_tuning", "CartPole-v1", "fallback_greedy_choice", "fallback", "the greedy choice over options (epsilon 0)",
           "6d828b3"),
+    Tried("fallback_tuning", "CartPole-v1", "fallback_termination_init_0.1", "fallback",
+          "the terminations starting at 0.1 instead of 0.5 (`termination_init=0.1`)", "13ffdba"),
 ]  # fmt: skip
 
 
