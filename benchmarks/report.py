@@ -1514,13 +1514,17 @@ TRIED = [
     Tried("options", "FourRooms-v0", "flexible_interest_boltzmann_0.05_seeded_frozen_scale_0.2",
           "flexible_interest_boltzmann_0.05_seeded_frozen_scale_0.02", "the cost at 0.2 of its scale instead of 0.02",
           "b38f464"),
-    # Held-out environments: candidates for the fallback's option settings, measured where it trails PPO (none is
-    # adopted from these envs: the fallback's settings come from the paper's environments)
+    # Held-out environments: a candidate for the fallback's option settings, measured on each of them (none is adopted
+    # from these envs: a change to the fallback is chosen on suite fallback_tuning)
     Tried("own_env", "Pendulum-v1", "fallback_detached_terminations", "fallback",
           "`detach_terminations=True`: the termination head reads the policy latent detached", "2f95ac6"),
     Tried("own_env", "LunarLanderContinuous-v3", "fallback_detached_terminations", "fallback",
           "`detach_terminations=True`", "67e6422"),
     Tried("own_env", "Swimmer-v5", "fallback_detached_terminations", "fallback", "`detach_terminations=True`", "3056448"),
+    Tried("own_env", "Hopper-v5", "fallback_detached_terminations", "fallback", "`detach_terminations=True`", "6d828b3"),
+    Tried("own_env", "Acrobot-v1", "fallback_detached_terminations", "fallback", "`detach_terminations=True`", "c44359f"),
+    Tried("own_env", "MountainCarContinuous-v0", "fallback_detached_terminations", "fallback", "`detach_terminations=True`",
+          "818c573"),
     # The fallback on the paper's environments (suite fallback_tuning), where a change to its option settings is chosen
     Tried("fallback_tuning", "CartPole-v1", "fallback_detached_terminations", "fallback", "`detach_terminations=True`",
           "6d828b3"),
