@@ -1060,7 +1060,8 @@ def fallback_tuning_table() -> list[str]:
         "",
         "`python benchmarks/zoo_suite.py --suite fallback_tuning --env ENV` (variants in "
         "`benchmarks/suites/fallback_tuning.yml`): the fallback entry (PPO's zoo entry with the option defaults, as an "
-        "environment without an option_critic entry gets it) on the paper's CartPole-v1 and LunarLander-v3, against "
+        "environment without an option_critic entry gets it) on the paper's CartPole-v1, LunarLander-v3 and HalfCheetah-v5 "
+        "(PPO's HalfCheetah-v4 entry), against "
         "PPO's zoo entry, on PPO's budget. A change to the fallback's option settings is chosen on these runs, not on "
         "the held-out ones, so that the held-out environments measure what a user gets. Columns as above.",
     ]

@@ -34,9 +34,9 @@ variant as in the zoo's hyperparameter files; a new candidate is a new entry the
   three intra-option keys off, ``flexible_keys`` with them written out) and PPO with their constructor defaults;
   ``random`` evaluates uniform actions (nothing trained).
 - ``fallback_tuning``: the fallback entry (PPO's zoo entry with the option defaults, as a user's own env gets it) on
-  the paper's CartPole-v1 and LunarLander-v3, against PPO's zoo entry, on PPO's budget (``conf: fallback``, whatever
-  option_critic.yml has for the env): where a change to the fallback's option settings is chosen, so that ``own_env``
-  stays held out.
+  the paper's CartPole-v1, LunarLander-v3 and HalfCheetah-v5, against PPO's zoo entry, on PPO's budget (``conf:
+  fallback``, whatever option_critic.yml has for the env): where a change to the fallback's option settings is chosen,
+  so that ``own_env`` stays held out.
 - ``sensitivity`` (the default ``option_critic.yml``; for CartPole-v1 and LunarLander-v3 the paper file, whose entries
   are what the defaults were when the study ran): fixed deliberation costs 0 (the original option-critic),
   0.001, 0.01, 0.1 and 1 against the flexible cost with each kappa rule (duration, reselect, literal), on a step
@@ -102,7 +102,7 @@ SUITES = (
 # OptionCritic through the zoo plugin's fallback entry (PPO's entry with the option defaults) against PPO's zoo entry
 OWN_ENVS = ("Acrobot-v1", "Pendulum-v1", "Hopper-v5", "Swimmer-v5", "MountainCarContinuous-v0", "LunarLanderContinuous-v3")
 # suite "fallback_tuning": the fallback entry on envs where the option settings are chosen (the paper's), against PPO's
-FALLBACK_TUNING_ENVS = ("CartPole-v1", "LunarLander-v3")
+FALLBACK_TUNING_ENVS = ("CartPole-v1", "LunarLander-v3", "HalfCheetah-v5")
 FALLBACK_SUITES = ("own_env", "fallback_tuning")  # suites of the fallback entry against PPO's zoo entry
 # a variant's conf: the zoo plugin's fallback entry for the env even where option_critic.yml has one of its own
 # (fallback_of), written next to the run's attempts
