@@ -727,18 +727,11 @@ class Run:
         attempt = self.run_dir / f"attempt_{len(self.attempt_dirs())}"
         attempt.mkdir(parents=True)
         (attempt / CODE).write_text(json.dumps(code_version()))
-        if self.on_ppo_entry:
+        if self.spec.get("conf") is not None and Path(self.spec["conf"]).parent == self.run_dir:
             import yaml
 
-            Path(self.spec["conf"]).write_text(yaml.safe_dump({self.env_id: ppo_entry(self.env_id)}, sort_keys=False))
-        if self.on_fallback:
-            import yaml
-
-            Path(self.spec["conf"]).write_text(yaml.safe_dump({self.env_id: fallback_of(self.env_id)}, sort_keys=False))
-        if self.on_ppo_zoo and self.spec["conf"] is not None:
-            import yaml
-
-            Path(self.spec["conf"]).write_text(yaml.safe_dump({self.env_id: ppo_zoo_entry(self.env_id)[1]}, sort_keys=False))
+            # a file written for the run (ppo_entry, ppo_zoo, fallback): the entry zoo_entry gave for it
+            Path(self.spec["conf"]).write_text(yaml.safe_dump({self.env_id: self.entry}, sort_keys=False))
         params = dict(self.spec["params"])
         if self.spec["algo"] == "option_critic" or remaining_episodes is not None or self.normalize:
             params["callback"] = self.callbacks(attempt, remaining_episodes)
