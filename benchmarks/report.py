@@ -998,6 +998,26 @@ def own_env_rows() -> dict:
     return {"rows": rows, "summary": summary, "episodes": episodes}
 
 
+def episode_options(path: Path, tail: float = 0.1) -> tuple[float, int] | None:
+    """
+    How a run's options divide its last training episodes (a run's ``*_episodes.csv``): the mean share of an episode's
+    steps that its most used option took, and how many options are the most used of at least 10% of those episodes.
+    None for a run without option columns (PPO).
+
+    :param path: The run's episodes file
+    :param tail: The share of the training episodes, the last ones, that are read
+    """
+    rows = [row for row in _csv_rows(path) if row.get("option_0")]
+    if not rows:
+        return None
+    last = rows[-max(1, int(len(rows) * tail)) :]
+    columns = [key for key in rows[0] if key.startswith("option_")]
+    steps = np.array([[float(row[key]) for key in columns] for row in last])
+    share = float(np.mean(steps.max(axis=1) / np.maximum(steps.sum(axis=1), 1.0)))
+    leads = np.bincount(steps.argmax(axis=1), minlength=len(columns))
+    return share, int(np.sum(leads >= 0.1 * len(last)))
+
+
 def fallback_suite_table(suite: str, envs: Collection[str], intro: list[str]) -> list[str]:
     """Every variant of a suite of the fallback against PPO's zoo entry, env by env (nothing without result files)."""
     lines = []
@@ -1010,8 +1030,8 @@ def fallback_suite_table(suite: str, envs: Collection[str], intro: list[str]) ->
                 *intro,
                 "",
                 "| env | variant | seeds | average training return | final evaluation | stochastic evaluation "
-                "| live options, training / evaluation |",
-                "| --- | --- | --- | --- | --- | --- | --- |",
+                "| live options, training / evaluation | episodes: main option's share / options leading |",
+                "| --- | --- | --- | --- | --- | --- | --- | --- |",
             ]
         for variant in dict.fromkeys(row["variant"] for row in sorted(runs, key=lambda r: r["variant"])):
             mine = sorted((row for row in runs if row["variant"] == variant), key=lambda row: row["seed"])
@@ -1023,6 +1043,14 @@ def fallback_suite_table(suite: str, envs: Collection[str], intro: list[str]) ->
             cells = [env_id, variant, _seed_span([row["seed"] for row in mine])]
             cells += [_spread([row[key] for row in mine], 1) for key in ("train_average_return", "eval_mean")]
             cells += [_spread([row["eval_stochastic_mean"] for row in mine], 1), live]
+            folder = RESULTS / "zoo" / suite / env_id
+            split = [episode_options(folder / f"{variant}_seed{row['seed']}_episodes.csv") for row in mine]
+            known = [pair for pair in split if pair is not None]
+            cells.append(
+                f"{np.mean([share for share, _ in known]):.2f} / {np.mean([leading for _, leading in known]):.1f}"
+                if known
+                else "-"
+            )
             lines.append("| " + " | ".join(cells) + " |")
     return lines
 
@@ -1035,7 +1063,9 @@ def own_env_table() -> list[str]:
         "`python benchmarks/zoo_suite.py --suite own_env --env ENV` (variants in `benchmarks/suites/own_env.yml`): "
         "environments without an option_critic entry, on PPO's zoo budget; `fallback` is OptionCritic through the "
         "zoo plugin's fallback entry, `ppo` PPO's zoo entry as the zoo runs it. Final evaluations over 20 episodes "
-        "a seed, deterministic and stochastic; live options: at least 10% of the steps. Then the fallback's final "
+        "a seed, deterministic and stochastic; live options: at least 10% of the steps; episodes: over the last tenth "
+        "of the training episodes, the mean share of an episode's steps taken by its most used option, and how many "
+        "options are the most used of at least 10% of those episodes. Then the fallback's final "
         "models in each way `predict` can act (`python benchmarks/eval_modes.py --env ENV`).",
     ]
     lines = fallback_suite_table(OWN_ENV_SUITE, OWN_ENVS, intro)

@@ -6,6 +6,7 @@ import pytest
 import torch as th
 
 from sb3_options import DeliberationCostCallback, FourRoomsStructureCallback, OptionCritic
+from sb3_options.common.statistics import option_agreement
 from sb3_options.envs.option_structure import four_rooms_option_structure
 
 
@@ -97,3 +98,20 @@ def test_the_callback_rejects_bad_settings_and_other_envs():
     model = OptionCritic("MlpPolicy", "CartPole-v1", n_steps=32, batch_size=32, seed=0)
     with pytest.raises(TypeError, match="Four-Rooms training env"):
         model.learn(32, callback=FourRoomsStructureCallback(eval_freq=16))
+
+
+def test_option_agreement_is_the_mean_weight_of_the_options_not_in_force():
+    # two steps, three options: the other options' weights min(1, pi_w / pi_in_force) are (1, 0.5) and (0.25, 1)
+    log_probs = np.log(np.array([[0.2, 0.4, 0.1], [0.8, 0.2, 0.8]]))
+    options = np.array([0, 2])
+    assert option_agreement(log_probs, options) == pytest.approx((1.5 / 2 + 1.25 / 2) / 2)
+    assert np.isnan(option_agreement(log_probs[:, :1], np.zeros(2, dtype=int)))  # one option: no other to weigh
+
+
+def test_option_agreement_is_logged_and_starts_near_one_with_gaussian_options():
+    # the options' heads start alike, so each would take the actions of the one in force (own clip: the weights exist)
+    model = OptionCritic("MlpPolicy", "Pendulum-v1", n_steps=64, batch_size=32, n_epochs=1, seed=0)
+    assert model.intra_option_clip == "own"
+    model.learn(64)
+    agreement = model.logger.name_to_value["train/option_agreement"]
+    assert 0.9 < agreement <= 1.0

@@ -34,6 +34,27 @@ def option_structure(step_counts: np.ndarray) -> dict[str, float | list[float]]:
     return {"shares": shares.tolist(), "entropy": entropy, "live_options": len(live_options(shares))}
 
 
+def option_agreement(option_log_probs: np.ndarray, options: np.ndarray) -> float:
+    """
+    How much the options not in force learn from a rollout's steps: the mean over steps and over those options of the
+    weight ``min(1, pi_w(a_t | s_t) / pi_{w_t}(a_t | s_t))`` that ``intra_option_policies`` and ``intra_option_values``
+    give them. 1 where every option would take the actions as the one in force did, 0 where none would (the options
+    then learn from their own steps only, as separate policies).
+
+    :param option_log_probs: ``log pi_w(a_t | s_t)`` of every option, shape (..., num_options)
+    :param options: The option in force at each step, shape (...)
+    :return: The mean weight; nan with a single option
+    """
+    num_options = option_log_probs.shape[-1]
+    if num_options < 2:
+        return float("nan")
+    log_probs = option_log_probs.reshape(-1, num_options).astype(np.float64)
+    in_force = np.take_along_axis(log_probs, options.reshape(-1, 1).astype(np.int64), axis=1)
+    weights = np.exp(np.minimum(log_probs - in_force, 0.0))
+    # the option in force weighs 1 in each row's sum
+    return float(np.mean((weights.sum(axis=1) - 1.0) / (num_options - 1)))
+
+
 class OptionStatistics:
     """
     Per-env bookkeeping of how options are used during training.

@@ -23,7 +23,7 @@ from torch.nn import functional as F
 from sb3_options.common.buffers import DictOptionRolloutBuffer, OptionRolloutBuffer
 from sb3_options.common.deliberation import DeliberationCostSource, FlexibleDeliberationCost
 from sb3_options.common.distributions import every_option_log_prob, gaussian_entropy
-from sb3_options.common.statistics import OptionStatistics
+from sb3_options.common.statistics import OptionStatistics, option_agreement
 from sb3_options.common.type_aliases import OptionHeads
 from sb3_options.common.utils import (
     check_bool,
@@ -640,6 +640,11 @@ class OptionCritic(OnPolicyAlgorithm):
         if (self.intra_option_policies and self.intra_option_clip == "own") or self.option_weighted_updates is not None:
             # every option's probability of the actions taken, before this update changes the policy
             self.rollout_buffer.old_option_log_probs = self._rollout_option_log_probs()
+            if self.num_options > 1:
+                self.logger.record(
+                    "train/option_agreement",
+                    option_agreement(self.rollout_buffer.old_option_log_probs, self.rollout_buffer.options),
+                )
         # Switch to train mode (this affects batch norm / dropout)
         self.policy.set_training_mode(True)
         # Update optimizer learning rate
