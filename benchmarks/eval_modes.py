@@ -51,8 +51,22 @@ class ModePolicy:
         self.survival: np.ndarray | None = None
 
     def predict(self, observation, state=None, episode_start=None, deterministic=False):
-        import torch as th
         from gymnasium import spaces
+
+        actions, options, _ = self.act(observation, episode_start)
+        policy = self.policy
+        if isinstance(policy.action_space, spaces.Box):
+            actions = np.clip(
+                actions.reshape((-1, *policy.action_space.shape)), policy.action_space.low, policy.action_space.high
+            )
+        return actions, options
+
+    def act(self, observation, episode_start):
+        """
+        :return: The actions as the policy's distributions give them (Box actions not yet clipped to the space), the
+            options in force, and the policy's heads at ``observation``
+        """
+        import torch as th
 
         policy = self.policy
         obs, _ = policy.obs_to_tensor(observation)
@@ -84,11 +98,7 @@ class ModePolicy:
             option_tensor = th.as_tensor(options, device=heads.option_values.device)
             distribution = policy.action_distribution(heads, option_tensor, with_noise=sampled)
             actions = (distribution.sample() if sampled else distribution.mode()).cpu().numpy()
-        if isinstance(policy.action_space, spaces.Box):
-            actions = np.clip(
-                actions.reshape((-1, *policy.action_space.shape)), policy.action_space.low, policy.action_space.high
-            )
-        return actions, options
+        return actions, options, heads
 
 
 def evaluate_modes(run: Run, n_episodes: int) -> dict:

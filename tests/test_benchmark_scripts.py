@@ -820,3 +820,17 @@ def test_runs_trained_with_other_code_are_named_before_they_are_continued_or_sco
         assert zoo_suite.runs_on_other_code([run]) == []
         (run.run_dir / "attempt_1").mkdir()  # an attempt from before attempts recorded their code
         assert run.attempts_code()[1] is None and zoo_suite.runs_on_other_code([run]) == [run]
+
+
+def test_option_agreement_measures_a_finished_runs_final_model(tmp_path):
+    _suite(tmp_path, "--variants", "flexible", "--episodes", "20")
+    command = [sys.executable, str(BENCHMARKS / "option_agreement.py"), "--suite", "table1", "--env", "CartPole-v1"]
+    command += ["--variant", "flexible", "--seeds", "0", "--steps", "50", "--runs", str(tmp_path / "runs")]
+    command += ["--output", str(tmp_path / "agreement")]
+    first = subprocess.run(command, capture_output=True, text=True, timeout=300, check=True)
+    assert "CartPole-v1 flexible seed 0: agreement" in first.stdout
+    result = json.loads((tmp_path / "agreement" / "table1" / "CartPole-v1" / "flexible_seed0.json").read_text())
+    assert 0.0 <= result["agreement"] <= 1.0 and result["steps"] == 50
+    assert len(result["option_shares"]) == 4 and sum(result["option_shares"]) == pytest.approx(1.0, abs=1e-3)
+    # a measured seed is skipped
+    assert "agreement" not in subprocess.run(command, capture_output=True, text=True, timeout=300, check=True).stdout
