@@ -1604,6 +1604,8 @@ TRIED = [
           "6d828b3"),
     Tried("fallback_tuning", "CartPole-v1", "fallback_termination_init_0.1", "fallback",
           "the terminations starting at 0.1 instead of 0.5 (`termination_init=0.1`)", "13ffdba"),
+    Tried("fallback_tuning", "HalfCheetah-v5", "fallback_detached_terminations", "fallback", "`detach_terminations=True`",
+          "8b567b5"),
 ]  # fmt: skip
 
 
