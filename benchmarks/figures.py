@@ -15,6 +15,8 @@ The paper's figures from the committed raw results (no training), written to ben
   baselines (suite steps);
 - ``held_out.png``: training return against timesteps on the environments without an entry, OptionCritic through the
   fallback entry against PPO's zoo entry (suite own_env).
+- ``fallback_tuning.png``: the same on the paper's environments with PPO's entries, where the fallback's settings are
+  chosen (suite fallback_tuning).
 
 Curves: mean over seeds with a 95% bootstrap band of the mean (none with one seed). Only finished runs (their JSON
 exists) are drawn.
@@ -27,6 +29,7 @@ import csv
 import json
 import sys
 import textwrap
+from collections.abc import Collection
 from pathlib import Path
 
 import matplotlib
@@ -204,16 +207,28 @@ def figure4(results: Path, out: Path) -> Path | None:
     return curves_on_budget(results, out, "mujoco", MUJOCO_STEPS, "figure4_mujoco.png")
 
 
-def held_out(results: Path, out: Path) -> Path | None:
-    """Suite own_env: the fallback entry against PPO's zoo entry on each env's budget (the timesteps its runs record)."""
-    from zoo_suite import OWN_ENVS
-
+def fallback_curves(results: Path, out: Path, suite: str, envs: Collection[str], name: str) -> Path | None:
+    """A suite of the fallback entry against PPO's zoo entry, on each env's budget (the timesteps its runs record)."""
     budgets = {}
-    for env in OWN_ENVS:
-        runs = suite_results(results / "zoo", "own_env", env)
+    for env in envs:
+        runs = suite_results(results / "zoo", suite, env)
         if runs:
             budgets[env] = max(int(row["timesteps"]) for row in runs)
-    return curves_on_budget(results, out, "own_env", budgets, "held_out.png", columns=2)
+    return curves_on_budget(results, out, suite, budgets, name, columns=2)
+
+
+def held_out(results: Path, out: Path) -> Path | None:
+    """Suite own_env: the fallback entry against PPO's zoo entry where nothing was tuned."""
+    from zoo_suite import OWN_ENVS
+
+    return fallback_curves(results, out, "own_env", OWN_ENVS, "held_out.png")
+
+
+def fallback_tuning(results: Path, out: Path) -> Path | None:
+    """Suite fallback_tuning: the fallback entry against PPO's zoo entry where its settings are chosen."""
+    from zoo_suite import FALLBACK_TUNING_ENVS
+
+    return fallback_curves(results, out, "fallback_tuning", FALLBACK_TUNING_ENVS, "fallback_tuning.png")
 
 
 def figure5(results: Path, out: Path) -> Path | None:
@@ -502,6 +517,7 @@ def specialisation(results: Path, out: Path, min_seeds: int = 10) -> Path | None
 
 
 FIGURES = (figure1, figure2, figure2_interest, specialisation, figure3, figure4, figure5, sensitivity, steps_budget, held_out)
+FIGURES += (fallback_tuning,)
 
 
 def make_all(results: Path = RESULTS) -> list[Path]:

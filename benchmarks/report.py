@@ -1658,6 +1658,7 @@ def shown_runs() -> set[tuple[str, str, str]]:
     runs |= {("steps", "CartPole-v1", variant) for variant in ("flexible_batch_128", "ppo")}
     steps = ("flexible_n_epochs10_termination_init_0.1", "one_option_n_epochs10", "ppo_entry_n_epochs10", "ppo")
     runs |= {("steps", "LunarLander-v3", variant) for variant in steps}
+    runs |= {(FALLBACK_TUNING_SUITE, env_id, variant) for env_id in FALLBACK_TUNING_ENVS for variant in ("fallback", "ppo")}
     return runs | {(OWN_ENV_SUITE, env_id, variant) for env_id in OWN_ENVS for variant in ("fallback", "ppo")}
 
 
