@@ -1606,6 +1606,8 @@ TRIED = [
           "the terminations starting at 0.1 instead of 0.5 (`termination_init=0.1`)", "13ffdba"),
     Tried("fallback_tuning", "HalfCheetah-v5", "fallback_detached_terminations", "fallback", "`detach_terminations=True`",
           "8b567b5"),
+    Tried("fallback_tuning", "HalfCheetah-v5", "fallback_greedy_choice", "fallback",
+          "the greedy choice over options (epsilon 0)", "d1273c0"),
 ]  # fmt: skip
 
 
