@@ -24,7 +24,9 @@ import argparse
 import json
 import sys
 import warnings
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -101,18 +103,28 @@ class ModePolicy:
         return actions, options, heads
 
 
-def evaluate_modes(run: Run, n_episodes: int) -> dict:
-    """The returns of every mode from ``run``'s final model, on its evaluation env, each seeded as the harness seeds."""
+def final_model(run: Run) -> tuple[Any, list[dict], Path]:
+    """
+    :return: ``run``'s final model (on the CPU, one torch thread), its training episodes and its checkpoint
+    :raises FileNotFoundError: where the run has not finished
+    """
     import torch as th
-    from stable_baselines3.common.evaluation import evaluate_policy
 
     from sb3_options import OptionCritic
 
     th.set_num_threads(1)
     episodes, _, checkpoint, complete = run.history()
     if checkpoint is None or not complete:
-        raise FileNotFoundError(f"{run.run_dir}: no finished run to evaluate")
-    model = OptionCritic.load(checkpoint, device="cpu")
+        raise FileNotFoundError(f"{run.run_dir}: no finished run to measure")
+    return OptionCritic.load(checkpoint, device="cpu"), episodes, checkpoint
+
+
+def evaluate_modes(run: Run, n_episodes: int) -> dict:
+    """The returns of every mode from ``run``'s final model, on its evaluation env, each seeded as the harness seeds."""
+    import torch as th
+    from stable_baselines3.common.evaluation import evaluate_policy
+
+    model, episodes, checkpoint = final_model(run)
     modes = {}
     for mode in MODES:
         np.random.seed(10_000 + run.seed)
@@ -127,15 +139,32 @@ def evaluate_modes(run: Run, n_episodes: int) -> dict:
     return modes
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+def final_models_main(
+    doc: str,
+    output: Path,
+    amount: tuple[str, int, str],
+    measure: Callable[[Run, int], dict],
+    describe: Callable[[dict], str],
+) -> None:
+    """
+    The command line of a script that measures each finished option-critic run of a suite from its final model, and
+    writes one result file a seed, ``{output}/{suite}/{env}/{variant}_seed{seed}.json`` (a measured seed is skipped).
+
+    :param doc: The script's description
+    :param output: The default folder of its result files
+    :param amount: ``(name, default, help)`` of its option for how much each model is run (episodes, steps)
+    :param measure: What a run's final model gives, for that amount: the keys added to its result file
+    :param describe: The line printed for a seed's measurement
+    """
+    parser = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--suite", default="own_env")
     parser.add_argument("--env", required=True)
     parser.add_argument("--variant", default="fallback")
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2, 3, 4])
-    parser.add_argument("--episodes", type=int, default=20)
+    name, default, help_text = amount
+    parser.add_argument(f"--{name}", type=int, default=default, help=help_text)
     parser.add_argument("--runs", type=Path, default=RUNS, help="folder of the zoo's logs and checkpoints")
-    parser.add_argument("--output", type=Path, default=OUT)
+    parser.add_argument("--output", type=Path, default=output)
     args = parser.parse_args()
     warnings.filterwarnings("ignore", category=DeprecationWarning)
     for seed in args.seeds:
@@ -145,12 +174,22 @@ def main() -> None:
         run = Run(args.suite, args.env, args.variant, seed, 50_000, RESULTS, args.runs.resolve())
         if run.spec["algo"] != "option_critic":
             parser.error(f"--variant {args.variant}: an option-critic variant, got {run.spec['algo']}")
-        modes = evaluate_modes(run, args.episodes)
+        measured = measure(run, getattr(args, name))
         path.parent.mkdir(parents=True, exist_ok=True)
-        result = dict(suite=args.suite, env=args.env, variant=args.variant, seed=seed, episodes=args.episodes)
-        result.update(modes=modes, code=code_version())
+        result = {"suite": args.suite, "env": args.env, "variant": args.variant, "seed": seed, name: getattr(args, name)}
+        result.update(measured, code=code_version())
         path.write_text(json.dumps(result, indent=2) + "\n")
-        print(f"{args.env} seed {seed}: " + ", ".join(f"{mode} {row['mean']:.1f}" for mode, row in modes.items()), flush=True)
+        print(f"{args.env} {args.variant} seed {seed}: {describe(measured)}", flush=True)
+
+
+def main() -> None:
+    final_models_main(
+        __doc__,
+        OUT,
+        ("episodes", 20, "evaluation episodes a mode"),
+        lambda run, episodes: {"modes": evaluate_modes(run, episodes)},
+        lambda measured: ", ".join(f"{mode} {row['mean']:.1f}" for mode, row in measured["modes"].items()),
+    )
 
 
 if __name__ == "__main__":

@@ -12,17 +12,14 @@ Writes benchmarks/results/option_agreement/{suite}/{env}/{variant}_seed{seed}.js
 and the options' shares of those steps.
 """
 
-import argparse
-import json
 import sys
-import warnings
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
-from eval_modes import ModePolicy  # noqa: E402
-from zoo_suite import RESULTS, RUNS, Run, code_version  # noqa: E402
+from eval_modes import ModePolicy, final_model, final_models_main  # noqa: E402
+from zoo_suite import Run  # noqa: E402
 
 OUT = Path(__file__).parent / "results" / "option_agreement"
 
@@ -32,14 +29,9 @@ def measure_agreement(run: Run, n_steps: int) -> dict:
     import torch as th
     from gymnasium import spaces
 
-    from sb3_options import OptionCritic
     from sb3_options.common.statistics import option_agreement
 
-    th.set_num_threads(1)
-    episodes, _, checkpoint, complete = run.history()
-    if checkpoint is None or not complete:
-        raise FileNotFoundError(f"{run.run_dir}: no finished run to measure")
-    model = OptionCritic.load(checkpoint, device="cpu")
+    model, episodes, checkpoint = final_model(run)
     np.random.seed(10_000 + run.seed)
     th.manual_seed(10_000 + run.seed)
     env = run.eval_env(checkpoint, episodes)
@@ -63,29 +55,13 @@ def measure_agreement(run: Run, n_steps: int) -> dict:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--suite", default="own_env")
-    parser.add_argument("--env", required=True)
-    parser.add_argument("--variant", default="fallback")
-    parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2, 3, 4])
-    parser.add_argument("--steps", type=int, default=2000, help="steps of the final model acting, a seed")
-    parser.add_argument("--runs", type=Path, default=RUNS, help="folder of the zoo's logs and checkpoints")
-    parser.add_argument("--output", type=Path, default=OUT)
-    args = parser.parse_args()
-    warnings.filterwarnings("ignore", category=DeprecationWarning)
-    for seed in args.seeds:
-        path = args.output / args.suite / args.env / f"{args.variant}_seed{seed}.json"
-        if path.exists():
-            continue
-        run = Run(args.suite, args.env, args.variant, seed, 50_000, RESULTS, args.runs.resolve())
-        if run.spec["algo"] != "option_critic":
-            parser.error(f"--variant {args.variant}: an option-critic variant, got {run.spec['algo']}")
-        measured = measure_agreement(run, args.steps)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        result = dict(suite=args.suite, env=args.env, variant=args.variant, seed=seed, steps=args.steps)
-        result.update(measured, code=code_version())
-        path.write_text(json.dumps(result, indent=2) + "\n")
-        print(f"{args.env} {args.variant} seed {seed}: agreement {measured['agreement']:.3f}", flush=True)
+    final_models_main(
+        __doc__,
+        OUT,
+        ("steps", 2000, "steps of the final model acting, a seed"),
+        measure_agreement,
+        lambda measured: f"agreement {measured['agreement']:.3f}",
+    )
 
 
 if __name__ == "__main__":
