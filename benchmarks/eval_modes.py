@@ -44,6 +44,15 @@ MODES = (
 )
 
 
+def within_space(actions: np.ndarray, space: Any) -> np.ndarray:
+    """The actions an env is given: Box actions clipped to the space, as SB3's ``predict`` clips them; others as they are."""
+    from gymnasium import spaces
+
+    if isinstance(space, spaces.Box):
+        return np.clip(actions.reshape((-1, *space.shape)), space.low, space.high)
+    return actions
+
+
 class ModePolicy:
     """``predict`` of an OptionCritic policy acting in one of :data:`MODES` (one env), for ``evaluate_policy``."""
 
@@ -53,15 +62,8 @@ class ModePolicy:
         self.survival: np.ndarray | None = None
 
     def predict(self, observation, state=None, episode_start=None, deterministic=False):
-        from gymnasium import spaces
-
         actions, options, _ = self.act(observation, episode_start)
-        policy = self.policy
-        if isinstance(policy.action_space, spaces.Box):
-            actions = np.clip(
-                actions.reshape((-1, *policy.action_space.shape)), policy.action_space.low, policy.action_space.high
-            )
-        return actions, options
+        return within_space(actions, self.policy.action_space), options
 
     def act(self, observation, episode_start):
         """

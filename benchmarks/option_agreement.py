@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
-from eval_modes import ModePolicy, final_model, final_models_main  # noqa: E402
+from eval_modes import ModePolicy, final_model, final_models_main, within_space  # noqa: E402
 from zoo_suite import Run  # noqa: E402
 
 OUT = Path(__file__).parent / "results" / "option_agreement"
@@ -27,7 +27,6 @@ OUT = Path(__file__).parent / "results" / "option_agreement"
 def measure_agreement(run: Run, n_steps: int) -> dict:
     """The options' agreement over ``n_steps`` steps of ``run``'s final model acting stochastically, seeded as the harness."""
     import torch as th
-    from gymnasium import spaces
 
     from sb3_options.common.statistics import option_agreement
 
@@ -36,7 +35,6 @@ def measure_agreement(run: Run, n_steps: int) -> dict:
     th.manual_seed(10_000 + run.seed)
     env = run.eval_env(checkpoint, episodes)
     acting = ModePolicy(model, "stochastic")
-    space = model.policy.action_space
     observation, starts = env.reset(), np.ones(env.num_envs, dtype=bool)
     log_probs, options = [], []
     for _ in range(n_steps):
@@ -45,9 +43,7 @@ def measure_agreement(run: Run, n_steps: int) -> dict:
             every = model._every_option_log_prob(heads, th.as_tensor(actions, device=model.device))
         log_probs.append(every.numpy(force=True))
         options.append(in_force)
-        if isinstance(space, spaces.Box):
-            actions = np.clip(actions.reshape((-1, *space.shape)), space.low, space.high)
-        observation, _, starts, _ = env.step(actions)
+        observation, _, starts, _ = env.step(within_space(actions, model.policy.action_space))
     env.close()
     option_log_probs, steps = np.concatenate(log_probs), np.concatenate(options)
     shares = np.bincount(steps, minlength=model.num_options) / len(steps)

@@ -1117,22 +1117,24 @@ def option_agreement_table() -> list[str]:
         "| env | suite | variant | seeds | agreement | lowest seed |",
         "| --- | --- | --- | --- | --- | --- |",
     ]
-    for suite, envs in ((FALLBACK_TUNING_SUITE, FALLBACK_TUNING_ENVS), (OWN_ENV_SUITE, OWN_ENVS)):
-        for env_id in envs:
-            for variant in sorted({row["variant"] for row in rows if row["suite"] == suite and row["env"] == env_id}):
-                mine = sorted(
-                    (r for r in rows if r["suite"] == suite and r["env"] == env_id and r["variant"] == variant),
-                    key=lambda r: r["seed"],
-                )
-                values = [row["agreement"] for row in mine]
-                lowest = mine[int(np.argmin(values))]
-                cells = [env_id, suite, variant, _seed_span([row["seed"] for row in mine]), _spread(values, 2)]
-                cells.append(f"{lowest['agreement']:.2f} (seed {lowest['seed']})")
-                lines.append("| " + " | ".join(cells) + " |")
     discrete = ("CartPole-v1", "LunarLander-v3", "Acrobot-v1")
-    header, body = lines[:8], lines[8:]
-    body.sort(key=lambda line: line.split(" | ")[0].lstrip("| ") not in discrete)  # stable: suite order kept within each
-    return [*header, *body, ""]
+    envs = [
+        (suite, env_id)
+        for suite, ids in ((FALLBACK_TUNING_SUITE, FALLBACK_TUNING_ENVS), (OWN_ENV_SUITE, OWN_ENVS))
+        for env_id in ids
+    ]
+    for suite, env_id in sorted(envs, key=lambda pair: pair[1] not in discrete):  # stable: the suites' order within each
+        for variant in sorted({row["variant"] for row in rows if row["suite"] == suite and row["env"] == env_id}):
+            mine = sorted(
+                (r for r in rows if r["suite"] == suite and r["env"] == env_id and r["variant"] == variant),
+                key=lambda r: r["seed"],
+            )
+            values = [row["agreement"] for row in mine]
+            lowest = mine[int(np.argmin(values))]
+            cells = [env_id, suite, variant, _seed_span([row["seed"] for row in mine]), _spread(values, 2)]
+            cells.append(f"{lowest['agreement']:.2f} (seed {lowest['seed']})")
+            lines.append("| " + " | ".join(cells) + " |")
+    return [*lines, ""]
 
 
 def results_block(page: Path = BLOCK_PAGES[1]) -> str:
