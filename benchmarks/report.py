@@ -1610,6 +1610,7 @@ TRIED = [
           "8b567b5"),
     Tried("fallback_tuning", "HalfCheetah-v5", "fallback_greedy_choice", "fallback",
           "the greedy choice over options (epsilon 0)", "d1273c0"),
+    Tried("fallback_tuning", "HalfCheetah-v5", "fallback_two_options", "fallback", "2 options instead of 4", "812c750"),
 ]  # fmt: skip
 
 
