@@ -41,14 +41,3 @@ variants:
     flexible: entry
     conf: fallback
     policy_kwargs: {state_value_baseline: true}
-  # the fallback without the intra-option keys (the form of the shipped HalfCheetah-v5 entry, where the keys cost
-  # training return in suite mujoco): whether they are what the fallback trails PPO by on Gaussian policies
-  fallback_without_intra_keys:
-    algo: option_critic
-    flexible: entry
-    conf: fallback
-    params:
-      intra_option_policies: false
-      intra_option_values: false
-      normalize_termination_advantage: false
-      intra_option_clip: behaviour
