@@ -69,6 +69,7 @@ def throughput_table() -> list[str]:
         "throughput_rerun_48_repeat.json": "foreach, rerun, 48 pairs, repeated",
         "throughput_optimizer_loop.json": "loop",
         "throughput_own_env.json": "the zoo's settings (--zoo)",
+        "throughput_own_env_repeat.json": "the zoo's settings (--zoo), repeated",
         "throughput_own_env_fused_baseline.json": "the zoo's settings, PPO's optimizer fused too (--baseline-fused)",
     }
     runs = {
@@ -957,12 +958,19 @@ def four_rooms_row() -> list[str]:
     return ["| " + " | ".join(cells) + " |"]
 
 
+#: The files of OptionCritic's speed against PPO's at the zoo's settings (``throughput.py --zoo``), first to last
+SPEED_FILES = ("throughput_own_env.json", "throughput_own_env_repeat.json")
+
+
 def own_env_rows() -> dict:
     """The held-out environments' rows and paired lines (nothing for an env without result files)."""
     rows, summary = [], []
-    speed_file = RESULTS / "throughput_own_env.json"
-    speed_rows = json.loads(speed_file.read_text())["rows"] if speed_file.exists() else []
-    speeds = {row["env"]: row["ratio"] for row in speed_rows}
+    # every side-by-side measurement of an env at the zoo's settings, in the order they were made
+    speeds: dict[str, list[tuple[float, str]]] = defaultdict(list)
+    for name in SPEED_FILES:
+        if (RESULTS / name).exists():
+            for row in json.loads((RESULTS / name).read_text())["rows"]:
+                speeds[row["env"]].append((row["ratio"], name))
     for env_id in OWN_ENVS:
         runs = suite_results(RESULTS / "zoo", OWN_ENV_SUITE, env_id)
         if not runs:
@@ -991,7 +999,9 @@ def own_env_rows() -> dict:
             stochastic = _spread([row["eval_stochastic_mean"] for row in ours], 1)
             details = f"; stochastic evaluation {stochastic}; live options in training {min(live)}-{max(live)}"
             if env_id in speeds:
-                details += f"; env steps per second {speeds[env_id]:.2f} of PPO's (throughput_own_env.json)"
+                ratios = ", ".join(f"{ratio:.2f}" for ratio, _ in speeds[env_id])
+                files = ", ".join(dict.fromkeys(name for _, name in speeds[env_id]))
+                details += f"; env steps per second {ratios} of PPO's ({files})"
         summary.append(f"- {env_id} (held out): against PPO's zoo entry {line}, final evaluation {evaluated}" + details)
     episodes = "/".join(sorted({str(len(row["eval_returns"])) for env_id in OWN_ENVS
                                 for row in suite_results(RESULTS / "zoo", OWN_ENV_SUITE, env_id)}))  # fmt: skip
