@@ -1623,6 +1623,8 @@ TRIED = [
     Tried("fallback_tuning", "HalfCheetah-v5", "fallback_two_options", "fallback", "2 options instead of 4", "812c750"),
     Tried("fallback_tuning", "LunarLander-v3", "fallback_termination_init_0.1", "fallback",
           "the terminations starting at 0.1 instead of 0.5 (`termination_init=0.1`)", "1a6e621"),
+    Tried("fallback_tuning", "HalfCheetah-v5", "fallback_termination_init_0.1", "fallback",
+          "the terminations starting at 0.1 instead of 0.5 (`termination_init=0.1`)", "79b56df"),
 ]  # fmt: skip
 
 
