@@ -1625,6 +1625,8 @@ TRIED = [
           "the terminations starting at 0.1 instead of 0.5 (`termination_init=0.1`)", "1a6e621"),
     Tried("fallback_tuning", "HalfCheetah-v5", "fallback_termination_init_0.1", "fallback",
           "the terminations starting at 0.1 instead of 0.5 (`termination_init=0.1`)", "79b56df"),
+    Tried("fallback_tuning", "CartPole-v1", "fallback_state_value_baseline", "fallback",
+          "the intra-option policies' advantages from one state value (`state_value_baseline=True`)", "c3acf3a"),
 ]  # fmt: skip
 
 
