@@ -834,3 +834,26 @@ def test_option_agreement_measures_a_finished_runs_final_model(tmp_path):
     assert len(result["option_shares"]) == 4 and sum(result["option_shares"]) == pytest.approx(1.0, abs=1e-3)
     # a measured seed is skipped
     assert "agreement" not in subprocess.run(command, capture_output=True, text=True, timeout=300, check=True).stdout
+
+
+def test_clip_share_records_each_parts_norm_and_the_clipping_coefficient():
+    clip_share = _module("clip_share")
+    import torch as th
+
+    policy = th.nn.ModuleDict({"value_net": th.nn.Linear(1, 1, bias=False), "action_net": th.nn.Linear(1, 1, bias=False)})
+    policy["value_net"].weight.grad = th.tensor([[3.0]])
+    policy["action_net"].weight.grad = th.tensor([[4.0]])
+    recorder = clip_share.ClipRecorder()
+    recorder.watch(policy)
+    total = recorder.wrap(th.nn.utils.clip_grad_norm_)(policy.parameters(), 0.5)
+    assert float(total) == pytest.approx(5.0)
+    (update,) = recorder.updates
+    assert update["value"] == pytest.approx(3.0) and update["policy"] == pytest.approx(4.0)
+    assert update["coefficient"] == pytest.approx(0.1, rel=1e-4)
+    # the clipping ran: both gradients scaled by the recorded coefficient
+    assert float(policy["action_net"].weight.grad) == pytest.approx(0.4, rel=1e-4)
+    assert [clip_share.part(name) for name in ("option_value_net.weight", "termination_net.bias", "log_std")] == [
+        "value",
+        "termination",
+        "policy",
+    ]
