@@ -1627,6 +1627,8 @@ TRIED = [
           "the terminations starting at 0.1 instead of 0.5 (`termination_init=0.1`)", "79b56df"),
     Tried("fallback_tuning", "CartPole-v1", "fallback_state_value_baseline", "fallback",
           "the intra-option policies' advantages from one state value (`state_value_baseline=True`)", "c3acf3a"),
+    Tried("fallback_tuning", "LunarLander-v3", "fallback_state_value_baseline", "fallback",
+          "the intra-option policies' advantages from one state value (`state_value_baseline=True`)", "0fe8c2d"),
 ]  # fmt: skip
 
 
