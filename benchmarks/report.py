@@ -1629,6 +1629,9 @@ TRIED = [
           "the intra-option policies' advantages from one state value (`state_value_baseline=True`)", "c3acf3a"),
     Tried("fallback_tuning", "LunarLander-v3", "fallback_state_value_baseline", "fallback",
           "the intra-option policies' advantages from one state value (`state_value_baseline=True`)", "0fe8c2d"),
+    Tried("fallback_tuning", "LunarLander-v3", "fallback_mean_option_values", "fallback",
+          "the value loss as each transition's weighted mean over the options (`intra_option_values=\"mean\"` †)",
+          "bd07e06"),
 ]  # fmt: skip
 
 
