@@ -7,9 +7,10 @@ norm over all parameters at once, so a value gradient that grows scales the poli
 
     python benchmarks/clip_share.py --env Pendulum-v1 --seed 0   # writes benchmarks/results/clip_share/Pendulum-v1.json
 
-Forms: ``fallback`` (OptionCritic as the env's entry gives it), ``one_option`` (``-params num_options:1``),
-``mean_option_values`` (``-params intra_option_values:'mean'``) and ``ppo`` (PPO's zoo entry). Means over the updates
-of the whole run, and the coefficient's mean over each third of them.
+Forms: ``fallback`` (OptionCritic as the env's entry gives it), ``one_option`` (``-params num_options:1``) and ``ppo``
+(PPO's zoo entry); the result file's ``mean_option_values`` row is the candidate ``intra_option_values="mean"``, which
+lost on LunarLander-v3 and left the code (``git show ae290de``). Means over the updates of the whole run, and the
+coefficient's mean over each third of them.
 """
 
 import argparse
@@ -25,7 +26,6 @@ OUT = Path(__file__).parent / "results" / "clip_share"
 FORMS = {
     "fallback": ("option_critic", []),
     "one_option": ("option_critic", ["-params", "num_options:1"]),
-    "mean_option_values": ("option_critic", ["-params", "intra_option_values:'mean'"]),
     "ppo": ("ppo", []),
 }
 

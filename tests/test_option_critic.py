@@ -1,12 +1,10 @@
 """Behaviour of the option-critic updates on tiny hand-made problems."""
 
 import copy
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
 import torch as th
-import torch.nn.functional as F
 from gymnasium import spaces
 from stable_baselines3 import PPO
 from stable_baselines3.common.buffers import RolloutBuffer
@@ -497,28 +495,6 @@ def test_intra_option_values_correct_the_options_that_did_not_run():
     zeros = th.zeros(16, dtype=th.long)
     log_prob = single.policy.action_distribution(heads, zeros).log_prob(batch.actions)
     assert single._other_options_value_loss(heads, batch, zeros, log_prob).item() == 0.0
-
-
-def test_mean_intra_option_values_keep_the_scale_of_one_value_loss():
-    model = OptionCritic("MlpPolicy", "CartPole-v1", n_steps=16, num_options=2, intra_option_values="mean")
-    heads = SimpleNamespace(option_values=th.tensor([[1.0, 2.0], [3.0, 5.0]]))
-    batch = SimpleNamespace(returns=th.tensor([2.0, 4.0]), actions=None)
-    options, log_prob = th.tensor([0, 1]), th.log(th.tensor([0.5, 0.5]))
-    every_log_prob = th.log(th.tensor([[0.5, 0.25], [0.5, 0.5]]))  # weights of the other option: 0.5, then 1
-    loss = model._mean_options_value_loss(heads, batch, options, log_prob, every_log_prob, th.tensor([1.0, 5.0]))
-    # ((1 + 0.5 * 0) / 1.5 + (1 + 1 * 1) / 2) / 2
-    assert loss.item() == pytest.approx((1 / 1.5 + 1.0) / 2)
-    # options that agree everywhere and hold the same values: exactly one option's squared error
-    same = SimpleNamespace(option_values=th.tensor([[1.0, 1.0], [3.0, 3.0]]))
-    agree = th.log(th.full((2, 2), 0.5))
-    loss = model._mean_options_value_loss(same, batch, options, log_prob, agree, th.tensor([1.0, 3.0]))
-    assert loss.item() == pytest.approx(F.mse_loss(batch.returns, th.tensor([1.0, 3.0])).item())
-    values_before = copy.deepcopy(model.policy.option_value_net.state_dict())
-    model.learn(32)  # through train: the option values move, and stay finite
-    assert all(th.isfinite(p).all() for p in model.policy.parameters())
-    assert any(not th.equal(values_before[k], v) for k, v in model.policy.option_value_net.state_dict().items())
-    with pytest.raises(ValueError, match='intra_option_values must be True, False or "mean"'):
-        OptionCritic("MlpPolicy", "CartPole-v1", intra_option_values="sum")
 
 
 def test_intra_option_policies_move_every_option_towards_the_advantaged_action():

@@ -41,7 +41,3 @@ variants:
     flexible: entry
     conf: fallback
     policy_kwargs: {state_value_baseline: true}
-  # the value loss as each transition's weighted mean over the options (intra_option_values "mean") instead of the
-  # option in force's loss plus the others' mean: the gradient clipping (max_grad_norm over every parameter) then
-  # leaves the policy the share of the norm that PPO's value loss leaves it
-  fallback_mean_option_values: {algo: option_critic, flexible: entry, conf: fallback, params: {intra_option_values: mean}}

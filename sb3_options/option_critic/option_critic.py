@@ -142,10 +142,7 @@ class OptionCritic(OnPolicyAlgorithm):
         (clipped at 1): an approximate intra-option value update (Sutton, Precup & Singh 1999), so that the values of
         options that seldom run are corrected instead of staying at their initial estimate, where the greedy policy
         over options never picks them. ``False``: only the option in force learns its value (option-critic). ``None``
-        (default): on, unless ``option_weighted_updates`` weighs the values itself. ``"mean"``: the same regressions, but
-        the value loss is each transition's weighted mean over the options (the option in force weighing 1) instead of
-        the option in force's loss plus the others' mean, so that it keeps the scale of PPO's value loss where the options
-        agree (the gradient clipping then leaves the policy the same share of the norm as PPO's; a candidate)
+        (default): on, unless ``option_weighted_updates`` weighs the values itself
     :param intra_option_policies: Also update the intra-option policy of every option from each transition, not only
         the option that took the action: every option ``w`` gets PPO's clipped surrogate with the ratio
         ``pi_w(a_t | s_t) / pi_{w_t, old}(a_t | s_t)`` (the importance weight of off-option data) and the same advantage,
@@ -221,7 +218,7 @@ class OptionCritic(OnPolicyAlgorithm):
         epsilon: float | Schedule = 0.05,
         deliberation_cost: float = 0.0,
         target_kl: float | None = None,
-        intra_option_values: bool | str | None = None,
+        intra_option_values: bool | None = None,
         intra_option_policies: bool | None = None,
         intra_option_clip: str | None = None,
         normalize_termination_advantage: bool = True,
@@ -325,12 +322,9 @@ class OptionCritic(OnPolicyAlgorithm):
             normalize_termination_advantage=normalize_termination_advantage,
         )
         for name, flag in flags.items():
-            if name == "intra_option_values" and flag == "mean":
-                continue
             if not isinstance(flag, (bool, np.bool_)):
-                accepted = 'True, False or "mean"' if name == "intra_option_values" else "True or False"
-                raise ValueError(f"{name} must be {accepted}, got {flag!r}")
-        self.intra_option_values: bool | str = "mean" if intra_option_values == "mean" else bool(intra_option_values)
+                raise ValueError(f"{name} must be True or False, got {flag!r}")
+        self.intra_option_values = bool(intra_option_values)
         self.intra_option_policies = bool(intra_option_policies)
         self.intra_option_clip = intra_option_clip
         self._check_intra_option_clip()
@@ -741,14 +735,7 @@ class OptionCritic(OnPolicyAlgorithm):
                     value_loss = F.mse_loss(rollout_data.returns, values_pred if heads.state_values is None else values)
                 if heads.state_values is not None:  # and the state value's, as PPO's
                     value_loss = value_loss + F.mse_loss(rollout_data.returns, values_pred)
-                if self.intra_option_values == "mean" and self.num_options > 1:
-                    in_force = values_pred if heads.state_values is None else values
-                    value_loss = self._mean_options_value_loss(
-                        heads, rollout_data, options, log_prob, every_log_prob, in_force
-                    )
-                    if heads.state_values is not None:
-                        value_loss = value_loss + F.mse_loss(rollout_data.returns, values_pred)
-                elif self.intra_option_values:
+                if self.intra_option_values:
                     value_loss = value_loss + self._other_options_value_loss(
                         heads, rollout_data, options, log_prob, every_log_prob
                     )
@@ -1044,30 +1031,6 @@ class OptionCritic(OnPolicyAlgorithm):
             weights = th.exp(log_probs - log_prob.detach().unsqueeze(1)).clamp(max=1.0) * others
         errors = (rollout_data.returns.unsqueeze(1) - heads.option_values).pow(2)
         return (weights * errors).sum() / others.sum()
-
-    def _mean_options_value_loss(
-        self,
-        heads: Any,
-        rollout_data: Any,
-        options: th.Tensor,
-        log_prob: th.Tensor,
-        every_log_prob: th.Tensor | None,
-        in_force_values: th.Tensor,
-    ) -> th.Tensor:
-        """
-        ``(G_t - Q(s_t, w_t))^2 + sum_{w != w_t} rho_w (G_t - Q(s_t, w))^2``, divided by ``1 + sum_{w != w_t} rho_w``,
-        averaged over the transitions (``intra_option_values="mean"``): one option's is PPO's value loss, and options
-        that agree share it instead of adding to it.
-
-        :param in_force_values: The option in force's values as its loss takes them (clipped with ``clip_range_vf``)
-        """
-        others = th.ones_like(heads.option_values, dtype=th.bool).scatter_(1, options.view(-1, 1), False)
-        with th.no_grad():
-            log_probs = self._every_option_log_prob(heads, rollout_data.actions) if every_log_prob is None else every_log_prob
-            weights = th.exp(log_probs - log_prob.detach().unsqueeze(1)).clamp(max=1.0) * others
-        errors = (rollout_data.returns.unsqueeze(1) - heads.option_values).pow(2)
-        in_force_errors = (rollout_data.returns - in_force_values).pow(2)
-        return ((in_force_errors + (weights * errors).sum(dim=1)) / (1.0 + weights.sum(dim=1))).mean()
 
     def dump_logs(self, iteration: int = 0) -> None:
         """Write the option statistics along with SB3's usual rollout and time entries."""
