@@ -311,7 +311,6 @@ def test_predict_carries_options():
         (dict(policy_kwargs=dict(termination_init=1.0)), "termination_init"),
         (dict(policy_kwargs=dict(termination_init="low")), "termination_init"),
         (dict(policy_kwargs=dict(detach_terminations="yes")), "detach_terminations"),
-        (dict(policy_kwargs=dict(state_value_baseline="yes")), "state_value_baseline"),
         (dict(policy_kwargs=dict(option_temperature=0.0)), "option_temperature"),
         (dict(policy_kwargs=dict(option_temperature=-0.1)), "option_temperature"),
         (dict(policy_kwargs=dict(option_temperature=float("nan"))), "option_temperature"),
@@ -367,30 +366,6 @@ def test_detach_terminations_keeps_the_termination_gradient_in_its_head(tmp_path
     )
     detached.save(tmp_path / "detached.zip")
     assert OptionCritic.load(tmp_path / "detached.zip").policy.detach_terminations is True
-
-
-def test_state_value_baseline_stores_the_state_values_and_trains_them(tmp_path):
-    kwargs = dict(n_steps=32, batch_size=32, n_epochs=2, seed=0, policy_kwargs=dict(state_value_baseline=True))
-    model = OptionCritic("MlpPolicy", "Pendulum-v1", **kwargs)
-    assert _head_gradients(model.policy, th.randn(5, 3), "state_values") == {"shared": False, "pi": False, "vf": True}
-    before = model.policy.state_value_net.weight.detach().clone()
-    model.learn(64)
-    assert not th.equal(model.policy.state_value_net.weight, before)
-    # a rollout step's values are V(s), not the option in force's Q_Omega(s, w), so the advantages are PPO's
-    obs = th.as_tensor(model.rollout_buffer.observations[:4]).view(4, 3)
-    with th.no_grad():
-        heads = model.policy.forward_heads(obs)
-        step = model.policy._act(obs, np.zeros(4, dtype=np.int64), np.ones(4, dtype=bool), 0.05, deterministic=False)
-    options = th.as_tensor(step.options).long()
-    q_in_force = heads.option_values.gather(1, options.view(-1, 1)).squeeze(1)
-    th.testing.assert_close(step.values, heads.state_values)
-    assert heads.state_values.shape == (4,) and not th.allclose(heads.state_values, q_in_force)
-    model.save(tmp_path / "baseline.zip")
-    loaded = OptionCritic.load(tmp_path / "baseline.zip")
-    assert loaded.policy.state_value_baseline is True
-    th.testing.assert_close(loaded.policy.state_value_net.weight, model.policy.state_value_net.weight)
-    with th.no_grad():
-        th.testing.assert_close(loaded.policy.continuation_values(obs, options, 0.05), heads.state_values)
 
 
 def test_unsupported_spaces():

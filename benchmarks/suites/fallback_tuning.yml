@@ -34,10 +34,3 @@ variants:
     flexible: entry
     conf: fallback
     policy_kwargs: {termination_init: 0.1}
-  # the intra-option policies' advantages from one state value V(s) (policy_kwargs state_value_baseline) in place of
-  # the option in force's value: switches and an option's own value head no longer enter the advantages
-  fallback_state_value_baseline:
-    algo: option_critic
-    flexible: entry
-    conf: fallback
-    policy_kwargs: {state_value_baseline: true}

@@ -25,8 +25,6 @@ class OptionHeads(NamedTuple):
     interest: th.Tensor | None = None
     #: With gSDE: the log standard deviation of every option's actions, shape (batch, num_options, action_dim)
     sde_log_std: th.Tensor | None = None
-    #: With ``state_value_baseline``: the state value ``V(s)``, shape (batch,)
-    state_values: th.Tensor | None = None
 
 
 class OptionStep(NamedTuple):

@@ -717,24 +717,20 @@ class OptionCritic(OnPolicyAlgorithm):
                 pg_losses.append(policy_loss.item())
                 clip_fractions.append(clip_fraction)
 
-                # the values the rollout stored: the state values with state_value_baseline, else the option values
-                stored_values = values if heads.state_values is None else heads.state_values
                 if clip_range_vf is None:
                     # No clipping
-                    values_pred = stored_values
+                    values_pred = values
                 else:
                     # Clip the difference between old and new value
                     values_pred = rollout_data.old_values + th.clamp(
-                        stored_values - rollout_data.old_values, -clip_range_vf, clip_range_vf
+                        values - rollout_data.old_values, -clip_range_vf, clip_range_vf
                     )
                 # Value loss of the option in force, using the TD(gae_lambda) target
-                if option_weights is not None:
+                if option_weights is None:
+                    value_loss = F.mse_loss(rollout_data.returns, values_pred)
+                else:
                     errors = (rollout_data.returns.unsqueeze(1) - heads.option_values).pow(2)
                     value_loss = (option_weights * errors).sum(dim=1).mean()
-                else:
-                    value_loss = F.mse_loss(rollout_data.returns, values_pred if heads.state_values is None else values)
-                if heads.state_values is not None:  # and the state value's, as PPO's
-                    value_loss = value_loss + F.mse_loss(rollout_data.returns, values_pred)
                 if self.intra_option_values:
                     value_loss = value_loss + self._other_options_value_loss(
                         heads, rollout_data, options, log_prob, every_log_prob

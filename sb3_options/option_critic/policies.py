@@ -215,9 +215,6 @@ class OptionCriticPolicy(BasePolicy):
         policy-gradient term (``OptionCritic``'s interest loss). With epsilon-greedy choices the interest can only
         move the ``epsilon`` share between the non-greedy options: ``option_temperature`` gives it a soft policy
         to reweight
-    :param state_value_baseline: A state-value head ``V(s)`` (one, shared by the options, on the value latent) that
-        the rollouts store as their values: the advantages of the intra-option policies are then PPO's, with the
-        option values ``Q_Omega`` kept for the option choice and the terminations
     """
 
     def __init__(
@@ -245,7 +242,6 @@ class OptionCriticPolicy(BasePolicy):
         deterministic_terminations: str = "threshold",
         use_sde: bool = False,
         interest_functions: bool = False,
-        state_value_baseline: bool = False,
     ):
         check_action_space("OptionCriticPolicy", action_space)
         if check_bool("use_sde", use_sde) and not isinstance(action_space, spaces.Box):
@@ -304,7 +300,6 @@ class OptionCriticPolicy(BasePolicy):
         self.gaussian_actions = isinstance(action_space, spaces.Box)
         self.use_sde = bool(use_sde)
         self.interest_functions = check_bool("interest_functions", interest_functions)
-        self.state_value_baseline = check_bool("state_value_baseline", state_value_baseline)
         #: gSDE's exploration matrices, shape (n_envs, num_options, latent_dim, action_dim) (:meth:`reset_noise`)
         self.exploration_matrices: th.Tensor | None = None
         self._held_sde_variances: th.Tensor | None = None
@@ -345,7 +340,6 @@ class OptionCriticPolicy(BasePolicy):
                 deterministic_terminations=self.deterministic_terminations,
                 use_sde=self.use_sde,
                 interest_functions=self.interest_functions,
-                state_value_baseline=self.state_value_baseline,
             )
         )
         return data
@@ -402,8 +396,6 @@ class OptionCriticPolicy(BasePolicy):
         if self.interest_functions:
             # registered only then, so that the parameters of models without it keep their names and order
             self.interest_net = nn.Linear(latent_pi, self.num_options)
-        if self.state_value_baseline:
-            self.state_value_net = nn.Linear(latent_vf, 1)
         if self.gaussian_actions:
             shape = (self.num_options, latent_pi, self.action_dim) if self.use_sde else (self.num_options, self.action_dim)
             self.log_std = nn.Parameter(th.full(shape, float(self.log_std_init)))
@@ -420,8 +412,6 @@ class OptionCriticPolicy(BasePolicy):
             }
             if not self.share_features_extractor:
                 gains[self.vf_features_extractor] = np.sqrt(2)
-            if self.state_value_baseline:
-                gains[self.state_value_net] = 1.0
             for module, gain in gains.items():
                 module.apply(partial(self.init_weights, gain=gain))
         if self.interest_functions:
@@ -492,7 +482,6 @@ class OptionCriticPolicy(BasePolicy):
             action_params=self.action_net(latent_pi).view(latent_pi.shape[0], self.num_options, self.action_dim),
             latent_sde=latent_sde,
             interest=self._interest(latent_pi),
-            state_values=self.state_value_net(latent_vf).squeeze(1) if self.state_value_baseline else None,
             # computed once for the option in force's distribution and every option's log probability in an update
             sde_log_std=None if latent_sde is None else sde_log_std(latent_sde, self.log_std, self._rollout_sde_variances()),
         )
@@ -544,8 +533,7 @@ class OptionCriticPolicy(BasePolicy):
     def continuation_values(self, obs: PyTorchObs, options: np.ndarray | th.Tensor, epsilon: float) -> th.Tensor:
         """
         ``U(s, w) = (1 - beta_w(s)) Q_Omega(s, w) + beta_w(s) V_Omega(s)``: the value of arriving in ``s`` with the
-        option ``w`` in force, what a rollout bootstraps from at its end and where an episode is truncated (with
-        ``state_value_baseline``: the state value ``V(s)``, which the rollout's values are).
+        option ``w`` in force, what a rollout bootstraps from at its end and where an episode is truncated.
 
         :param obs: Observations, batch first
         :param options: Option in force at each row, shape (batch,)
@@ -554,8 +542,6 @@ class OptionCriticPolicy(BasePolicy):
         """
         # the heads without the action head, which the value does not need
         latent_pi, latent_vf = self._latents(obs)
-        if self.state_value_baseline:
-            return self.state_value_net(latent_vf).squeeze(1)
         option_values = self.option_value_net(latent_vf)
         options = th.as_tensor(options, device=option_values.device)
         beta = gather_options(self._termination_probs(latent_pi), options)
@@ -780,9 +766,7 @@ class OptionCriticPolicy(BasePolicy):
         # The device of the heads: the policy's ``device`` property walks every parameter, on every step
         device = heads.option_values.device
         option_tensor = numpy_to_device(options, device)
-        if heads.state_values is not None:
-            values = heads.state_values
-        elif heads.option_values.requires_grad:  # the stateless forward with gradients on: values with their graph
+        if heads.option_values.requires_grad:  # the stateless forward with gradients on: values with their graph
             values = gather_options(heads.option_values, option_tensor)
         else:
             # the heads' own values, picked in numpy where a tensor gather costs ~10 us a step
