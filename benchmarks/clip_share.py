@@ -104,17 +104,15 @@ def record(env_id: str, form: str, seed: int) -> dict:
         for cls, original in trains:
             cls.train = original
     updates = recorder.updates
-    third = len(updates) // 3
     row = {"env": env_id, "form": form, "seed": seed, "updates": len(updates)}
-    for key in ("value", "policy", "termination", "coefficient"):
-        if any(key in update for update in updates):
-            row[f"mean_{key}" if key == "coefficient" else f"mean_{key}_norm"] = statistics.fmean(
-                update.get(key, 0.0) for update in updates
-            )
-    row["coefficient_by_third"] = [
-        statistics.fmean(u["coefficient"] for u in updates[i * third : (i + 1) * third]) for i in range(3)
-    ]
-    row["clipped_share"] = sum(update["coefficient"] < 1.0 for update in updates) / len(updates)
+    for key in ("value", "policy", "termination"):
+        if any(key in update for update in updates):  # PPO has no termination head
+            row[f"mean_{key}_norm"] = statistics.fmean(update.get(key, 0.0) for update in updates)
+    coefficients = [update["coefficient"] for update in updates]
+    third = len(coefficients) // 3
+    row["mean_coefficient"] = statistics.fmean(coefficients)
+    row["coefficient_by_third"] = [statistics.fmean(coefficients[i * third : (i + 1) * third]) for i in range(3)]
+    row["clipped_share"] = sum(coefficient < 1.0 for coefficient in coefficients) / len(coefficients)
     return row
 
 
